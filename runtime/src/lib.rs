@@ -1,0 +1,7 @@
+//! aerovdc runtime: the interpreted reference dynamics (and, later, the VDC controllers, the
+//! plant simulator and the flight loop).
+
+pub mod reference;
+pub mod state;
+
+pub use state::State;
