@@ -1,1 +1,12 @@
+//! aerovdc: a compiler and runtime for Virtual Decomposition Control of under-actuated aerial
+//! manipulators (a multirotor carrying a serial arm).
+//!
+//! - [`codegen`]: URDF front-end and robot model (and the symbolic compiler);
+//! - [`runtime`]: the interpreted reference dynamics (and controllers, simulator, flight loop);
+//! - [`eval`]: the stable `aerovdc eval` JSON interface of `docs/conventions.md`.
 
+pub use aerovdc_codegen as codegen;
+pub use aerovdc_runtime as runtime;
+
+pub mod check;
+pub mod eval;

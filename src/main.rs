@@ -1,1 +1,70 @@
-fn main() {}
+//! The `aerovdc` command line.
+
+use aerovdc::codegen::load_model;
+use aerovdc::eval::{eval_reference, StatesJson};
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "aerovdc",
+    version,
+    about = "Virtual Decomposition Control compiler and runtime for aerial manipulators"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a URDF and print its bodies, DOFs, rotors, mass, hover thrust and under-actuation.
+    Check {
+        /// The URDF file.
+        urdf: PathBuf,
+    },
+    /// Inverse dynamics (3.31)-(3.32) for a list of states, as JSON (docs/conventions.md).
+    Eval {
+        /// Evaluate the interpreted reference model of this URDF.
+        #[arg(long)]
+        urdf: PathBuf,
+        /// States file (JSON): {"states": [...]}.
+        #[arg(long)]
+        states: PathBuf,
+        /// Add the rotor aerodynamic wrenches of (3.28).
+        #[arg(long)]
+        aero: bool,
+    },
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Check { urdf } => {
+            let model = load_model(&urdf)?;
+            print!("{}", aerovdc::check::summary(&model));
+        }
+        Command::Eval { urdf, states, aero } => {
+            let model = load_model(&urdf)?;
+            let text = std::fs::read_to_string(&states)
+                .with_context(|| format!("cannot read states file {}", states.display()))?;
+            let input: StatesJson = serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a valid states document", states.display()))?;
+            let results = eval_reference(&model, &input, aero)
+                .with_context(|| format!("{}", states.display()))?;
+            println!("{}", serde_json::to_string(&results)?);
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -4,4 +4,4 @@ pub mod model;
 pub mod urdf;
 
 pub use model::Model;
-
+pub use urdf::{load_model, parse_model, UrdfError, UrdfErrorKind};

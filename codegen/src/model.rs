@@ -49,6 +49,15 @@ impl Pose {
         }
     }
 
+    /// The pose of the parent frame in the child frame.
+    pub fn inverse(&self) -> Pose {
+        let rt = self.rotation.transpose();
+        Pose {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
+    }
+
     /// The generalized transformation U of (3.9): `[[R, 0], [S(r)·R, R]]`, with R and r of this
     /// pose. Then `V_child = Uᵀ·V_parent` (3.8) and `F_parent = U·F_child`.
     pub fn u_matrix(&self) -> Matrix6<f64> {
@@ -403,7 +412,9 @@ mod tests {
         let c = a.combined(&b);
         assert_eq!(c.mass, 2.0);
         assert!(c.com.norm() < 1e-15);
-        assert!((c.inertia_com - Matrix3::from_diagonal(&Vector3::new(0.0, 2.0, 2.0))).norm() < 1e-15);
+        assert!(
+            (c.inertia_com - Matrix3::from_diagonal(&Vector3::new(0.0, 2.0, 2.0))).norm() < 1e-15
+        );
     }
 
     #[test]
