@@ -4,7 +4,7 @@
 //! equations written out by hand, energy balance, or statics.
 
 use aerovdc_codegen::model::{
-    skew, ArmLink, Body, EndEffector, Inertia, Joint, JointKind, Model, Pose, Rotor, SpinDirection,
+    ArmLink, Body, EndEffector, Inertia, Joint, JointKind, Model, Pose, Rotor, SpinDirection,
     GRAVITY,
 };
 use aerovdc_runtime::reference::{
@@ -381,13 +381,17 @@ fn jacobian_maps_generalized_velocity_to_twists() {
         let n = model.n_arm();
         for k in 0..model.n_bodies() {
             for col in 6..model.n_dof() {
-                let is_rotor_body = k >= n + 2;
-                let is_rotor_col = col >= 6 + n;
-                if is_rotor_body != is_rotor_col || (is_rotor_col && col - 6 - n != k - n - 2) {
-                    if !is_rotor_col && !is_rotor_body {
-                        continue;
-                    }
-                    assert!(j.view((6 * k, col), (6, 1)).amax() == 0.0);
+                let zero = if k <= n + 1 {
+                    col >= 6 + n // 𝒥_13 = 0
+                } else {
+                    col < 6 + n || col != 6 + n + (k - n - 2) // 0 and diagonal 𝒥_23
+                };
+                if zero {
+                    assert_eq!(
+                        j.view((6 * k, col), (6, 1)).amax(),
+                        0.0,
+                        "block ({k}, {col})"
+                    );
                 }
             }
         }
@@ -704,12 +708,8 @@ fn forward_dynamics_reports_bad_input() {
     let mut rest = State::rest(&model);
     rest.base_euler = Vector3::zeros();
     let acc = forward_dynamics(&model, &rest, &tau, false).unwrap();
-    let com_acc = {
-        // All bodies fall together: every generalized acceleration but the base linear one is 0.
-        let mut want = DVector::zeros(nd);
-        want[2] = -GRAVITY;
-        want
-    };
-    assert_vec_close(&acc, &com_acc, 1e-9, "free fall");
-    let _ = skew(&Vector3::zeros());
+    // All bodies fall together: every generalized acceleration but the base's vertical one is 0.
+    let mut want = DVector::zeros(nd);
+    want[2] = -GRAVITY;
+    assert_vec_close(&acc, &want, 1e-9, "free fall");
 }

@@ -97,11 +97,9 @@ pub fn scan(text: &str) -> Result<RawInfo, UrdfErrorKind> {
     let mut info = RawInfo::default();
     for node in robot.children().filter(|n| n.is_element()) {
         match node.tag_name().name() {
-            "link" => {
-                if node.children().any(|c| c.has_tag_name("inertial")) {
-                    if let Some(name) = node.attribute("name") {
-                        info.links_with_inertial.insert(name.to_string());
-                    }
+            "link" if node.children().any(|c| c.has_tag_name("inertial")) => {
+                if let Some(name) = node.attribute("name") {
+                    info.links_with_inertial.insert(name.to_string());
                 }
             }
             "joint" => {

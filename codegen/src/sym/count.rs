@@ -1,0 +1,127 @@
+//! Dead-code removal and operation counts: which nodes a set of outputs needs, in the order
+//! they are emitted, and what they cost.
+
+use super::eval::children;
+use super::graph::{node, Expr, Node, GRAPH};
+use std::fmt;
+
+/// Operation counts of the emitted code. A negation that feeds an addition is emitted as a
+/// subtraction and counted as one `add`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    pub add: usize,
+    pub mul: usize,
+    pub div: usize,
+    pub neg: usize,
+    pub sin: usize,
+    pub cos: usize,
+    pub sqrt: usize,
+    pub abs: usize,
+    pub sign: usize,
+}
+
+impl OpCounts {
+    pub fn total(&self) -> usize {
+        self.add
+            + self.mul
+            + self.div
+            + self.neg
+            + self.sin
+            + self.cos
+            + self.sqrt
+            + self.abs
+            + self.sign
+    }
+}
+
+impl std::ops::AddAssign for OpCounts {
+    fn add_assign(&mut self, o: OpCounts) {
+        self.add += o.add;
+        self.mul += o.mul;
+        self.div += o.div;
+        self.neg += o.neg;
+        self.sin += o.sin;
+        self.cos += o.cos;
+        self.sqrt += o.sqrt;
+        self.abs += o.abs;
+        self.sign += o.sign;
+    }
+}
+
+impl fmt::Display for OpCounts {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ops: {} add/sub, {} mul, {} div, {} neg, {} sin, {} cos, {} sqrt, {} abs, {} sgn",
+            self.total(),
+            self.add,
+            self.mul,
+            self.div,
+            self.neg,
+            self.sin,
+            self.cos,
+            self.sqrt,
+            self.abs,
+            self.sign
+        )
+    }
+}
+
+/// The operand an emitted `Add` really reads: `a + (−x)` reads x (it becomes `a − x`).
+pub fn add_operands(a: Expr, b: Expr) -> (Expr, Expr, bool) {
+    match (node(a), node(b)) {
+        (_, Node::Neg(x)) => (a, x, true),
+        (Node::Neg(x), _) => (b, x, true),
+        _ => (a, b, false),
+    }
+}
+
+/// The nodes that need a `let` binding for `outputs` (constants and variables are inlined),
+/// in id order, which is a topological order. Everything else is dead code.
+pub fn schedule(outputs: &[Expr]) -> Vec<Expr> {
+    let nodes: Vec<Node> = GRAPH.with(|g| g.borrow().nodes.clone());
+    let top = outputs.iter().map(|e| e.id()).max().map_or(0, |m| m + 1);
+    let mut needed = vec![false; top];
+    for e in outputs {
+        needed[e.id()] = true;
+    }
+    for i in (0..top).rev() {
+        if !needed[i] {
+            continue;
+        }
+        let reads = match nodes[i] {
+            Node::Add(a, b) => {
+                let (x, y, _) = add_operands(a, b);
+                vec![x, y]
+            }
+            ref n => children(n),
+        };
+        for c in reads {
+            needed[c.id()] = true;
+        }
+    }
+    (0..top)
+        .filter(|&i| needed[i] && !matches!(nodes[i], Node::Const(_) | Node::Var(_)))
+        .map(|i| Expr(i as u32))
+        .collect()
+}
+
+/// Operation counts of the code that computes `outputs`.
+pub fn op_counts(outputs: &[Expr]) -> OpCounts {
+    let mut c = OpCounts::default();
+    for e in schedule(outputs) {
+        match node(e) {
+            Node::Add(..) => c.add += 1,
+            Node::Mul(..) => c.mul += 1,
+            Node::Div(..) => c.div += 1,
+            Node::Neg(..) => c.neg += 1,
+            Node::Sin(..) => c.sin += 1,
+            Node::Cos(..) => c.cos += 1,
+            Node::Sqrt(..) => c.sqrt += 1,
+            Node::Abs(..) => c.abs += 1,
+            Node::Sign(..) => c.sign += 1,
+            Node::Const(_) | Node::Var(_) => {}
+        }
+    }
+    c
+}
