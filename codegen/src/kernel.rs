@@ -1,0 +1,70 @@
+//! A kernel: one straight-line function the compiler emits, described by its symbolic outputs.
+//!
+//! Generated signature: `pub fn NAME(in_1: &[f64; N1], …, out_1: &mut [f64; M1], …)`. Input
+//! variables are the DAG's `Var { group, index }` nodes and are read as `group[index]`; each
+//! output group is written element by element.
+
+use crate::sym::Expr;
+
+/// An input array of the generated function.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Input {
+    /// Argument name; also the `group` of the DAG variables read from it.
+    pub name: String,
+    pub len: usize,
+    /// What it holds, with units and order (goes into the doc comment).
+    pub doc: String,
+}
+
+/// An output array of the generated function.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    pub name: String,
+    pub exprs: Vec<Expr>,
+    pub doc: String,
+}
+
+/// One kernel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Kernel {
+    /// Function name, e.g. `inverse_dynamics`.
+    pub name: String,
+    /// What it computes, citing the thesis' equations (goes into the doc comment and header).
+    pub doc: String,
+    pub inputs: Vec<Input>,
+    pub outputs: Vec<Output>,
+}
+
+impl Kernel {
+    pub fn new(name: &str, doc: &str) -> Self {
+        Kernel {
+            name: name.to_string(),
+            doc: doc.to_string(),
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+        }
+    }
+
+    pub fn input(mut self, name: &str, len: usize, doc: &str) -> Self {
+        self.inputs.push(Input {
+            name: name.to_string(),
+            len,
+            doc: doc.to_string(),
+        });
+        self
+    }
+
+    pub fn output(mut self, name: &str, exprs: Vec<Expr>, doc: &str) -> Self {
+        self.outputs.push(Output {
+            name: name.to_string(),
+            exprs,
+            doc: doc.to_string(),
+        });
+        self
+    }
+
+    /// Every output expression, in order.
+    pub fn all_outputs(&self) -> Vec<Expr> {
+        self.outputs.iter().flat_map(|o| o.exprs.iter().copied()).collect()
+    }
+}
