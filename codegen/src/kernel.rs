@@ -65,6 +65,9 @@ impl Kernel {
 
     /// Every output expression, in order.
     pub fn all_outputs(&self) -> Vec<Expr> {
-        self.outputs.iter().flat_map(|o| o.exprs.iter().copied()).collect()
+        self.outputs
+            .iter()
+            .flat_map(|o| o.exprs.iter().copied())
+            .collect()
     }
 }

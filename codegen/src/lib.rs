@@ -1,6 +1,7 @@
 //! aerovdc code generator: URDF front-end, robot model and (later) the symbolic compiler.
 
 pub mod kernel;
+pub mod kernels;
 pub mod model;
 pub mod sym;
 pub mod urdf;

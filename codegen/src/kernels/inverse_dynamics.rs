@@ -1,0 +1,136 @@
+//! Rigid-body inverse dynamics of the whole system, rotors as bodies: the backward recursion
+//! (3.23)–(3.32) after the forward propagation (3.11), (3.18). Outputs the generalized force
+//! `[F_B0; τ_m; τ_p]` that realises 𝒱̇ — the quantity `aerovdc eval` and Pinocchio's `rnea`
+//! return.
+//!
+//! Gravity enters as an upward acceleration of the base, `V̇_B0 + [g_B0; 0]`: since
+//! `Uᵀ·[g; 0] = [Rᵀg; 0]`, every body then sees `V̇_α + [g_α; 0]`, and `M_α·[g_α; 0]` is its G_α.
+//! Each body's net wrench uses the spatial form `F* = I·V̇ + crf(V)·I·V`, which equals
+//! `M·V̇ + C(ω)·V` of (3.21) when the twist is the actual one.
+
+use super::chain::{bodies, inputs, propagate, ChainBody};
+use super::spatial::{add, cross, m3, mat_vec, motion_axis, scale, sub, v3, Spatial, V3};
+use crate::kernel::Kernel;
+use crate::model::{Inertia, Model, GRAVITY};
+use crate::sym::{constant, section, var, Expr};
+use nalgebra::Matrix3;
+
+/// g_B0 = R_I_B0ᵀ·[0, 0, +g] in terms of the Euler angles (conventions: pointing up).
+pub fn gravity_in_base() -> V3 {
+    let (r, p) = (var(inputs::EULER, 0), var(inputs::EULER, 1));
+    // Third row of R_I_B0 = Rz(ψ)·Ry(θ)·Rx(φ): [−sin θ, cos θ sin φ, cos θ cos φ].
+    [
+        -(p.sin()) * GRAVITY,
+        p.cos() * r.sin() * GRAVITY,
+        p.cos() * r.cos() * GRAVITY,
+    ]
+}
+
+/// `F* = I·V̇ + crf(V)·I·V` with `I = [[m, −S(h)], [S(h), I_o]]`, h = m·r, I_o the inertia about
+/// the frame origin.
+pub fn net_wrench(inertia: &Inertia, v: &Spatial, a: &Spatial) -> Spatial {
+    let m = constant(inertia.mass);
+    let h = v3(&(inertia.com * inertia.mass));
+    let r = inertia.com;
+    let i_o: Matrix3<f64> =
+        inertia.inertia_com + inertia.mass * (Matrix3::identity() * r.dot(&r) - r * r.transpose());
+    let i_o = m3(&i_o);
+    // Momentum I·V.
+    let p_lin = sub(&scale(m, &v.lin), &cross(&h, &v.ang));
+    let p_ang = add(&cross(&h, &v.lin), &mat_vec(&i_o, &v.ang));
+    // I·V̇
+    let ia_lin = sub(&scale(m, &a.lin), &cross(&h, &a.ang));
+    let ia_ang = add(&cross(&h, &a.lin), &mat_vec(&i_o, &a.ang));
+    // crf(V)·p = [ω × p_l; v × p_l + ω × p_a]
+    Spatial {
+        lin: add(&ia_lin, &cross(&v.ang, &p_lin)),
+        ang: add(
+            &add(&ia_ang, &cross(&v.lin, &p_lin)),
+            &cross(&v.ang, &p_ang),
+        ),
+    }
+}
+
+/// Backward recursion (3.24), (3.26), (3.29) without aerodynamics, (3.31): each body's
+/// interaction wrench is its net wrench plus its children's, moved by U.
+pub fn backward(bodies: &[ChainBody], net: Vec<Spatial>) -> Vec<Spatial> {
+    let mut f = net;
+    for k in (1..bodies.len()).rev() {
+        let b = &bodies[k];
+        section(b.label("backward"));
+        let parent = b.parent.expect("non-base");
+        let moved = b
+            .transform
+            .as_ref()
+            .expect("non-base")
+            .wrench_to_parent(&f[k]);
+        f[parent] = f[parent].add(&moved);
+    }
+    f
+}
+
+/// Joint efforts (3.32): `τ = sᵀ·F` at each driven body, after `F_B0`.
+pub fn generalized_force(bodies: &[ChainBody], f: &[Spatial], n_dof: usize) -> Vec<Expr> {
+    let mut out = vec![constant(0.0); n_dof];
+    out[..6].copy_from_slice(&f[0].to_vec());
+    for (k, b) in bodies.iter().enumerate() {
+        if let Some((joint, col)) = b.joint {
+            out[col] = motion_axis(joint).dot(&f[k]);
+        }
+    }
+    out
+}
+
+pub fn kernel(model: &Model) -> Kernel {
+    let n_dof = model.n_dof();
+    let bodies = bodies(model, true);
+    section("Base 'gravity'");
+    let g = gravity_in_base();
+    let base_v = Spatial::from_slice(&(0..6).map(|k| var(inputs::V, k)).collect::<Vec<_>>());
+    let mut base_a = Spatial::from_slice(&(0..6).map(|k| var(inputs::A, k)).collect::<Vec<_>>());
+    base_a.lin = add(&base_a.lin, &g);
+    let (twists, rates) = propagate(
+        &bodies,
+        base_v,
+        Some(base_a),
+        &|c| var(inputs::V, c),
+        &|c| var(inputs::A, c),
+    );
+    let net: Vec<Spatial> = bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            section(b.label("net wrench (3.21)"));
+            net_wrench(&b.inertia, &twists[k], &rates[k])
+        })
+        .collect();
+    let f = backward(&bodies, net);
+    section("Generalized force (3.31)-(3.32)");
+    let tau = generalized_force(&bodies, &f, n_dof);
+    Kernel::new(
+        "inverse_dynamics",
+        "Rigid-body inverse dynamics, rotors as bodies, no aerodynamics: forward propagation \
+         (3.11), (3.18); net wrenches (3.21); backward recursion (3.23)-(3.31); efforts (3.32).",
+    )
+    .input(
+        inputs::EULER,
+        3,
+        "base Euler angles [roll, pitch, yaw] (rad)",
+    )
+    .input(
+        inputs::Q,
+        model.n_arm() + model.n_rotors(),
+        "joint positions [q_m; q_p]",
+    )
+    .input(
+        inputs::V,
+        n_dof,
+        "generalized velocity [V_B0; q̇_m; q̇_p] (3.10), V_B0 in B0",
+    )
+    .input(inputs::A, n_dof, "its time derivative (3.17)")
+    .output(
+        "tau",
+        tau,
+        "[F_B0 (wrench at B0 in B0); τ_m; τ_p] (3.31)-(3.32)",
+    )
+}
