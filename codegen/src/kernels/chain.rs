@@ -52,7 +52,17 @@ impl ChainBody<'_> {
     }
 }
 
-/// The body list with symbolic joint transforms. Rotors are included only when `with_rotors`.
+/// The base's inertia with the rotors welded on at q_p = 0: the single rigid UAV of chapters
+/// 6–7 (§6.1.2), for kernels that do not treat rotors as bodies.
+pub fn lumped_base_inertia(model: &Model) -> Inertia {
+    model.rotors.iter().fold(model.base.inertia, |acc, r| {
+        acc.combined(&r.body.inertia.expressed_in_parent(&r.joint.origin))
+    })
+}
+
+/// The body list with symbolic joint transforms. With `with_rotors`, rotors are bodies P1..Pm
+/// (chapters 3 and 8); without, they are lumped into the base (chapters 6–7) and the
+/// generalized velocity is `[V_B0; q̇_m]` (6.1).
 pub fn bodies(model: &Model, with_rotors: bool) -> Vec<ChainBody<'_>> {
     let n = model.n_arm();
     let mut out = vec![ChainBody {
@@ -61,7 +71,11 @@ pub fn bodies(model: &Model, with_rotors: bool) -> Vec<ChainBody<'_>> {
         parent: None,
         transform: None,
         joint: None,
-        inertia: model.base.inertia,
+        inertia: if with_rotors {
+            model.base.inertia
+        } else {
+            lumped_base_inertia(model)
+        },
     }];
     section("Joint transforms U (3.9)");
     for (i, link) in model.arm.iter().enumerate() {

@@ -1,0 +1,208 @@
+//! One kernel → one straight-line Rust function (tokens).
+//!
+//! Every scheduled node becomes `let vID: f64 = …;` with operands that are other `vID`s,
+//! inputs `group[index]` or literals; outputs are stored at the end. Section changes become
+//! marker statements `__aerovdc_section!(K);` that [`super::format`] turns into comments.
+
+use super::literal;
+use crate::kernel::Kernel;
+use crate::sym::count::add_operands;
+use crate::sym::graph::{var_info, GRAPH};
+use crate::sym::{as_const, node, op_counts, schedule, Expr, Node};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// Name of the marker macro that stands for a section comment until formatting is done.
+pub const SECTION_MARKER: &str = "__aerovdc_section";
+
+/// Section labels met while emitting, indexed by the marker's argument.
+#[derive(Default)]
+pub struct Sections {
+    pub labels: Vec<String>,
+}
+
+impl Sections {
+    fn marker(&mut self, label: String) -> TokenStream {
+        let k = Literal::usize_unsuffixed(self.labels.len());
+        self.labels.push(label);
+        let mac = format_ident!("{}", SECTION_MARKER);
+        quote!(#mac!(#k);)
+    }
+}
+
+/// The section label of a node: the label current when it was created (`""` if none).
+pub fn section_label(e: Expr) -> String {
+    GRAPH.with(|g| {
+        let g = g.borrow();
+        g.sections[g.section_of[e.id()] as usize].clone()
+    })
+}
+
+/// The name of a scheduled node.
+fn name(e: Expr) -> proc_macro2::Ident {
+    format_ident!("v{}", e.id())
+}
+
+/// An operand: an input element, a literal or a scheduled node.
+fn atom(e: Expr) -> TokenStream {
+    match node(e) {
+        Node::Const(bits) => literal::float(f64::from_bits(bits)),
+        Node::Var(k) => {
+            let v = var_info(k);
+            let group = format_ident!("{}", v.group);
+            let index = Literal::usize_unsuffixed(v.index);
+            quote!(#group[#index])
+        }
+        _ => {
+            let n = name(e);
+            quote!(#n)
+        }
+    }
+}
+
+/// The right-hand side of a scheduled node.
+fn value(e: Expr) -> TokenStream {
+    match node(e) {
+        Node::Add(a, b) => {
+            let (x, y, sub) = add_operands(a, b);
+            // A constant goes last: `v3 + 1.5`, and `v3 - 1.5` for a negative one.
+            let (x, y) = if as_const(x).is_some() && !sub {
+                (y, x)
+            } else {
+                (x, y)
+            };
+            match as_const(y) {
+                Some(c) if c.is_finite() && c < 0.0 => {
+                    let (x, lit) = (atom(x), literal::positive(-c));
+                    if sub {
+                        quote!(#x + #lit)
+                    } else {
+                        quote!(#x - #lit)
+                    }
+                }
+                _ => {
+                    let (x, y) = (atom(x), atom(y));
+                    if sub {
+                        quote!(#x - #y)
+                    } else {
+                        quote!(#x + #y)
+                    }
+                }
+            }
+        }
+        Node::Mul(a, b) => {
+            let (a, b) = (atom(a), atom(b));
+            quote!(#a * #b)
+        }
+        Node::Div(a, b) => {
+            let (a, b) = (atom(a), atom(b));
+            quote!(#a / #b)
+        }
+        Node::Neg(a) => {
+            let a = atom(a);
+            quote!(-#a)
+        }
+        Node::Sin(a) => call(quote!(libm::sin), a),
+        Node::Cos(a) => call(quote!(libm::cos), a),
+        Node::Sqrt(a) => call(quote!(libm::sqrt), a),
+        Node::Abs(a) => call(quote!(libm::fabs), a),
+        Node::Sign(a) => call(quote!(sign), a),
+        Node::Const(_) | Node::Var(_) => atom(e),
+    }
+}
+
+fn call(f: TokenStream, a: Expr) -> TokenStream {
+    let a = atom(a);
+    quote!(#f(#a))
+}
+
+/// `#[doc = " line"]` attributes, one per line of `text`, so they print as `///` comments.
+pub fn doc_lines(text: &str) -> TokenStream {
+    let mut out = TokenStream::new();
+    for line in text.lines() {
+        let line = if line.is_empty() {
+            String::new()
+        } else {
+            format!(" {line}")
+        };
+        out.extend(quote!(#[doc = #line]));
+    }
+    out
+}
+
+/// Whether a kernel's code calls the `sign` helper.
+pub fn uses_sign(kernel: &Kernel) -> bool {
+    schedule(&kernel.all_outputs())
+        .into_iter()
+        .any(|e| matches!(node(e), Node::Sign(_)))
+}
+
+/// The doc comment of a kernel's function: its doc, arguments and cost.
+pub fn doc_text(kernel: &Kernel) -> String {
+    let mut s = kernel.doc.trim_end().to_string();
+    s.push_str("\n\n# Arguments\n\n");
+    for i in &kernel.inputs {
+        s.push_str(&format!("- `{}` ({}): {}\n", i.name, i.len, i.doc));
+    }
+    for o in &kernel.outputs {
+        s.push_str(&format!(
+            "- `{}` ({}, written): {}\n",
+            o.name,
+            o.exprs.len(),
+            o.doc
+        ));
+    }
+    s.push_str(&format!(
+        "\n# Cost\n\n{}\n",
+        op_counts(&kernel.all_outputs())
+    ));
+    s
+}
+
+/// The function of one kernel. `sections` collects the labels its markers stand for.
+pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
+    let fname = format_ident!("{}", kernel.name);
+    let doc = doc_lines(&doc_text(kernel));
+    let mut args = Vec::new();
+    for i in &kernel.inputs {
+        let (n, len) = (format_ident!("{}", i.name), Literal::usize_unsuffixed(i.len));
+        args.push(quote!(#n: &[f64; #len]));
+    }
+    for o in &kernel.outputs {
+        let n = format_ident!("{}", o.name);
+        let len = Literal::usize_unsuffixed(o.exprs.len());
+        args.push(quote!(#n: &mut [f64; #len]));
+    }
+
+    let mut body = TokenStream::new();
+    let mut current = String::new();
+    for e in schedule(&kernel.all_outputs()) {
+        let label = section_label(e);
+        if label != current {
+            body.extend(sections.marker(if label.is_empty() {
+                "(unlabelled)".to_string()
+            } else {
+                label.clone()
+            }));
+            current = label;
+        }
+        let (n, rhs) = (name(e), value(e));
+        body.extend(quote!(let #n: f64 = #rhs;));
+    }
+    for o in &kernel.outputs {
+        body.extend(sections.marker(format!("Output '{}'", o.name)));
+        let n = format_ident!("{}", o.name);
+        for (i, &e) in o.exprs.iter().enumerate() {
+            let (i, v) = (Literal::usize_unsuffixed(i), atom(e));
+            body.extend(quote!(#n[#i] = #v;));
+        }
+    }
+
+    quote! {
+        #doc
+        #[allow(clippy::all, unused, non_snake_case)]
+        pub fn #fname(#(#args),*) {
+            #body
+        }
+    }
+}

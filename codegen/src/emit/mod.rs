@@ -1,0 +1,320 @@
+//! `codegen::emit`: kernels → readable, formatted Rust source.
+//!
+//! The path: [`Kernel`]s (symbolic outputs in the [`crate::sym`] DAG) → tokens with `quote`
+//! ([`function`]) → checked by `syn` → formatted by `prettyplease` → section markers turned into
+//! `// ---- Link 'name' ----` comments and a header comment block prepended (prettyplease drops
+//! comments, so they are added as text afterwards) → checked by `syn` once more.
+//!
+//! The code is in the style of RobCoGen and wrenfold: straight-line single-assignment scalars
+//! (`let v123: f64 = v45 * v67;`), each `sin`/`cos` computed once, per-body blocks, a header with
+//! operation counts, inputs by `&[f64; N]` and outputs by `&mut [f64; M]`: no allocation and no
+//! matrix library. Transcendentals go through `libm`, so the code builds under `#![no_std]`.
+//!
+//! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }`: it
+//! holds only items and plain `//` comments.
+
+mod function;
+mod literal;
+
+pub use function::section_label;
+pub use literal::float_text;
+
+use crate::kernel::Kernel;
+use crate::model::Model;
+use crate::sym::graph::var_info;
+use crate::sym::{node, op_counts, schedule, Node};
+use function::{kernel_tokens, uses_sign, Sections, SECTION_MARKER};
+use proc_macro2::TokenStream;
+use quote::quote;
+use std::collections::HashSet;
+use std::fmt::Write;
+
+/// Why a set of kernels cannot be emitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EmitError {
+    #[error("kernel `{kernel}`: {what} `{name}` is not a usable Rust identifier")]
+    BadIdentifier {
+        kernel: String,
+        what: &'static str,
+        name: String,
+    },
+    #[error("kernel `{kernel}`: two arguments are named `{name}`")]
+    DuplicateArgument { kernel: String, name: String },
+    #[error("two kernels are named `{0}`")]
+    DuplicateKernel(String),
+    #[error("kernel `{kernel}` reads `{group}[{index}]` but has no input named `{group}`")]
+    UnknownInput {
+        kernel: String,
+        group: String,
+        index: usize,
+    },
+    #[error("kernel `{kernel}` reads `{group}[{index}]` but input `{group}` has length {len}")]
+    IndexOutOfRange {
+        kernel: String,
+        group: String,
+        index: usize,
+        len: usize,
+    },
+    #[error("kernel `{kernel}` needs the non-finite constant {value} (a division by zero?)")]
+    NonFiniteConstant { kernel: String, value: f64 },
+    #[error("no kernel named `{name}` (there are: {available})")]
+    NoSuchKernel { name: String, available: String },
+    #[error("generated code does not parse ({0}); this is a bug of aerovdc-codegen")]
+    Syntax(String),
+}
+
+/// Names the generated file defines itself, which arguments and kernels must not shadow.
+const RESERVED: &[&str] = &[
+    "sign", "libm", "f64", "NAME", "SOURCE", "N_ARM", "N_ROTORS", "N_DOF", "N_JOINTS",
+    "JOINT_NAMES", "KERNELS", SECTION_MARKER,
+];
+
+fn is_identifier(s: &str) -> bool {
+    syn::parse_str::<syn::Ident>(s).is_ok() && !RESERVED.contains(&s) && !is_node_name(s)
+}
+
+/// `v` followed by digits: the names of scheduled nodes.
+fn is_node_name(s: &str) -> bool {
+    s.len() > 1 && s.starts_with('v') && s[1..].bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Checks that a kernel can be emitted as valid Rust: identifiers, inputs read within bounds,
+/// finite constants.
+pub fn check_kernel(kernel: &Kernel) -> Result<(), EmitError> {
+    let bad = |what: &'static str, name: &str| EmitError::BadIdentifier {
+        kernel: kernel.name.clone(),
+        what,
+        name: name.to_string(),
+    };
+    if !is_identifier(&kernel.name) {
+        return Err(bad("the function name", &kernel.name));
+    }
+    let mut seen = HashSet::new();
+    let names = kernel.inputs.iter().map(|i| ("input", &i.name));
+    for (what, name) in names.chain(kernel.outputs.iter().map(|o| ("output", &o.name))) {
+        if !is_identifier(name) {
+            return Err(bad(what, name));
+        }
+        if !seen.insert(name.as_str()) {
+            return Err(EmitError::DuplicateArgument {
+                kernel: kernel.name.clone(),
+                name: name.clone(),
+            });
+        }
+    }
+    let outputs = kernel.all_outputs();
+    let mut needed = schedule(&outputs);
+    needed.extend(outputs.iter().copied());
+    for e in needed {
+        let operands = match node(e) {
+            Node::Const(_) | Node::Var(_) => vec![e],
+            n => crate::sym::eval::children(&n),
+        };
+        for a in operands.into_iter().chain([e]) {
+            match node(a) {
+                Node::Const(bits) if !f64::from_bits(bits).is_finite() => {
+                    return Err(EmitError::NonFiniteConstant {
+                        kernel: kernel.name.clone(),
+                        value: f64::from_bits(bits),
+                    })
+                }
+                Node::Var(k) => {
+                    let v = var_info(k);
+                    let input = kernel.inputs.iter().find(|i| i.name == v.group);
+                    match input {
+                        None => {
+                            return Err(EmitError::UnknownInput {
+                                kernel: kernel.name.clone(),
+                                group: v.group,
+                                index: v.index,
+                            })
+                        }
+                        Some(i) if v.index >= i.len => {
+                            return Err(EmitError::IndexOutOfRange {
+                                kernel: kernel.name.clone(),
+                                group: v.group,
+                                index: v.index,
+                                len: i.len,
+                            })
+                        }
+                        Some(_) => {}
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The function of one kernel, as tokens. Section markers (`__aerovdc_section!(K);`) are left
+/// in; [`emit_kernel_source`] and [`emit_robot`] turn them into comments. The kernel should
+/// pass [`check_kernel`]; otherwise the tokens may not compile.
+pub fn emit_kernel(kernel: &Kernel) -> TokenStream {
+    kernel_tokens(kernel, &mut Sections::default())
+}
+
+/// The private `sign` helper the kernels call for `Node::Sign` (no `std` needed).
+fn sign_helper() -> TokenStream {
+    quote! {
+        /// sgn(x): −1, 0 or +1 (0 for ±0 and NaN).
+        #[allow(clippy::all, unused)]
+        #[inline(always)]
+        fn sign(x: f64) -> f64 {
+            if x > 0.0 {
+                1.0
+            } else if x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
+/// Parses, formats and replaces the section markers by comments.
+fn format(tokens: TokenStream, sections: &Sections) -> Result<String, EmitError> {
+    let file = syn::parse2::<syn::File>(tokens).map_err(|e| EmitError::Syntax(e.to_string()))?;
+    let text = prettyplease::unparse(&file);
+    let prefix = format!("{SECTION_MARKER}!(");
+    let mut out = String::with_capacity(text.len() + 64 * sections.labels.len());
+    let mut previous_opens_block = false;
+    for line in text.lines() {
+        let trimmed = line.trim_start();
+        let marker = trimmed
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(");"))
+            .and_then(|k| k.parse::<usize>().ok());
+        match marker {
+            Some(k) => {
+                let indent = &line[..line.len() - trimmed.len()];
+                let label = sections.labels[k].replace(['\n', '\r'], " ");
+                if !previous_opens_block {
+                    out.push('\n');
+                }
+                let _ = writeln!(out, "{indent}// ---- {label} ----");
+                previous_opens_block = false;
+            }
+            None => {
+                out.push_str(line);
+                out.push('\n');
+                previous_opens_block = line.ends_with('{');
+            }
+        }
+    }
+    syn::parse_file(&out).map_err(|e| EmitError::Syntax(e.to_string()))?;
+    Ok(out)
+}
+
+/// One kernel as formatted source: its function (with section comments) and, if it needs it,
+/// the `sign` helper. What `aerovdc gen --kernel NAME` prints.
+pub fn emit_kernel_source(kernel: &Kernel) -> Result<String, EmitError> {
+    check_kernel(kernel)?;
+    let mut sections = Sections::default();
+    let mut tokens = kernel_tokens(kernel, &mut sections);
+    if uses_sign(kernel) {
+        tokens.extend(sign_helper());
+    }
+    let mut s = String::new();
+    let _ = writeln!(s, "// Kernel `{}`: {}", kernel.name, op_counts(&kernel.all_outputs()));
+    s.push('\n');
+    s.push_str(&format(tokens, &sections)?);
+    Ok(s)
+}
+
+/// `(name, total op count)` of each kernel, in order.
+pub fn kernel_costs(kernels: &[Kernel]) -> Vec<(String, usize)> {
+    kernels
+        .iter()
+        .map(|k| (k.name.clone(), op_counts(&k.all_outputs()).total()))
+        .collect()
+}
+
+/// The header comment block of a robot file.
+fn header(model: &Model, kernels: &[Kernel]) -> String {
+    let mut h = String::new();
+    let source = model.source.display();
+    let _ = writeln!(
+        h,
+        "// Generated by aerovdc-codegen from {source} — do not edit."
+    );
+    let _ = writeln!(h, "//");
+    let _ = writeln!(h, "// Robot: {}", model.name);
+    let _ = writeln!(
+        h,
+        "// n = {} arm joints, m = {} rotors, N_d = 6 + n + m = {} degrees of freedom",
+        model.n_arm(),
+        model.n_rotors(),
+        model.n_dof()
+    );
+    let joints: Vec<&str> = model.joint_names().collect();
+    let _ = writeln!(h, "// Joints: {}", joints.join(", "));
+    let _ = writeln!(h, "//");
+    let _ = writeln!(h, "// Kernels:");
+    let mut total = crate::sym::OpCounts::default();
+    for k in kernels {
+        let counts = op_counts(&k.all_outputs());
+        total += counts;
+        let _ = writeln!(h, "//");
+        let _ = writeln!(h, "// - {}: {}", k.name, counts);
+        for line in k.doc.lines() {
+            let _ = writeln!(h, "//     {line}").map(|_| ());
+        }
+    }
+    let _ = writeln!(h, "//");
+    let _ = writeln!(h, "// All kernels: {total}");
+    // Lines holding only `//` and spaces are trimmed so the file has no trailing whitespace.
+    h.lines()
+        .map(|l| l.trim_end().to_string() + "\n")
+        .collect()
+}
+
+/// The complete source of one robot's generated module: header comment, constants, one
+/// function per kernel, helpers. Meant to be `include!`d inside `pub mod NAME { … }`.
+pub fn emit_robot(model: &Model, kernels: &[Kernel]) -> Result<String, EmitError> {
+    let mut names = HashSet::new();
+    for k in kernels {
+        check_kernel(k)?;
+        if !names.insert(k.name.as_str()) {
+            return Err(EmitError::DuplicateKernel(k.name.clone()));
+        }
+    }
+    let name = &model.name;
+    let source = model.source.display().to_string();
+    let (n, m, nd) = (model.n_arm(), model.n_rotors(), model.n_dof());
+    let joints: Vec<&str> = model.joint_names().collect();
+    let costs = kernel_costs(kernels);
+    let cost_items = costs.iter().map(|(k, c)| quote!((#k, #c)));
+    let mut tokens = quote! {
+        /// URDF `<robot name>`.
+        pub const NAME: &str = #name;
+        /// The URDF file these kernels were generated from.
+        pub const SOURCE: &str = #source;
+        /// n: number of arm joints.
+        pub const N_ARM: usize = #n;
+        /// m: number of rotors.
+        pub const N_ROTORS: usize = #m;
+        /// N_d = 6 + n + m degrees of freedom (§3.1.2).
+        pub const N_DOF: usize = #nd;
+        /// n + m movable joints.
+        pub const N_JOINTS: usize = N_ARM + N_ROTORS;
+        /// The movable joints: arm joints in chain order, then rotor joints.
+        pub const JOINT_NAMES: [&str; N_JOINTS] = [#(#joints),*];
+        /// Each kernel and its total operation count.
+        pub const KERNELS: &[(&str, usize)] = &[#(#cost_items),*];
+    };
+    let mut sections = Sections::default();
+    for k in kernels {
+        tokens.extend(kernel_tokens(k, &mut sections));
+    }
+    if kernels.iter().any(uses_sign) {
+        tokens.extend(sign_helper());
+    }
+    let body = format(tokens, &sections)?;
+    let text = header(model, kernels) + "\n" + &body;
+    syn::parse_file(&text).map_err(|e| EmitError::Syntax(e.to_string()))?;
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests;
