@@ -3,10 +3,14 @@
 //!
 //! - [`codegen`]: URDF front-end and robot model (and the symbolic compiler);
 //! - [`runtime`]: the interpreted reference dynamics (and controllers, simulator, flight loop);
-//! - [`eval`]: the stable `aerovdc eval` JSON interface of `docs/conventions.md`.
+//! - [`eval`]: the stable `aerovdc eval` JSON interface of `docs/conventions.md`;
+//! - [`robots`]: the kernels generated at build time for every `robots/*.urdf`;
+//! - [`generate`]: `aerovdc gen`, the same generated source printed for any URDF.
 
 pub use aerovdc_codegen as codegen;
 pub use aerovdc_runtime as runtime;
 
 pub mod check;
 pub mod eval;
+pub mod generate;
+pub mod robots;

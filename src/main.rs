@@ -37,6 +37,14 @@ enum Command {
         #[arg(long)]
         aero: bool,
     },
+    /// Print the Rust the compiler generates for a URDF (stdout) and its op counts (stderr).
+    Gen {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// Print only this kernel's function.
+        #[arg(long)]
+        kernel: Option<String>,
+    },
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -54,6 +62,11 @@ fn run(cli: Cli) -> Result<()> {
             let results = eval_reference(&model, &input, aero)
                 .with_context(|| format!("{}", states.display()))?;
             println!("{}", serde_json::to_string(&results)?);
+        }
+        Command::Gen { urdf, kernel } => {
+            let generated = aerovdc::generate::generate(&urdf, kernel.as_deref())?;
+            print!("{}", generated.source);
+            eprint!("{}", generated.table);
         }
     }
     Ok(())

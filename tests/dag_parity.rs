@@ -1,8 +1,9 @@
 //! The compiler's symbolic kernels, evaluated by the DAG interpreter (before any code is
 //! emitted), against the interpreted reference on random states of every robot.
 
+use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
-use aerovdc::codegen::sym::{eval, Var};
+use aerovdc::codegen::sym::{eval, op_counts, Var};
 use aerovdc::codegen::{load_model, Model};
 use aerovdc::runtime::reference;
 use aerovdc::runtime::State;
@@ -46,37 +47,210 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
 }
 
-#[test]
-fn inverse_dynamics_dag_matches_reference() {
+/// Evaluates kernel `name`'s outputs (flattened) on a state with the DAG interpreter.
+fn eval_kernel(kernel: &Kernel, s: &State, a: &DVector<f64>) -> Vec<f64> {
+    let value = |v: &Var| match v.group.as_str() {
+        "euler" => s.base_euler[v.index],
+        "q" => s.joint_positions[v.index],
+        "v" => s.velocity[v.index],
+        "a" => a[v.index],
+        g => panic!("unexpected input {g}"),
+    };
+    kernel.with_graph(|| eval(&kernel.all_outputs(), &value))
+}
+
+/// Runs `check` on 50 random states per robot for kernel `name`; `check` returns the worst
+/// relative error of one state.
+fn parity(name: &str, check: &dyn Fn(&Model, &State, &DVector<f64>, &[f64]) -> f64) {
     let mut rng = rand::rngs::StdRng::seed_from_u64(42);
     for model in robots() {
         let kernels = build_kernels(&model);
-        let id = kernels
-            .iter()
-            .find(|k| k.name == "inverse_dynamics")
-            .unwrap();
-        let outputs = id.all_outputs();
+        let kernel = kernels.iter().find(|k| k.name == name).unwrap();
         let mut worst: f64 = 0.0;
         for _ in 0..50 {
             let (s, a) = random_state(&model, &mut rng);
+            worst = worst.max(check(&model, &s, &a, &eval_kernel(kernel, &s, &a)));
+        }
+        let ops = kernel.with_graph(|| op_counts(&kernel.all_outputs()));
+        println!("{name} {}: {ops}, worst {worst:.2e}", model.name);
+        assert!(worst < 1e-12, "{name} {}: {worst:e}", model.name);
+    }
+}
+
+fn worst(got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len());
+    got.iter()
+        .zip(want)
+        .map(|(g, w)| rel(*g, *w))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn inverse_dynamics_dag_matches_reference() {
+    parity("inverse_dynamics", &|m, s, a, got| {
+        worst(got, reference::inverse_dynamics(m, s, a, false).as_slice())
+    });
+}
+
+#[test]
+fn mass_matrix_dag_matches_reference() {
+    parity("mass_matrix", &|m, s, _, got| {
+        let want = reference::generalized_mass_matrix(m, &s.joint_positions).transpose();
+        worst(got, want.as_slice())
+    });
+}
+
+#[test]
+fn bias_forces_dag_matches_reference() {
+    parity("bias_forces", &|m, s, _, got| {
+        worst(got, reference::bias_forces(m, s, false).as_slice())
+    });
+}
+
+#[test]
+fn rotor_aero_forces_dag_matches_reference() {
+    // ID with aerodynamics = rigid ID − the aerodynamic generalized force.
+    parity("rotor_aero_forces", &|m, s, a, got| {
+        let rigid = reference::inverse_dynamics(m, s, a, false);
+        let aero = reference::inverse_dynamics(m, s, a, true);
+        let want: Vec<f64> = (0..m.n_dof()).map(|k| rigid[k] - aero[k]).collect();
+        worst(got, &want)
+    });
+}
+
+#[test]
+fn twists_dag_match_reference() {
+    parity("twists", &|m, s, a, got| {
+        let v = reference::twists(m, s);
+        let r = reference::twist_rates(m, s, a);
+        let want: Vec<f64> = v
+            .iter()
+            .chain(r.iter())
+            .flat_map(|x| x.iter().copied())
+            .collect();
+        worst(got, &want)
+    });
+}
+
+#[test]
+fn transforms_dag_match_reference() {
+    parity("transforms", &|m, s, _, got| {
+        let poses = reference::poses_in_parent(m, &s.joint_positions);
+        let want: Vec<f64> = poses[1..]
+            .iter()
+            .flat_map(|p| {
+                let r = p.rotation.transpose(); // column-major storage of Rᵀ = row-major R
+                r.iter()
+                    .copied()
+                    .chain(p.translation.iter().copied())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        worst(got, &want)
+    });
+}
+
+#[test]
+fn end_effector_dag_matches_reference() {
+    // Pose against the reference; 𝒥 against the reference's generalized Jacobian rows of
+    // B(n+1); 𝒥̇ against a central finite difference of the reference 𝒥 along q + q̇·t.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    for model in robots() {
+        let kernels = build_kernels(&model);
+        let k = kernels.iter().find(|k| k.name == "end_effector").unwrap();
+        let n = model.n_arm();
+        let nv = 6 + n;
+        let obj = reference::object_index(&model);
+        let mut worst_all: f64 = 0.0;
+        for _ in 0..50 {
+            let (s, _) = random_state(&model, &mut rng);
             let value = |v: &Var| match v.group.as_str() {
+                "position" => s.base_position[v.index],
                 "euler" => s.base_euler[v.index],
                 "q" => s.joint_positions[v.index],
                 "v" => s.velocity[v.index],
-                "a" => a[v.index],
-                g => panic!("unexpected input {g}"),
+                g => panic!("{g}"),
             };
-            let got = eval(&outputs, &value);
-            let want = reference::inverse_dynamics(&model, &s, &a, false);
-            for k in 0..model.n_dof() {
-                worst = worst.max(rel(got[k], want[k]));
-            }
+            let got = k.with_graph(|| eval(&k.all_outputs(), &value));
+            let pose = reference::end_effector_pose(&model, &s);
+            let mut want: Vec<f64> = pose.translation.iter().copied().collect();
+            want.extend(pose.rotation.transpose().iter().copied());
+            let jac_at = |q: &DVector<f64>| {
+                let j = reference::generalized_jacobian(&model, q);
+                let mut out = vec![0.0; 6 * nv];
+                for r in 0..6 {
+                    for c in 0..nv {
+                        out[r * nv + c] = j[(6 * obj + r, c)];
+                    }
+                }
+                out
+            };
+            want.extend(jac_at(&s.joint_positions));
+            let h = 1e-6;
+            let qd = s.velocity.rows(6, s.joint_positions.len()).into_owned();
+            let (jp, jm) = (
+                jac_at(&(&s.joint_positions + &qd * h)),
+                jac_at(&(&s.joint_positions - &qd * h)),
+            );
+            let fd: Vec<f64> = jp
+                .iter()
+                .zip(&jm)
+                .map(|(p, m)| (p - m) / (2.0 * h))
+                .collect();
+            let exact = want.len();
+            worst_all = worst_all.max(worst(&got[..exact], &want));
+            // Finite differences: rotor speeds do not enter 𝒥 (rotor columns are omitted).
+            let fd_err = got[exact..]
+                .iter()
+                .zip(&fd)
+                .map(|(g, w)| (g - w).abs() / w.abs().max(1.0))
+                .fold(0.0, f64::max);
+            assert!(
+                fd_err < 1e-6,
+                "{}: 𝒥̇ vs finite differences {fd_err:e}",
+                model.name
+            );
         }
-        println!(
-            "{}: {} ops, worst {worst:.2e}",
-            model.name,
-            aerovdc::codegen::sym::op_counts(&outputs)
+        assert!(worst_all < 1e-12, "{}: {worst_all:e}", model.name);
+    }
+}
+
+#[test]
+fn euler_rates_dag_match_reference() {
+    let model = &robots()[0];
+    let kernels = build_kernels(model);
+    let k = kernels.iter().find(|k| k.name == "euler_rates").unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+    for _ in 0..200 {
+        let e = Vector3::new(
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-3.0..3.0),
         );
-        assert!(worst < 1e-12, "{}: {worst:e}", model.name);
+        let ed = Vector3::new(
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+        );
+        let value = |v: &Var| {
+            if v.group == "euler" {
+                e[v.index]
+            } else {
+                ed[v.index]
+            }
+        };
+        let got = k.with_graph(|| eval(&k.all_outputs(), &value));
+        let g = reference::euler_rate_matrix(&e).transpose();
+        let gi = reference::euler_rate_matrix_inverse(&e)
+            .unwrap()
+            .transpose();
+        let gd = reference::euler_rate_matrix_dot(&e, &ed).transpose();
+        let want: Vec<f64> = g
+            .iter()
+            .chain(gi.iter())
+            .chain(gd.iter())
+            .copied()
+            .collect();
+        assert!(worst(&got, &want) < 1e-12, "{e:?}: {}", worst(&got, &want));
     }
 }

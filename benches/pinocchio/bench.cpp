@@ -140,6 +140,7 @@ int main(int argc, char **argv) {
       continue;
     }
     Data data(model);
+    g_sink = 0.0;
     States s = make_states(model, seed);
 
     double rnea_ns = best_ns(iters, reps, [&](int k) {
@@ -155,6 +156,10 @@ int main(int argc, char **argv) {
       g_sink = g_sink + data.M(0, 0);
     });
 
+    if (!std::isfinite(g_sink)) {
+      std::fprintf(stderr, "bench: non-finite result for %s\n", path.c_str());
+      status = 1;
+    }
     std::printf(
         "{\"urdf\": \"%s\", \"name\": \"%s\", \"nq\": %d, \"nv\": %d, \"njoints\": %d, "
         "\"rnea_ns\": %.1f, \"aba_ns\": %.1f, \"crba_ns\": %.1f, \"iters\": %ld, \"reps\": %d, \"states\": %d}\n",

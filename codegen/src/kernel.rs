@@ -4,7 +4,7 @@
 //! variables are the DAG's `Var { group, index }` nodes and are read as `group[index]`; each
 //! output group is written element by element.
 
-use crate::sym::Expr;
+use crate::sym::{Expr, Snapshot};
 
 /// An input array of the generated function.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,6 +33,8 @@ pub struct Kernel {
     pub doc: String,
     pub inputs: Vec<Input>,
     pub outputs: Vec<Output>,
+    /// The DAG the outputs live in (set by [`Kernel::build`]).
+    pub graph: Option<Snapshot>,
 }
 
 impl Kernel {
@@ -42,6 +44,23 @@ impl Kernel {
             doc: doc.to_string(),
             inputs: Vec::new(),
             outputs: Vec::new(),
+            graph: None,
+        }
+    }
+
+    /// Builds a kernel in a fresh DAG and keeps a snapshot of it.
+    pub fn build(builder: impl FnOnce() -> Kernel) -> Kernel {
+        crate::sym::reset();
+        let mut k = builder();
+        k.graph = Some(crate::sym::snapshot());
+        k
+    }
+
+    /// Runs `f` with this kernel's DAG as the current graph (for evaluation and emission).
+    pub fn with_graph<R>(&self, f: impl FnOnce() -> R) -> R {
+        match &self.graph {
+            Some(g) => crate::sym::with_snapshot(g, f),
+            None => f(),
         }
     }
 

@@ -1,5 +1,6 @@
 //! aerovdc code generator: URDF front-end, robot model and (later) the symbolic compiler.
 
+pub mod emit;
 pub mod kernel;
 pub mod kernels;
 pub mod model;

@@ -102,10 +102,10 @@ fn value(e: Expr) -> TokenStream {
             let a = atom(a);
             quote!(-#a)
         }
-        Node::Sin(a) => call(quote!(libm::sin), a),
-        Node::Cos(a) => call(quote!(libm::cos), a),
-        Node::Sqrt(a) => call(quote!(libm::sqrt), a),
-        Node::Abs(a) => call(quote!(libm::fabs), a),
+        Node::Sin(a) => call(quote!(math::sin), a),
+        Node::Cos(a) => call(quote!(math::cos), a),
+        Node::Sqrt(a) => call(quote!(math::sqrt), a),
+        Node::Abs(a) => call(quote!(math::abs), a),
         Node::Sign(a) => call(quote!(sign), a),
         Node::Const(_) | Node::Var(_) => atom(e),
     }
@@ -116,10 +116,37 @@ fn call(f: TokenStream, a: Expr) -> TokenStream {
     quote!(#f(#a))
 }
 
-/// `#[doc = " line"]` attributes, one per line of `text`, so they print as `///` comments.
+/// Wraps each line of `text` at spaces to at most `width` characters (a longer word stays
+/// whole). Continuation lines keep the indent, plus two for a `- ` list item.
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let body = line.trim_start();
+        let indent = line.len() - body.len();
+        let hang = indent + if body.starts_with("- ") { 2 } else { 0 };
+        let mut current = line[..indent].to_string();
+        let mut has_word = false;
+        for word in body.split(' ').filter(|w| !w.is_empty()) {
+            if has_word && current.chars().count() + 1 + word.chars().count() > width {
+                out.push(std::mem::replace(&mut current, " ".repeat(hang)));
+                has_word = false;
+            }
+            if has_word {
+                current.push(' ');
+            }
+            current.push_str(word);
+            has_word = true;
+        }
+        out.push(if has_word { current } else { String::new() });
+    }
+    out
+}
+
+/// `#[doc = " line"]` attributes, one per line of `text` (wrapped at 96 columns), so they
+/// print as `///` comments.
 pub fn doc_lines(text: &str) -> TokenStream {
     let mut out = TokenStream::new();
-    for line in text.lines() {
+    for line in wrap(text, 96) {
         let line = if line.is_empty() {
             String::new()
         } else {
@@ -165,7 +192,10 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     let doc = doc_lines(&doc_text(kernel));
     let mut args = Vec::new();
     for i in &kernel.inputs {
-        let (n, len) = (format_ident!("{}", i.name), Literal::usize_unsuffixed(i.len));
+        let (n, len) = (
+            format_ident!("{}", i.name),
+            Literal::usize_unsuffixed(i.len),
+        );
         args.push(quote!(#n: &[f64; #len]));
     }
     for o in &kernel.outputs {

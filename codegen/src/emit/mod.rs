@@ -8,10 +8,12 @@
 //! The code is in the style of RobCoGen and wrenfold: straight-line single-assignment scalars
 //! (`let v123: f64 = v45 * v67;`), each `sin`/`cos` computed once, per-body blocks, a header with
 //! operation counts, inputs by `&[f64; N]` and outputs by `&mut [f64; M]`: no allocation and no
-//! matrix library. Transcendentals go through `libm`, so the code builds under `#![no_std]`.
+//! matrix library, no `std`: `sin`, `cos`, `sqrt` and `abs` are called as `math::sin(x)` …
+//! from the including module's `math` (`use super::math;`), which the host crate provides: std's
+//! functions on a host (`aerovdc::robots::math`), `libm`'s under `#![no_std]`.
 //!
-//! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }`: it
-//! holds only items and plain `//` comments.
+//! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }` of a
+//! module that has a `math` child: it holds only items and plain `//` comments.
 
 mod function;
 mod literal;
@@ -22,10 +24,10 @@ pub use literal::float_text;
 use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::sym::graph::var_info;
-use crate::sym::{node, op_counts, schedule, Node};
+use crate::sym::{node, op_counts, Node, OpCounts};
 use function::{kernel_tokens, uses_sign, Sections, SECTION_MARKER};
-use proc_macro2::TokenStream;
-use quote::quote;
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
 use std::collections::HashSet;
 use std::fmt::Write;
 
@@ -65,8 +67,20 @@ pub enum EmitError {
 
 /// Names the generated file defines itself, which arguments and kernels must not shadow.
 const RESERVED: &[&str] = &[
-    "sign", "libm", "f64", "NAME", "SOURCE", "N_ARM", "N_ROTORS", "N_DOF", "N_JOINTS",
-    "JOINT_NAMES", "KERNELS", SECTION_MARKER,
+    "sign",
+    "math",
+    "f64",
+    "NAME",
+    "SOURCE",
+    "N_ARM",
+    "N_ROTORS",
+    "N_DOF",
+    "N_JOINTS",
+    "JOINT_NAMES",
+    "KERNELS",
+    "run_kernel",
+    "run_by_name",
+    SECTION_MARKER,
 ];
 
 fn is_identifier(s: &str) -> bool {
@@ -81,6 +95,10 @@ fn is_node_name(s: &str) -> bool {
 /// Checks that a kernel can be emitted as valid Rust: identifiers, inputs read within bounds,
 /// finite constants.
 pub fn check_kernel(kernel: &Kernel) -> Result<(), EmitError> {
+    kernel.with_graph(|| check_in_graph(kernel))
+}
+
+fn check_in_graph(kernel: &Kernel) -> Result<(), EmitError> {
     let bad = |what: &'static str, name: &str| EmitError::BadIdentifier {
         kernel: kernel.name.clone(),
         what,
@@ -102,46 +120,44 @@ pub fn check_kernel(kernel: &Kernel) -> Result<(), EmitError> {
             });
         }
     }
-    let outputs = kernel.all_outputs();
-    let mut needed = schedule(&outputs);
-    needed.extend(outputs.iter().copied());
-    for e in needed {
-        let operands = match node(e) {
-            Node::Const(_) | Node::Var(_) => vec![e],
-            n => crate::sym::eval::children(&n),
-        };
-        for a in operands.into_iter().chain([e]) {
-            match node(a) {
-                Node::Const(bits) if !f64::from_bits(bits).is_finite() => {
-                    return Err(EmitError::NonFiniteConstant {
-                        kernel: kernel.name.clone(),
-                        value: f64::from_bits(bits),
-                    })
-                }
-                Node::Var(k) => {
-                    let v = var_info(k);
-                    let input = kernel.inputs.iter().find(|i| i.name == v.group);
-                    match input {
-                        None => {
-                            return Err(EmitError::UnknownInput {
-                                kernel: kernel.name.clone(),
-                                group: v.group,
-                                index: v.index,
-                            })
-                        }
-                        Some(i) if v.index >= i.len => {
-                            return Err(EmitError::IndexOutOfRange {
-                                kernel: kernel.name.clone(),
-                                group: v.group,
-                                index: v.index,
-                                len: i.len,
-                            })
-                        }
-                        Some(_) => {}
-                    }
-                }
-                _ => {}
+    // Every node the outputs reach (a superset of what is emitted).
+    let mut stack = kernel.all_outputs();
+    let mut seen_nodes = HashSet::new();
+    while let Some(e) = stack.pop() {
+        if !seen_nodes.insert(e) {
+            continue;
+        }
+        let n = node(e);
+        stack.extend(crate::sym::eval::children(&n));
+        match n {
+            Node::Const(bits) if !f64::from_bits(bits).is_finite() => {
+                return Err(EmitError::NonFiniteConstant {
+                    kernel: kernel.name.clone(),
+                    value: f64::from_bits(bits),
+                })
             }
+            Node::Var(k) => {
+                let v = var_info(k);
+                match kernel.inputs.iter().find(|i| i.name == v.group) {
+                    None => {
+                        return Err(EmitError::UnknownInput {
+                            kernel: kernel.name.clone(),
+                            group: v.group,
+                            index: v.index,
+                        })
+                    }
+                    Some(i) if v.index >= i.len => {
+                        return Err(EmitError::IndexOutOfRange {
+                            kernel: kernel.name.clone(),
+                            group: v.group,
+                            index: v.index,
+                            len: i.len,
+                        })
+                    }
+                    Some(_) => {}
+                }
+            }
+            _ => {}
         }
     }
     Ok(())
@@ -151,7 +167,25 @@ pub fn check_kernel(kernel: &Kernel) -> Result<(), EmitError> {
 /// in; [`emit_kernel_source`] and [`emit_robot`] turn them into comments. The kernel should
 /// pass [`check_kernel`]; otherwise the tokens may not compile.
 pub fn emit_kernel(kernel: &Kernel) -> TokenStream {
-    kernel_tokens(kernel, &mut Sections::default())
+    kernel.with_graph(|| kernel_tokens(kernel, &mut Sections::default()))
+}
+
+/// What a robot file needs of one kernel, computed inside the kernel's graph.
+struct Emitted {
+    tokens: TokenStream,
+    counts: OpCounts,
+    uses_sign: bool,
+}
+
+fn emit_in_graph(kernel: &Kernel, sections: &mut Sections) -> Result<Emitted, EmitError> {
+    kernel.with_graph(|| {
+        check_in_graph(kernel)?;
+        Ok(Emitted {
+            tokens: kernel_tokens(kernel, sections),
+            counts: op_counts(&kernel.all_outputs()),
+            uses_sign: uses_sign(kernel),
+        })
+    })
 }
 
 /// The private `sign` helper the kernels call for `Node::Sign` (no `std` needed).
@@ -168,6 +202,51 @@ fn sign_helper() -> TokenStream {
             } else {
                 0.0
             }
+        }
+    }
+}
+
+/// `run_kernel(name, inputs, outputs)`: calls a kernel by name on slices (for tests and
+/// benchmarks that go over every kernel; flight code calls the functions directly).
+fn dispatcher(kernels: &[Kernel]) -> TokenStream {
+    let arms = kernels.iter().map(|k| {
+        let f = format_ident!("{}", k.name);
+        let ins: Vec<_> = k
+            .inputs
+            .iter()
+            .map(|i| format_ident!("in_{}", i.name))
+            .collect();
+        let outs: Vec<_> = k
+            .outputs
+            .iter()
+            .map(|o| format_ident!("out_{}", o.name))
+            .collect();
+        let name = &k.name;
+        quote! {
+            #name => {
+                let [#(#ins),*] = inputs else { return None };
+                let [#(#outs),*] = outputs else { return None };
+                #f(#((*#ins).try_into().ok()?,)* #((&mut **#outs).try_into().ok()?),*);
+            }
+        }
+    });
+    quote! {
+        /// Runs the kernel called `name` on `inputs` and `outputs` given as slices, in the
+        /// order of its arguments. False when there is no such kernel or a slice count or
+        /// length does not match. For tests and benchmarks that go over every kernel; flight
+        /// code calls the functions directly.
+        #[allow(clippy::all, unused)]
+        pub fn run_kernel(name: &str, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> bool {
+            run_by_name(name, inputs, outputs).is_some()
+        }
+
+        #[allow(clippy::all, unused)]
+        fn run_by_name(name: &str, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Option<()> {
+            match name {
+                #(#arms)*
+                _ => return None,
+            }
+            Some(())
         }
     }
 }
@@ -209,29 +288,26 @@ fn format(tokens: TokenStream, sections: &Sections) -> Result<String, EmitError>
 /// One kernel as formatted source: its function (with section comments) and, if it needs it,
 /// the `sign` helper. What `aerovdc gen --kernel NAME` prints.
 pub fn emit_kernel_source(kernel: &Kernel) -> Result<String, EmitError> {
-    check_kernel(kernel)?;
     let mut sections = Sections::default();
-    let mut tokens = kernel_tokens(kernel, &mut sections);
-    if uses_sign(kernel) {
+    let e = emit_in_graph(kernel, &mut sections)?;
+    let mut tokens = e.tokens;
+    if e.uses_sign {
         tokens.extend(sign_helper());
     }
     let mut s = String::new();
-    let _ = writeln!(s, "// Kernel `{}`: {}", kernel.name, op_counts(&kernel.all_outputs()));
+    let _ = writeln!(s, "// Kernel `{}`: {}", kernel.name, e.counts);
     s.push('\n');
     s.push_str(&format(tokens, &sections)?);
     Ok(s)
 }
 
-/// `(name, total op count)` of each kernel, in order.
-pub fn kernel_costs(kernels: &[Kernel]) -> Vec<(String, usize)> {
-    kernels
-        .iter()
-        .map(|k| (k.name.clone(), op_counts(&k.all_outputs()).total()))
-        .collect()
+/// The operation counts of a kernel's emitted code.
+pub fn kernel_counts(kernel: &Kernel) -> OpCounts {
+    kernel.with_graph(|| op_counts(&kernel.all_outputs()))
 }
 
 /// The header comment block of a robot file.
-fn header(model: &Model, kernels: &[Kernel]) -> String {
+fn header(model: &Model, kernels: &[(&Kernel, OpCounts)]) -> String {
     let mut h = String::new();
     let source = model.source.display();
     let _ = writeln!(
@@ -248,44 +324,54 @@ fn header(model: &Model, kernels: &[Kernel]) -> String {
         model.n_dof()
     );
     let joints: Vec<&str> = model.joint_names().collect();
-    let _ = writeln!(h, "// Joints: {}", joints.join(", "));
+    for line in function::wrap(&format!("Joints: {}", joints.join(", ")), 96) {
+        let _ = writeln!(h, "// {line}");
+    }
     let _ = writeln!(h, "//");
     let _ = writeln!(h, "// Kernels:");
-    let mut total = crate::sym::OpCounts::default();
-    for k in kernels {
-        let counts = op_counts(&k.all_outputs());
+    let mut total = OpCounts::default();
+    for &(k, counts) in kernels {
         total += counts;
         let _ = writeln!(h, "//");
-        let _ = writeln!(h, "// - {}: {}", k.name, counts);
-        for line in k.doc.lines() {
-            let _ = writeln!(h, "//     {line}").map(|_| ());
+        for line in function::wrap(&format!("- {}: {}", k.name, counts), 96) {
+            let _ = writeln!(h, "// {line}");
+        }
+        for line in function::wrap(&k.doc, 92) {
+            let _ = writeln!(h, "//     {line}");
         }
     }
     let _ = writeln!(h, "//");
-    let _ = writeln!(h, "// All kernels: {total}");
+    for line in function::wrap(&format!("All kernels: {total}"), 96) {
+        let _ = writeln!(h, "// {line}");
+    }
     // Lines holding only `//` and spaces are trimmed so the file has no trailing whitespace.
-    h.lines()
-        .map(|l| l.trim_end().to_string() + "\n")
-        .collect()
+    h.lines().map(|l| l.trim_end().to_string() + "\n").collect()
 }
 
 /// The complete source of one robot's generated module: header comment, constants, one
 /// function per kernel, helpers. Meant to be `include!`d inside `pub mod NAME { … }`.
 pub fn emit_robot(model: &Model, kernels: &[Kernel]) -> Result<String, EmitError> {
     let mut names = HashSet::new();
+    let mut sections = Sections::default();
+    let mut emitted = Vec::new();
     for k in kernels {
-        check_kernel(k)?;
         if !names.insert(k.name.as_str()) {
             return Err(EmitError::DuplicateKernel(k.name.clone()));
         }
+        emitted.push(emit_in_graph(k, &mut sections)?);
     }
     let name = &model.name;
     let source = model.source.display().to_string();
-    let (n, m, nd) = (model.n_arm(), model.n_rotors(), model.n_dof());
+    let [n, m, nd] =
+        [model.n_arm(), model.n_rotors(), model.n_dof()].map(Literal::usize_unsuffixed);
     let joints: Vec<&str> = model.joint_names().collect();
-    let costs = kernel_costs(kernels);
-    let cost_items = costs.iter().map(|(k, c)| quote!((#k, #c)));
+    let cost_items = kernels.iter().zip(&emitted).map(|(k, e)| {
+        let (k, c) = (&k.name, Literal::usize_unsuffixed(e.counts.total()));
+        quote!((#k, #c))
+    });
     let mut tokens = quote! {
+        #[allow(unused_imports)]
+        use super::math;
         /// URDF `<robot name>`.
         pub const NAME: &str = #name;
         /// The URDF file these kernels were generated from.
@@ -303,17 +389,65 @@ pub fn emit_robot(model: &Model, kernels: &[Kernel]) -> Result<String, EmitError
         /// Each kernel and its total operation count.
         pub const KERNELS: &[(&str, usize)] = &[#(#cost_items),*];
     };
-    let mut sections = Sections::default();
-    for k in kernels {
-        tokens.extend(kernel_tokens(k, &mut sections));
+    for e in &emitted {
+        tokens.extend(e.tokens.clone());
     }
-    if kernels.iter().any(uses_sign) {
+    tokens.extend(dispatcher(kernels));
+    if emitted.iter().any(|e| e.uses_sign) {
         tokens.extend(sign_helper());
     }
     let body = format(tokens, &sections)?;
-    let text = header(model, kernels) + "\n" + &body;
+    let counted: Vec<(&Kernel, OpCounts)> = kernels
+        .iter()
+        .zip(emitted.iter().map(|e| e.counts))
+        .collect();
+    let text = header(model, &counted) + "\n" + &body;
     syn::parse_file(&text).map_err(|e| EmitError::Syntax(e.to_string()))?;
     Ok(text)
+}
+
+/// Whether `name` (a URDF file stem) can name a robot module: a Rust identifier, not a
+/// keyword, not `ALL`.
+pub fn is_module_name(name: &str) -> bool {
+    name != "ALL" && syn::parse_str::<syn::Ident>(name).is_ok()
+}
+
+/// The index of the generated robots, included by the root crate's `src/robots.rs`:
+/// `pub mod NAME { include!(…/robots/NAME.rs) }` for each name, and `pub const ALL`.
+/// `names` must pass [`is_module_name`]; each `NAME.rs` sits in `$OUT_DIR/robots/`.
+pub fn emit_index(names: &[&str]) -> String {
+    let mut s =
+        String::from("// Generated by aerovdc's build.rs from robots/*.urdf — do not edit.\n\n");
+    for name in names {
+        let _ = writeln!(
+            s,
+            "/// The generated kernels of `robots/{name}.urdf` (see the header of the file).\n\
+             pub mod {name} {{\n    \
+             include!(concat!(env!(\"OUT_DIR\"), \"/robots/{name}.rs\"));\n}}\n"
+        );
+    }
+    let list: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+    let _ = writeln!(
+        s,
+        "/// The module name (URDF file stem) of every generated robot, sorted.\n\
+         pub const ALL: &[&str] = &[{}];\n",
+        list.join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "/// Runs kernel `kernel` of robot `robot` on slices (see each robot's `run_kernel`).\n\
+         /// False for an unknown robot or kernel, or mismatched slices.\n\
+         pub fn run_kernel(\n    robot: &str,\n    kernel: &str,\n    inputs: &[&[f64]],\n    \
+         outputs: &mut [&mut [f64]],\n) -> bool {{\n    match robot {{"
+    );
+    for name in names {
+        let _ = writeln!(
+            s,
+            "        {name:?} => {name}::run_kernel(kernel, inputs, outputs),"
+        );
+    }
+    s.push_str("        _ => false,\n    }\n}\n");
+    s
 }
 
 #[cfg(test)]

@@ -81,21 +81,24 @@ pub fn generalized_force(bodies: &[ChainBody], f: &[Spatial], n_dof: usize) -> V
     out
 }
 
-pub fn kernel(model: &Model) -> Kernel {
-    let n_dof = model.n_dof();
+/// The recursive Newton–Euler pass over the rotor-body chain for given symbolic base twist
+/// and rate, joint rates `qd(col)` and accelerations `qdd(col)` (columns of 𝒱), with or
+/// without gravity: the generalized force of (3.31)–(3.32).
+pub fn rnea(
+    model: &Model,
+    base_v: Spatial,
+    base_a: Spatial,
+    qd: &dyn Fn(usize) -> Expr,
+    qdd: &dyn Fn(usize) -> Expr,
+    gravity: bool,
+) -> Vec<Expr> {
     let bodies = bodies(model, true);
-    section("Base 'gravity'");
-    let g = gravity_in_base();
-    let base_v = Spatial::from_slice(&(0..6).map(|k| var(inputs::V, k)).collect::<Vec<_>>());
-    let mut base_a = Spatial::from_slice(&(0..6).map(|k| var(inputs::A, k)).collect::<Vec<_>>());
-    base_a.lin = add(&base_a.lin, &g);
-    let (twists, rates) = propagate(
-        &bodies,
-        base_v,
-        Some(base_a),
-        &|c| var(inputs::V, c),
-        &|c| var(inputs::A, c),
-    );
+    let mut base_a = base_a;
+    if gravity {
+        section("Base 'gravity'");
+        base_a.lin = add(&base_a.lin, &gravity_in_base());
+    }
+    let (twists, rates) = propagate(&bodies, base_v, Some(base_a), qd, qdd);
     let net: Vec<Spatial> = bodies
         .iter()
         .enumerate()
@@ -106,7 +109,23 @@ pub fn kernel(model: &Model) -> Kernel {
         .collect();
     let f = backward(&bodies, net);
     section("Generalized force (3.31)-(3.32)");
-    let tau = generalized_force(&bodies, &f, n_dof);
+    generalized_force(&bodies, &f, model.n_dof())
+}
+
+/// The base twist (or rate) as the first six entries of an input group.
+pub fn base_spatial(group: &str) -> Spatial {
+    Spatial::from_slice(&(0..6).map(|k| var(group, k)).collect::<Vec<_>>())
+}
+
+pub fn kernel(model: &Model) -> Kernel {
+    let tau = rnea(
+        model,
+        base_spatial(inputs::V),
+        base_spatial(inputs::A),
+        &|c| var(inputs::V, c),
+        &|c| var(inputs::A, c),
+        true,
+    );
     Kernel::new(
         "inverse_dynamics",
         "Rigid-body inverse dynamics, rotors as bodies, no aerodynamics: forward propagation \
@@ -124,10 +143,10 @@ pub fn kernel(model: &Model) -> Kernel {
     )
     .input(
         inputs::V,
-        n_dof,
+        model.n_dof(),
         "generalized velocity [V_B0; q̇_m; q̇_p] (3.10), V_B0 in B0",
     )
-    .input(inputs::A, n_dof, "its time derivative (3.17)")
+    .input(inputs::A, model.n_dof(), "its time derivative (3.17)")
     .output(
         "tau",
         tau,

@@ -2,15 +2,46 @@
 //! builds symbolic outputs in the DAG of [`crate::sym`]; [`crate::emit`] turns them into Rust.
 
 pub mod chain;
+pub mod constraints;
+pub mod dynamics;
 pub mod inverse_dynamics;
+pub mod kinematics;
+pub mod regressor;
 pub mod spatial;
+pub mod vdc;
 
 use crate::kernel::Kernel;
 use crate::model::Model;
 
-/// Every kernel of a robot, built in one fresh DAG (so they share nothing by accident but the
-/// constants of the model).
+/// Every kernel of a robot, built in one fresh DAG that stays the thread's current graph (the
+/// emitter reads it) and that each kernel also keeps as its snapshot.
 pub fn build_kernels(model: &Model) -> Vec<Kernel> {
+    let builders: Vec<fn(&Model) -> Kernel> = vec![
+        inverse_dynamics::kernel,
+        dynamics::mass_matrix,
+        dynamics::bias_forces,
+        dynamics::rotor_aero_forces,
+        kinematics::transforms,
+        kinematics::twists,
+        kinematics::twists_lumped,
+        kinematics::end_effector,
+        kinematics::euler_rates,
+        kinematics::allocation,
+        vdc::motion_kernel,
+        vdc::rotor_motion_kernel,
+        regressor::kernel,
+        regressor::rotor_kernel,
+        vdc::kernel,
+        vdc::rotor_kernel,
+        constraints::kernel,
+        constraints::full_kernel,
+        constraints::rotor_kernel,
+    ];
     crate::sym::reset();
-    vec![inverse_dynamics::kernel(model)]
+    let mut kernels: Vec<Kernel> = builders.into_iter().map(|b| b(model)).collect();
+    let graph = crate::sym::snapshot();
+    for k in &mut kernels {
+        k.graph = Some(graph.clone());
+    }
+    kernels
 }

@@ -42,7 +42,7 @@ pub enum Node {
     Sign(Expr),
 }
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct Graph {
     pub(crate) nodes: Vec<Node>,
     /// Section (per-body block) label of each node: the label current when it was created.
@@ -65,6 +65,37 @@ impl Graph {
             ..Default::default()
         }
     }
+}
+
+/// A frozen copy of a graph, kept by a kernel so that its handles stay valid after the
+/// thread's graph is reset for the next kernel.
+#[derive(Clone)]
+pub struct Snapshot(std::rc::Rc<Graph>);
+
+impl std::fmt::Debug for Snapshot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Snapshot({} nodes)", self.0.nodes.len())
+    }
+}
+
+impl PartialEq for Snapshot {
+    fn eq(&self, other: &Self) -> bool {
+        std::rc::Rc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// Freezes the current graph.
+pub fn snapshot() -> Snapshot {
+    GRAPH.with(|g| Snapshot(std::rc::Rc::new(g.borrow().clone())))
+}
+
+/// Runs `f` with `snapshot` as the thread's graph (new nodes `f` creates are discarded), then
+/// restores the previous graph.
+pub fn with_snapshot<R>(snapshot: &Snapshot, f: impl FnOnce() -> R) -> R {
+    let saved = GRAPH.with(|g| std::mem::replace(&mut *g.borrow_mut(), (*snapshot.0).clone()));
+    let out = f();
+    GRAPH.with(|g| *g.borrow_mut() = saved);
+    out
 }
 
 /// Starts a new, empty graph on this thread. Handles from the old graph become invalid.

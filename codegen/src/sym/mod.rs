@@ -18,7 +18,10 @@ pub mod ops;
 pub use count::{op_counts, schedule, OpCounts};
 pub use diff::{partial, partials, time_derivatives};
 pub use eval::eval;
-pub use graph::{as_const, constant, len, node, reset, section, var, Expr, Node, Var};
+pub use graph::{
+    as_const, constant, len, node, reset, section, snapshot, var, with_snapshot, Expr, Node,
+    Snapshot, Var,
+};
 pub use ops::sum;
 
 #[cfg(test)]

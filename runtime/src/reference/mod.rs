@@ -7,7 +7,9 @@
 //! - [`euler`]: G(E) (3.16), its inverse and derivative;
 //! - [`rigid_body`]: M_α, C_α(ω), G_α (3.21) and the hand-typed regressor Y (3.22);
 //! - [`inverse_dynamics`]: the backward recursion (3.23)–(3.32);
-//! - [`forward_dynamics`]: 𝓜 (3.37) and the Cholesky solve of (3.36).
+//! - [`forward_dynamics`]: 𝓜 (3.37) and the Cholesky solve of (3.36);
+//! - [`vdc_terms`]: VDC's required motion, Y·θ̂ and Yᵀ·s, required-force recursion (6.18),
+//!   (8.4) and constraint matrices (6.26), (8.11).
 
 pub mod bodies;
 pub mod error;
@@ -16,6 +18,7 @@ pub mod forward_dynamics;
 pub mod inverse_dynamics;
 pub mod kinematics;
 pub mod rigid_body;
+pub mod vdc_terms;
 
 pub use bodies::{bodies, object_index, rotor_index, Attachment, BodyKind, BodySpec};
 pub use error::ReferenceError;
@@ -31,4 +34,9 @@ pub use kinematics::{
 };
 pub use rigid_body::{
     coriolis_matrix, gravity_wrench, mass_matrix, net_wrench, regressor, theta, Regressor,
+};
+pub use vdc_terms::{
+    base_transformation, body_twists, constraint_matrices, jacobians, mass_matrix_of_theta,
+    regressor_product, regressor_transpose_product, required_twist_rates,
+    required_wrench_recursion, Chain,
 };

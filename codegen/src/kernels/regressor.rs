@@ -1,0 +1,274 @@
+//! The per-body regressor of VDC: `Y_α(ω, V_r, V̇_r, g_α)·θ_α = M_α·V̇_r + C_α(ω)·V_r + G_α`
+//! (3.22), (4.2), and the two products every control cycle needs, `Y_α·θ̂_α` of the local control
+//! law (4.1), (6.16) and `Y_αᵀ·s_α` with `s_α = V_α^(r) − V_α` of the adaptation law (4.3), (6.17).
+//!
+//! Y is not typed in. The right-hand side is written with the conventions' M and C as a
+//! function that is *linear in θ* (below), and Y is its Jacobian with respect to θ, obtained by
+//! [`crate::sym::partials`]; the DAG folds the zero entries of Y.
+//!
+//! ## M and C written in θ
+//!
+//! With `c = m·r = (θ2, θ3, θ4)`, `P = m·r·rᵀ` (so `tr P = θ5 + θ6 + θ7`) and the inertia about
+//! the frame origin `I_o = Ic − m·S(r)S(r) = Ic + tr(P)·I − P`:
+//!
+//! ```text
+//! I_o(θ) = [[θ11 + θ6 + θ7, −θ8,           −θ9          ],
+//!           [−θ8,           θ12 + θ5 + θ7, −θ10         ],
+//!           [−θ9,           −θ10,          θ13 + θ5 + θ6]]
+//! M(θ)    = [[θ1·I, −S(c)], [S(c), I_o(θ)]]
+//! ```
+//!
+//! For C, the identity `m·S(r)S(ω)S(r) = S(ω)P + P·S(ω) − tr(P)·S(ω)` (P = m·r·rᵀ) turns the
+//! lower-right block `S(ω)Ic + Ic·S(ω) − m·S(r)S(ω)S(r)` into `S(ω)·I_o + I_o·S(ω) − tr(P)·S(ω)`:
+//!
+//! ```text
+//! C(θ, ω) = [[θ1·S(ω),  −S(ω)S(c)                            ],
+//!            [S(c)S(ω),  S(ω)·I_o + I_o·S(ω) − tr(P)·S(ω)     ]]
+//! ```
+//!
+//! which is linear in θ and still skew-symmetric. Off-diagonal inertia enters only through
+//! `m·ri·rj − Ic_ij` (θ8..θ10), as the conventions' parameter vector requires. With
+//! `a = V̇_r + [g_α; 0]`, `u = V_r = [u_v; w]`, `h = a_v + ω × u_v`, `z = ω × w`:
+//!
+//! ```text
+//! f = θ1·h + a_ω × c + ω × (w × c)
+//! n = c × h + I_o·(a_ω + z) + ω × (I_o·w) − tr(P)·z
+//! ```
+//!
+//! The test `dag_parity_vdc` checks `Y·θ` against the hand-typed regressor of the reference.
+
+use super::chain::{bodies, inputs, ChainBody};
+use super::inverse_dynamics::gravity_in_base;
+use super::spatial::{add, cross, scale, Spatial, M3, V3};
+use crate::kernel::Kernel;
+use crate::model::{Model, N_THETA};
+use crate::sym::{constant, partials, section, sum, var, Expr};
+
+/// Input and output names of the regressor-product kernels.
+pub mod names {
+    /// Measured twists `V_α` of the kernel's bodies, 6 per body (`[v; ω]` in α).
+    pub const TWISTS: &str = "v_body";
+    /// Required twists `V_α^(r)`, 6 per body.
+    pub const REQUIRED_TWISTS: &str = "vr_body";
+    /// Required twist rates `V̇_α^(r)` (without gravity), 6 per body.
+    pub const REQUIRED_RATES: &str = "ar_body";
+    /// Parameter estimates `θ̂_α`, 13 per body, conventions' order.
+    pub const THETA: &str = "theta";
+    /// Output `Y_α·θ̂_α`, 6 per body.
+    pub const Y_THETA: &str = "y_theta";
+    /// Output `Y_αᵀ·(V_α^(r) − V_α)`, 13 per body.
+    pub const YT_S: &str = "yt_s";
+}
+
+/// The 13 entries of θ (or θ̂) of one body as expressions.
+pub type Theta = [Expr; N_THETA];
+
+/// Y as 6 rows of 13 entries.
+pub type RegressorRows = [[Expr; N_THETA]; 6];
+
+/// θ̂ of body `body` in a flat input `group` (13 per body).
+pub fn theta_vars(group: &str, body: usize) -> Theta {
+    std::array::from_fn(|i| var(group, N_THETA * body + i))
+}
+
+/// `I_o(θ)`, the rotational inertia about the frame origin, linear in θ (module doc).
+pub fn inertia_about_origin(t: &Theta) -> M3 {
+    [
+        [t[10] + t[5] + t[6], -t[7], -t[8]],
+        [-t[7], t[11] + t[4] + t[6], -t[9]],
+        [-t[8], -t[9], t[12] + t[4] + t[5]],
+    ]
+}
+
+fn mat_vec(m: &M3, v: &V3) -> V3 {
+    super::spatial::mat_vec(m, v)
+}
+
+/// `M(θ)·(V̇_r + [g_α; 0]) + C(θ, ω)·V_r` (= `Y·θ`, (3.22)), linear in θ. `rate_with_gravity`
+/// is `V̇_r` with `g_α` added to its linear part; `omega` is the measured angular velocity.
+pub fn dynamics(t: &Theta, omega: &V3, required: &Spatial, rate_with_gravity: &Spatial) -> Spatial {
+    let c = [t[1], t[2], t[3]];
+    let trace_p = t[4] + t[5] + t[6];
+    let i_o = inertia_about_origin(t);
+    let (a_v, a_w) = (&rate_with_gravity.lin, &rate_with_gravity.ang);
+    let (u_v, w) = (&required.lin, &required.ang);
+    let h = add(a_v, &cross(omega, u_v));
+    let z = cross(omega, w);
+    let lin = add(
+        &add(&scale(t[0], &h), &cross(a_w, &c)),
+        &cross(omega, &cross(w, &c)),
+    );
+    let ang = add(
+        &add(&cross(&c, &h), &mat_vec(&i_o, &add(a_w, &z))),
+        &add(&cross(omega, &mat_vec(&i_o, w)), &scale(-trace_p, &z)),
+    );
+    Spatial { lin, ang }
+}
+
+/// `Y = ∂(Y·θ)/∂θ` of an expression `y_theta` linear in the variables `theta`.
+pub fn regressor_of(y_theta: &Spatial, theta: &Theta) -> RegressorRows {
+    let rows = y_theta.to_vec();
+    let mut y = [[constant(0.0); N_THETA]; 6];
+    for (k, &t) in theta.iter().enumerate() {
+        for (i, d) in partials(&rows, t).into_iter().enumerate() {
+            y[i][k] = d;
+        }
+    }
+    y
+}
+
+/// `Y·θ̂`, 6 entries, summing only the non-zero entries of Y (zeros are folded).
+pub fn times(y: &RegressorRows, theta: &Theta) -> Spatial {
+    let rows: Vec<Expr> = (0..6)
+        .map(|i| sum((0..N_THETA).map(|k| y[i][k] * theta[k])))
+        .collect();
+    Spatial::from_slice(&rows)
+}
+
+/// `Yᵀ·s`, 13 entries, summing only the non-zero entries of Y (zeros are folded).
+pub fn transpose_times(y: &RegressorRows, s: &Spatial) -> [Expr; N_THETA] {
+    let s = s.to_vec();
+    std::array::from_fn(|k| sum((0..6).map(|i| y[i][k] * s[i])))
+}
+
+/// `g_α` for every body, by `g_child = Rᵀ·g_parent` from `g_B0` (pointing up, conventions).
+pub fn gravity_in_bodies(bodies: &[ChainBody], g_base: V3) -> Vec<V3> {
+    let mut g = vec![g_base];
+    for b in &bodies[1..] {
+        section(b.label("gravity g_α"));
+        let parent = b.parent.expect("only the base has no parent");
+        let u = b
+            .transform
+            .as_ref()
+            .expect("non-base bodies have a transform");
+        let gc = u.to_child(&g[parent]);
+        g.push(gc);
+    }
+    g
+}
+
+/// `(Y_α·θ̂_α, Y_αᵀ·s_α)` of one body from its measured twist, required twist and required
+/// rate (gravity already added to the rate's linear part). Both products are sums over the 42
+/// structurally non-zero entries of Y, which they share: about 210 operations per body, against
+/// about 240 when `Y·θ̂` is evaluated as [`dynamics`] directly.
+pub fn products(
+    theta: &Theta,
+    twist: &Spatial,
+    required: &Spatial,
+    rate_with_gravity: &Spatial,
+) -> (Spatial, [Expr; N_THETA]) {
+    let y = regressor_of(
+        &dynamics(theta, &twist.ang, required, rate_with_gravity),
+        theta,
+    );
+    let s = Spatial {
+        lin: super::spatial::sub(&required.lin, &twist.lin),
+        ang: super::spatial::sub(&required.ang, &twist.ang),
+    };
+    (times(&y, theta), transpose_times(&y, &s))
+}
+
+fn spatial_input(group: &str, slot: usize) -> Spatial {
+    Spatial::from_slice(&(0..6).map(|i| var(group, 6 * slot + i)).collect::<Vec<_>>())
+}
+
+/// The kernel over `chain[range]`; body `k` of the range is slot `k − range.start` of the flat
+/// per-body inputs.
+fn products_kernel(
+    model: &Model,
+    chain: &[ChainBody],
+    range: std::ops::Range<usize>,
+    name: &str,
+    doc: &str,
+) -> Kernel {
+    section("Base 'gravity'");
+    let g = gravity_in_bodies(chain, gravity_in_base());
+    let count = range.len();
+    let mut y_theta = Vec::with_capacity(6 * count);
+    let mut yt_s = Vec::with_capacity(N_THETA * count);
+    for (slot, k) in range.enumerate() {
+        section(chain[k].label("regressor (3.22), (4.1), (4.3)"));
+        let twist = spatial_input(names::TWISTS, slot);
+        let required = spatial_input(names::REQUIRED_TWISTS, slot);
+        let mut rate = spatial_input(names::REQUIRED_RATES, slot);
+        rate.lin = add(&rate.lin, &g[k]);
+        let theta = theta_vars(names::THETA, slot);
+        let (yt, ys) = products(&theta, &twist, &required, &rate);
+        y_theta.extend(yt.to_vec());
+        yt_s.extend(ys);
+    }
+    Kernel::new(name, doc)
+        .input(
+            inputs::EULER,
+            3,
+            "base Euler angles [roll, pitch, yaw] (rad), for g_α",
+        )
+        .input(
+            inputs::Q,
+            model.n_arm() + model.n_rotors(),
+            "joint positions [q_m; q_p] (rad or m), for g_α",
+        )
+        .input(
+            names::TWISTS,
+            6 * count,
+            "measured twists V_α = [v; ω] in α, 6 per body",
+        )
+        .input(
+            names::REQUIRED_TWISTS,
+            6 * count,
+            "required twists V_α^(r), 6 per body",
+        )
+        .input(
+            names::REQUIRED_RATES,
+            6 * count,
+            "required twist rates dV_α^(r)/dt (no gravity: g_α is added inside), 6 per body",
+        )
+        .input(
+            names::THETA,
+            N_THETA * count,
+            "parameter estimates θ̂_α, 13 per body, conventions' order",
+        )
+        .output(
+            names::Y_THETA,
+            y_theta,
+            "Y_α·θ̂_α = M̂_α·dV_α^(r)/dt + Ĉ_α(ω_α)·V_α^(r) + Ĝ_α (4.2), 6 per body",
+        )
+        .output(
+            names::YT_S,
+            yt_s,
+            "Y_αᵀ·(V_α^(r) − V_α), the adaptation driver of (4.3), 13 per body",
+        )
+}
+
+/// `regressor_products`: the chain bodies B0, B1..Bn, B(n+1) (slots 0..n+2). Y does not depend
+/// on the inertia, so the same kernel serves the lumped base of chapters 6–7 and the bare base of
+/// chapter 8: only θ̂_B0 differs.
+pub fn kernel(model: &Model) -> Kernel {
+    let chain = bodies(model, false);
+    let n = chain.len();
+    products_kernel(
+        model,
+        &chain,
+        0..n,
+        "regressor_products",
+        "Per-body regressor products of the chain B0, B1..Bn, B(n+1): Y_α·θ̂_α of (4.1), (4.2), \
+         (6.15)-(6.16) and Y_αᵀ·(V_α^(r) − V_α) of (4.3), (6.17); Y_α of (3.22) by symbolic \
+         differentiation; g_α from the Euler angles and q_m.",
+    )
+}
+
+/// `regressor_products_rotors`: the rotors P1..Pm of chapter 8 (slots 0..m).
+pub fn rotor_kernel(model: &Model) -> Kernel {
+    let all = bodies(model, true);
+    let first = model.n_arm() + 2;
+    let n = all.len();
+    products_kernel(
+        model,
+        &all,
+        first..n,
+        "regressor_products_rotors",
+        "Per-body regressor products of the rotors P1..Pm (chapter 8, (8.2)-(8.5)): Y_α·θ̂_α of \
+         (4.1), (4.2) and Y_αᵀ·(V_α^(r) − V_α) of (4.3); Y_α of (3.22) by symbolic \
+         differentiation; g_α from the Euler angles and q_p.",
+    )
+}

@@ -1,0 +1,507 @@
+//! The VDC kernels (required motion, regressor products, required-force recursion, constraint
+//! matrices), evaluated by the DAG interpreter, against their reference twins
+//! (`reference::vdc_terms`) on random states of every robot; plus consistency checks that tie
+//! them to the reference inverse dynamics and to each other.
+
+use aerovdc::codegen::kernel::Kernel;
+use aerovdc::codegen::kernels::build_kernels;
+use aerovdc::codegen::kernels::chain::lumped_base_inertia;
+use aerovdc::codegen::model::{Inertia, N_THETA};
+use aerovdc::codegen::sym::{eval, op_counts, Var};
+use aerovdc::codegen::{load_model, Model};
+use aerovdc::runtime::reference::{self, Chain};
+use aerovdc::runtime::State;
+use nalgebra::{DVector, Vector3, Vector6};
+use rand::{Rng, SeedableRng};
+use std::collections::HashMap;
+
+const STATES: usize = 200;
+const TOL: f64 = 1e-12;
+
+fn robots() -> Vec<Model> {
+    let mut paths: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/robots"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "urdf"))
+        .collect();
+    paths.sort();
+    paths.iter().map(|p| load_model(p).unwrap()).collect()
+}
+
+/// One random controller situation: measured state, 𝒱̇, required 𝒱^(r) and 𝒱̇^(r), estimates,
+/// gains, rotor speeds and required net wrenches, over all N_b bodies / N_d entries (the
+/// lumped chain reads the leading parts).
+#[derive(Clone)]
+struct Case {
+    s: State,
+    a: DVector<f64>,
+    vr: DVector<f64>,
+    dvr: DVector<f64>,
+    theta: Vec<[f64; N_THETA]>,
+    gains: Vec<Vector6<f64>>,
+    rotor_speed: DVector<f64>,
+    f_star: Vec<Vector6<f64>>,
+}
+
+fn body_inertias(model: &Model) -> Vec<Inertia> {
+    let mut out = vec![model.base.inertia];
+    out.extend(model.arm.iter().map(|l| l.body.inertia));
+    out.push(model.end_effector.object);
+    out.extend(model.rotors.iter().map(|r| r.body.inertia));
+    out
+}
+
+/// Attitude within ±1.2 rad, rotors at hundreds of rad/s, θ̂ = θ perturbed by ±30 % and
+/// offset, required motion = measured motion plus noise.
+fn random_case(model: &Model, rng: &mut impl Rng) -> Case {
+    let n = model.n_arm();
+    let nd = model.n_dof();
+    let mut s = State::rest(model);
+    s.base_position = Vector3::from_fn(|_, _| rng.random_range(-2.0..2.0));
+    s.base_euler = Vector3::new(
+        rng.random_range(-1.2..1.2),
+        rng.random_range(-1.2..1.2),
+        rng.random_range(-3.1..3.1),
+    );
+    for j in 0..s.joint_positions.len() {
+        s.joint_positions[j] = rng.random_range(-3.0..3.0);
+    }
+    let mut a = DVector::zeros(nd);
+    let mut vr = DVector::zeros(nd);
+    let mut dvr = DVector::zeros(nd);
+    for k in 0..nd {
+        let rotor = k >= 6 + n;
+        let (v, acc) = if rotor { (800.0, 2000.0) } else { (2.0, 5.0) };
+        s.velocity[k] = rng.random_range(-v..v);
+        a[k] = rng.random_range(-acc..acc);
+        vr[k] = s.velocity[k] + rng.random_range(-0.1 * v..0.1 * v);
+        dvr[k] = rng.random_range(-acc..acc);
+    }
+    let theta = body_inertias(model)
+        .iter()
+        .map(|b| {
+            let t = b.theta();
+            std::array::from_fn(|i| {
+                t[i] * rng.random_range(0.7..1.3) + rng.random_range(-0.01..0.01)
+            })
+        })
+        .collect();
+    let gains = (0..model.n_bodies())
+        .map(|_| Vector6::from_fn(|_, _| rng.random_range(0.0..50.0)))
+        .collect();
+    let rotor_speed = DVector::from_fn(model.n_rotors(), |_, _| rng.random_range(-800.0..800.0));
+    let f_star = (0..model.n_bodies())
+        .map(|_| Vector6::from_fn(|_, _| rng.random_range(-20.0..20.0)))
+        .collect();
+    Case {
+        s,
+        a,
+        vr,
+        dvr,
+        theta,
+        gains,
+        rotor_speed,
+        f_star,
+    }
+}
+
+fn cases(model: &Model, seed: u64) -> Vec<Case> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    (0..STATES).map(|_| random_case(model, &mut rng)).collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1.0)
+}
+
+fn worst(got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len());
+    got.iter()
+        .zip(want)
+        .map(|(g, w)| rel(*g, *w))
+        .fold(0.0, f64::max)
+}
+
+fn flat6(xs: &[Vector6<f64>]) -> Vec<f64> {
+    xs.iter().flat_map(|x| x.iter().copied()).collect()
+}
+
+/// Input arrays by name.
+type Inputs = HashMap<&'static str, Vec<f64>>;
+
+/// Evaluates every output group of `kernel` (in the current graph) on `inputs`.
+fn run(kernel: &Kernel, inputs: &Inputs) -> HashMap<String, Vec<f64>> {
+    for i in &kernel.inputs {
+        let given = inputs
+            .get(i.name.as_str())
+            .unwrap_or_else(|| panic!("{}: no input {}", kernel.name, i.name));
+        assert_eq!(given.len(), i.len, "{}: length of {}", kernel.name, i.name);
+    }
+    let value = |v: &Var| inputs[v.group.as_str()][v.index];
+    let all = eval(&kernel.all_outputs(), &value);
+    let mut out = HashMap::new();
+    let mut at = 0;
+    for o in &kernel.outputs {
+        out.insert(o.name.clone(), all[at..at + o.exprs.len()].to_vec());
+        at += o.exprs.len();
+    }
+    out
+}
+
+/// The common kernel inputs of a case for `chain`.
+fn inputs(model: &Model, chain: Chain, c: &Case) -> Inputs {
+    let nd = chain.n_dof(model);
+    let nb = chain.n_bodies(model);
+    let mut m = Inputs::new();
+    m.insert("euler", c.s.base_euler.iter().copied().collect());
+    m.insert("q", c.s.joint_positions.iter().copied().collect());
+    m.insert("v", c.s.velocity.as_slice()[..nd].to_vec());
+    m.insert("vr", c.vr.as_slice()[..nd].to_vec());
+    m.insert("dvr", c.dvr.as_slice()[..nd].to_vec());
+    m.insert("theta", c.theta[..nb].iter().flatten().copied().collect());
+    m.insert("k", flat6(&c.gains[..nb]));
+    m.insert("rotor_speed", c.rotor_speed.iter().copied().collect());
+    m.insert("f_star", flat6(&c.f_star[..nb]));
+    m
+}
+
+/// Builds the robot's kernels, runs `check` (worst relative error of one case) on every case
+/// with the DAG of the kernels current, and asserts the tolerance.
+fn parity(name: &str, seed: u64, check: &dyn Fn(&Model, &Kernel, &Case) -> f64) {
+    for model in robots() {
+        let kernels = build_kernels(&model);
+        let kernel = kernels
+            .iter()
+            .find(|k| k.name == name)
+            .unwrap_or_else(|| panic!("no kernel {name}"));
+        let cs = cases(&model, seed);
+        let (worst, ops) = kernel.with_graph(|| {
+            let w = cs
+                .iter()
+                .map(|c| check(&model, kernel, c))
+                .fold(0.0, f64::max);
+            (w, op_counts(&kernel.all_outputs()))
+        });
+        println!("{name} {}: {ops}, worst {worst:.2e}", model.name);
+        assert!(worst < TOL, "{name} {}: {worst:e}", model.name);
+    }
+}
+
+fn chain_of(name: &str) -> Chain {
+    if name.ends_with("_rotors") {
+        Chain::Rotors
+    } else {
+        Chain::Lumped
+    }
+}
+
+/// Per-body measured twists, required twists and required rates.
+type Motion = (Vec<Vector6<f64>>, Vec<Vector6<f64>>, Vec<Vector6<f64>>);
+
+/// The reference's [`Motion`].
+fn reference_motion(model: &Model, chain: Chain, c: &Case) -> Motion {
+    let nd = chain.n_dof(model);
+    let q = &c.s.joint_positions;
+    let v = c.s.velocity.rows(0, nd).into_owned();
+    let vr = c.vr.rows(0, nd).into_owned();
+    let dvr = c.dvr.rows(0, nd).into_owned();
+    (
+        reference::body_twists(model, chain, q, &v),
+        reference::body_twists(model, chain, q, &vr),
+        reference::required_twist_rates(model, chain, q, &v, &vr, &dvr),
+    )
+}
+
+#[test]
+fn required_motion_dag_matches_reference() {
+    for name in ["required_motion", "required_motion_rotors"] {
+        parity(name, 1, &|m, k, c| {
+            let chain = chain_of(name);
+            let got = run(k, &inputs(m, chain, c));
+            let (v, vr, ar) = reference_motion(m, chain, c);
+            worst(&got["v_body"], &flat6(&v))
+                .max(worst(&got["vr_body"], &flat6(&vr)))
+                .max(worst(&got["ar_body"], &flat6(&ar)))
+        });
+    }
+}
+
+/// The reference Y·θ̂ and Yᵀ·s of bodies `range` of the full body list.
+fn reference_products(
+    model: &Model,
+    c: &Case,
+    range: std::ops::Range<usize>,
+) -> (Vec<f64>, Vec<f64>, Inputs) {
+    let (v, vr, ar) = reference_motion(model, Chain::Rotors, c);
+    let g = reference::gravity_in_bodies(model, &c.s);
+    let (mut yt, mut ys) = (Vec::new(), Vec::new());
+    for k in range.clone() {
+        let omega = v[k].fixed_rows::<3>(3).into_owned();
+        yt.extend(reference::regressor_product(&omega, &vr[k], &ar[k], &g[k], &c.theta[k]).iter());
+        let s = vr[k] - v[k];
+        ys.extend(reference::regressor_transpose_product(&omega, &vr[k], &ar[k], &g[k], &s).iter());
+    }
+    let mut inp = inputs(model, Chain::Rotors, c);
+    inp.insert("v_body", flat6(&v[range.clone()]));
+    inp.insert("vr_body", flat6(&vr[range.clone()]));
+    inp.insert("ar_body", flat6(&ar[range.clone()]));
+    inp.insert("theta", c.theta[range].iter().flatten().copied().collect());
+    (yt, ys, inp)
+}
+
+#[test]
+fn regressor_products_dag_match_reference() {
+    parity("regressor_products", 2, &|m, k, c| {
+        let (yt, ys, inp) = reference_products(m, c, 0..m.n_arm() + 2);
+        let got = run(k, &inp);
+        worst(&got["y_theta"], &yt).max(worst(&got["yt_s"], &ys))
+    });
+    // Rotor spin (hundreds of rad/s) makes Y's entries differences of terms of size |ω|·|V_r|
+    // that cancel (ω_z·w_z − ω·w, say), so the rotors are compared relative to the size of the
+    // terms summed, `(|ω|·|V_r| + |V̇_r| + g)·|x|` with x = θ̂ or s, as well as to max(1, |value|).
+    parity("regressor_products_rotors", 3, &|m, k, c| {
+        let range = m.n_arm() + 2..m.n_bodies();
+        let (yt, ys, inp) = reference_products(m, c, range.clone());
+        let got = run(k, &inp);
+        let (v, vr, ar) = reference_motion(m, Chain::Rotors, c);
+        let mut w: f64 = 0.0;
+        for (slot, b) in range.enumerate() {
+            let omega = v[b].fixed_rows::<3>(3).amax();
+            let term = omega * vr[b].amax() + ar[b].amax() + 9.81;
+            let theta_size = c.theta[b].iter().fold(0.0_f64, |x, t| x.max(t.abs()));
+            let s_size = (vr[b] - v[b]).amax();
+            for i in 0..6 {
+                let (g, y) = (got["y_theta"][6 * slot + i], yt[6 * slot + i]);
+                w = w.max((g - y).abs() / y.abs().max(1.0).max(term * theta_size));
+            }
+            for i in 0..N_THETA {
+                let (g, y) = (got["yt_s"][N_THETA * slot + i], ys[N_THETA * slot + i]);
+                w = w.max((g - y).abs() / y.abs().max(1.0).max(term * s_size));
+            }
+        }
+        w
+    });
+}
+
+#[test]
+fn regressor_times_true_theta_is_the_rigid_body_dynamics() {
+    // Y·θ with the true θ is M·V̇_r + C(ω)·V_r + G of the conventions (reference rigid_body).
+    parity("regressor_products", 4, &|m, k, c| {
+        let inertias = body_inertias(m);
+        let c2 = Case {
+            theta: inertias.iter().map(Inertia::theta).collect(),
+            ..c.clone()
+        };
+        let range = 0..m.n_arm() + 2;
+        let (_, _, inp) = reference_products(m, &c2, range.clone());
+        let got = run(k, &inp);
+        let (v, vr, ar) = reference_motion(m, Chain::Rotors, &c2);
+        let g = reference::gravity_in_bodies(m, &c2.s);
+        let want: Vec<f64> = range
+            .flat_map(|b| {
+                let omega = v[b].fixed_rows::<3>(3).into_owned();
+                let mut g6 = Vector6::zeros();
+                g6.fixed_rows_mut::<3>(0).copy_from(&g[b]);
+                let i = &inertias[b];
+                let x = reference::mass_matrix(i) * (ar[b] + g6)
+                    + reference::coriolis_matrix(i, &omega) * vr[b];
+                x.iter().copied().collect::<Vec<_>>()
+            })
+            .collect();
+        worst(&got["y_theta"], &want)
+    });
+}
+
+#[test]
+fn required_wrench_dag_matches_reference() {
+    for name in ["required_wrench", "required_wrench_rotors"] {
+        parity(name, 5, &|m, k, c| {
+            let chain = chain_of(name);
+            let got = run(k, &inputs(m, chain, c));
+            let want = reference::required_wrench_recursion(
+                m,
+                chain,
+                &c.s.joint_positions,
+                &c.f_star,
+                &c.rotor_speed,
+            );
+            worst(&got["tau"], want.as_slice())
+        });
+    }
+}
+
+#[test]
+fn constraint_matrices_dag_match_reference() {
+    for (name, rows) in [
+        ("constraint_matrices", vec![0, 1]),
+        ("constraint_matrices_full", (0..6).collect()),
+        ("constraint_matrices_rotors", (0..6).collect()),
+    ] {
+        parity(name, 6, &|m, k, c| {
+            let chain = chain_of(name);
+            let nb = chain.n_bodies(m);
+            let nd = chain.n_dof(m);
+            let got = run(k, &inputs(m, chain, c));
+            let vr = c.vr.rows(0, nd).into_owned();
+            let (a, b) = reference::constraint_matrices(
+                m,
+                chain,
+                &c.s,
+                &vr,
+                &c.theta[..nb],
+                &c.gains[..nb],
+                &c.rotor_speed,
+            );
+            let a_rows: Vec<f64> = rows
+                .iter()
+                .flat_map(|&r| (0..nd).map(move |j| (r, j)))
+                .map(|(r, j)| a[(r, j)])
+                .collect();
+            let b_rows: Vec<f64> = rows.iter().map(|&r| b[r]).collect();
+            worst(&got["a_con"], &a_rows).max(worst(&got["b_con"], &b_rows))
+        });
+    }
+}
+
+/// Evaluates kernel `name` of `kernels` on `inputs`.
+fn run_named(kernels: &[Kernel], name: &str, inputs: &Inputs) -> HashMap<String, Vec<f64>> {
+    let k = kernels.iter().find(|k| k.name == name).unwrap();
+    run(k, inputs)
+}
+
+/// The controller's pipeline of kernels: required motion → Y·θ̂ (+ K·s) → backward recursion.
+/// Returns `[F_B0^(r); τ]`, the constraint matrices' `𝒜·𝒱̇^(r) − ℬ` (all six rows) and the size
+/// of the terms of that difference, `Σ_j |𝒜_rj·𝒱̇_j^(r)| + |ℬ_r|`.
+fn pipeline(
+    kernels: &[Kernel],
+    m: &Model,
+    chain: Chain,
+    c: &Case,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let rotors = chain == Chain::Rotors;
+    let sfx = if rotors { "_rotors" } else { "" };
+    let mut inp = inputs(m, chain, c);
+    let motion = run_named(kernels, &format!("required_motion{sfx}"), &inp);
+    let nb = chain.n_bodies(m);
+    let split = m.n_arm() + 2;
+    let slice = |x: &[f64], r: std::ops::Range<usize>, w: usize| x[w * r.start..w * r.end].to_vec();
+    let mut y_theta = Vec::new();
+    let mut families = vec![("regressor_products", 0..split)];
+    if rotors {
+        families.push(("regressor_products_rotors", split..nb));
+    }
+    for (name, r) in families {
+        let mut pi = inp.clone();
+        for key in ["v_body", "vr_body", "ar_body"] {
+            pi.insert(key, slice(&motion[key], r.clone(), 6));
+        }
+        pi.insert("theta", slice(&inp["theta"], r.clone(), N_THETA));
+        y_theta.extend(run_named(kernels, name, &pi)["y_theta"].clone());
+    }
+    // F*_α = Y_α·θ̂_α + K_α·(V_α^(r) − V_α) (4.1).
+    let f_star: Vec<f64> = (0..6 * nb)
+        .map(|i| y_theta[i] + inp["k"][i] * (motion["vr_body"][i] - motion["v_body"][i]))
+        .collect();
+    inp.insert("f_star", f_star);
+    let tau = run_named(kernels, &format!("required_wrench{sfx}"), &inp)["tau"].clone();
+    let name = if rotors {
+        "constraint_matrices_rotors"
+    } else {
+        "constraint_matrices_full"
+    };
+    let con = run_named(kernels, name, &inp);
+    let nd = chain.n_dof(m);
+    let residual = (0..6)
+        .map(|r| {
+            (0..nd)
+                .map(|j| con["a_con"][r * nd + j] * inp["dvr"][j])
+                .sum::<f64>()
+                - con["b_con"][r]
+        })
+        .collect();
+    let size = (0..6)
+        .map(|r| {
+            (0..nd)
+                .map(|j| (con["a_con"][r * nd + j] * inp["dvr"][j]).abs())
+                .sum::<f64>()
+                + con["b_con"][r].abs()
+        })
+        .collect();
+    (tau, residual, size)
+}
+
+#[test]
+fn constraint_matrices_reproduce_the_required_base_wrench() {
+    // 𝒜·𝒱̇^(r) − ℬ = F_B0^(r) of the pipeline, for any θ̂, K, 𝒱^(r), 𝒱̇^(r). The residual is a
+    // difference of terms (rotor accelerations of thousands of rad/s² against their
+    // compensation in ℬ), so it is compared relative to the size of those terms.
+    for model in robots() {
+        let kernels = build_kernels(&model);
+        let cs = cases(&model, 7);
+        for chain in [Chain::Lumped, Chain::Rotors] {
+            let worst = kernels[0].with_graph(|| {
+                cs.iter()
+                    .map(|c| {
+                        let (tau, residual, size) = pipeline(&kernels, &model, chain, c);
+                        (0..6)
+                            .map(|r| {
+                                (tau[r] - residual[r]).abs() / size[r].max(tau[r].abs()).max(1.0)
+                            })
+                            .fold(0.0, f64::max)
+                    })
+                    .fold(0.0, f64::max)
+            });
+            println!(
+                "{} {chain:?}: A·dvr − B vs F_B0^(r), worst {worst:.2e}",
+                model.name
+            );
+            assert!(worst < TOL, "{} {chain:?}: {worst:e}", model.name);
+        }
+    }
+}
+
+#[test]
+fn pipeline_with_true_parameters_is_inverse_dynamics() {
+    // θ̂ = θ, 𝒱^(r) = 𝒱, 𝒱̇^(r) = 𝒱̇, K = 0: the required wrenches are the inverse dynamics.
+    // Lumped chain: rotors at rest at q_p = 0 (the lumped base welds them on there; spinning
+    // rotors would add gyroscopic terms the lumped model ignores). Rotor chain: rotors spinning,
+    // aerodynamics at the actual speeds.
+    for model in robots() {
+        let kernels = build_kernels(&model);
+        let n = model.n_arm();
+        let cs = cases(&model, 8);
+        let mut inertias = body_inertias(&model);
+        let (mut w_lumped, mut w_rotors): (f64, f64) = (0.0, 0.0);
+        kernels[0].with_graph(|| {
+            for c in &cs {
+                let mut c = c.clone();
+                c.vr = c.s.velocity.clone();
+                c.dvr = c.a.clone();
+                c.gains.iter_mut().for_each(|k| *k = Vector6::zeros());
+                // Rotor chain.
+                inertias[0] = model.base.inertia;
+                c.theta = inertias.iter().map(Inertia::theta).collect();
+                c.rotor_speed = c.s.velocity.rows(6 + n, model.n_rotors()).into_owned();
+                let (tau, _, _) = pipeline(&kernels, &model, Chain::Rotors, &c);
+                let want = reference::inverse_dynamics(&model, &c.s, &c.a, true);
+                w_rotors = w_rotors.max(worst(&tau, want.as_slice()));
+                // Lumped chain, rotors at rest.
+                inertias[0] = lumped_base_inertia(&model);
+                c.theta = inertias.iter().map(Inertia::theta).collect();
+                for j in 0..model.n_rotors() {
+                    c.s.joint_positions[n + j] = 0.0;
+                    c.s.velocity[6 + n + j] = 0.0;
+                    c.a[6 + n + j] = 0.0;
+                }
+                let (tau, _, _) = pipeline(&kernels, &model, Chain::Lumped, &c);
+                let want = reference::inverse_dynamics(&model, &c.s, &c.a, false);
+                w_lumped = w_lumped.max(worst(&tau, &want.as_slice()[..6 + n]));
+            }
+        });
+        println!(
+            "{}: lumped {w_lumped:.2e}, rotors {w_rotors:.2e}",
+            model.name
+        );
+        assert!(w_lumped < TOL && w_rotors < TOL, "{}", model.name);
+    }
+}
