@@ -11,9 +11,11 @@ include!(concat!(env!("OUT_DIR"), "/robots/all.rs"));
 
 /// The scalar functions the generated kernels call (`use super::math;` in each robot module).
 ///
-/// On a host they are std's (glibc's): in a micro-benchmark of the generated `transforms` and
-/// `inverse_dynamics`, libm's sin/cos were 50 % and 15 % slower. With the `libm` feature they are
-/// libm's, as in a `#![no_std]` build for the flight controller (at most 1 ulp from std's).
+/// On a host they are std's (glibc's): in a micro-benchmark of the generated kernels of
+/// `thesis_sim_octo_arm2`, `transforms` (10 sin/cos pairs in 34 ops) took 78 ns with std and
+/// 105 ns with libm, `inverse_dynamics` (12 pairs in 1394 ops) 234 ns and 259 ns. With the `libm`
+/// feature they are libm's, as in a `#![no_std]` build for the flight controller; libm's sin and
+/// cos differ from glibc's in about 3 % of arguments, by at most 1 ulp.
 pub mod math {
     #[cfg(not(feature = "libm"))]
     mod imp {

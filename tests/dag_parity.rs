@@ -59,9 +59,11 @@ fn eval_kernel(kernel: &Kernel, s: &State, a: &DVector<f64>) -> Vec<f64> {
     kernel.with_graph(|| eval(&kernel.all_outputs(), &value))
 }
 
-/// Runs `check` on 50 random states per robot for kernel `name`; `check` returns the worst
-/// relative error of one state.
-fn parity(name: &str, check: &dyn Fn(&Model, &State, &DVector<f64>, &[f64]) -> f64) {
+/// Compares one state's kernel outputs with the reference; returns the worst relative error.
+type Check = dyn Fn(&Model, &State, &DVector<f64>, &[f64]) -> f64;
+
+/// Runs `check` on 50 random states per robot for kernel `name`.
+fn parity(name: &str, check: &Check) {
     let mut rng = rand::rngs::StdRng::seed_from_u64(42);
     for model in robots() {
         let kernels = build_kernels(&model);

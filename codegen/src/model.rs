@@ -33,10 +33,21 @@ impl Pose {
     }
 
     /// URDF `<origin xyz rpy>`: `R = Rz(yaw)·Ry(pitch)·Rx(roll)`, the same order as the thesis'
-    /// Euler angles (§3.1.2 remark).
+    /// Euler angles (§3.1.2 remark). Rotation entries within 1e-14 of 0 or ±1 are snapped
+    /// to it: `rpy = π/2` gives cos = 6e-17 in floating point, and an exact zero lets the
+    /// compiler fold every product it enters.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        let snap = |x: f64| {
+            if x.abs() < 1e-14 {
+                0.0
+            } else if (x.abs() - 1.0).abs() < 1e-14 {
+                x.signum()
+            } else {
+                x
+            }
+        };
         Pose {
-            rotation: rotation_zyx(rpy[0], rpy[1], rpy[2]),
+            rotation: rotation_zyx(rpy[0], rpy[1], rpy[2]).map(snap),
             translation: Vector3::from(xyz),
         }
     }

@@ -2,6 +2,8 @@
 //! plant simulator and the flight loop).
 
 pub mod reference;
+pub mod robot;
 pub mod state;
 
+pub use robot::{ReferenceRobot, Robot};
 pub use state::State;

@@ -1,8 +1,16 @@
 //! One kernel → one straight-line Rust function (tokens).
 //!
-//! Every scheduled node becomes `let vID: f64 = …;` with operands that are other `vID`s,
-//! inputs `group[index]` or literals; outputs are stored at the end. Section changes become
-//! marker statements `__aerovdc_section!(K);` that [`super::format`] turns into comments.
+//! Every scheduled node becomes one assignment `vID = …;` with operands that are other `vID`s,
+//! inputs `group[index]` or literals; outputs are stored at the end. The nodes come in blocks
+//! of one section label (one body, say); each block opens with a marker statement
+//! `__aerovdc_section!(K);`, that [`super::format`] turns into a comment, and one declaration
+//! of the block's values, `let [v12, v13, …]: [f64; N];`, each assigned exactly once below.
+//!
+//! Why not `let v12: f64 = …;` per value: every `let` opens a debug scope nested in the
+//! previous one, and for kernels of thousands of values LLVM's DWARF writer recurses that deep
+//! and overflows rustc's stack (SIGSEGV at `-C debuginfo` ≥ line tables). One `let` per block
+//! keeps the nesting at the number of blocks. The optimised code is the same: the array
+//! pattern binds separate scalars, no array is ever built.
 
 use super::literal;
 use crate::kernel::Kernel;
@@ -15,18 +23,36 @@ use quote::{format_ident, quote};
 /// Name of the marker macro that stands for a section comment until formatting is done.
 pub const SECTION_MARKER: &str = "__aerovdc_section";
 
-/// Section labels met while emitting, indexed by the marker's argument.
+/// One block of emitted statements: its label and the values it declares.
+pub struct Section {
+    pub label: String,
+    pub names: Vec<String>,
+}
+
+/// The blocks met while emitting, indexed by the marker's argument.
 #[derive(Default)]
 pub struct Sections {
-    pub labels: Vec<String>,
+    pub blocks: Vec<Section>,
 }
 
 impl Sections {
-    fn marker(&mut self, label: String) -> TokenStream {
-        let k = Literal::usize_unsuffixed(self.labels.len());
-        self.labels.push(label);
+    /// The marker of a block, followed by the declaration of its values (if any).
+    fn open(&mut self, label: String, values: &[Expr]) -> TokenStream {
+        let k = Literal::usize_unsuffixed(self.blocks.len());
+        let names: Vec<_> = values.iter().map(|&e| name(e)).collect();
+        self.blocks.push(Section {
+            label,
+            names: names.iter().map(|n| n.to_string()).collect(),
+        });
         let mac = format_ident!("{}", SECTION_MARKER);
-        quote!(#mac!(#k);)
+        if names.is_empty() {
+            return quote!(#mac!(#k););
+        }
+        let len = Literal::usize_unsuffixed(names.len());
+        quote! {
+            #mac!(#k);
+            let [#(#names),*]: [f64; #len];
+        }
     }
 }
 
@@ -205,22 +231,26 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     }
 
     let mut body = TokenStream::new();
-    let mut current = String::new();
-    for e in schedule(&kernel.all_outputs()) {
-        let label = section_label(e);
-        if label != current {
-            body.extend(sections.marker(if label.is_empty() {
-                "(unlabelled)".to_string()
-            } else {
-                label.clone()
-            }));
-            current = label;
+    let scheduled = schedule(&kernel.all_outputs());
+    let labels: Vec<String> = scheduled.iter().map(|&e| section_label(e)).collect();
+    let mut start = 0;
+    while start < scheduled.len() {
+        let end = (start..scheduled.len())
+            .find(|&i| labels[i] != labels[start])
+            .unwrap_or(scheduled.len());
+        let label = match labels[start].as_str() {
+            "" => "(unlabelled)".to_string(),
+            l => l.to_string(),
+        };
+        body.extend(sections.open(label, &scheduled[start..end]));
+        for &e in &scheduled[start..end] {
+            let (n, rhs) = (name(e), value(e));
+            body.extend(quote!(#n = #rhs;));
         }
-        let (n, rhs) = (name(e), value(e));
-        body.extend(quote!(let #n: f64 = #rhs;));
+        start = end;
     }
     for o in &kernel.outputs {
-        body.extend(sections.marker(format!("Output '{}'", o.name)));
+        body.extend(sections.open(format!("Output '{}'", o.name), &[]));
         let n = format_ident!("{}", o.name);
         for (i, &e) in o.exprs.iter().enumerate() {
             let (i, v) = (Literal::usize_unsuffixed(i), atom(e));

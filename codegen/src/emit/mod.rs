@@ -6,7 +6,7 @@
 //! comments, so they are added as text afterwards) → checked by `syn` once more.
 //!
 //! The code is in the style of RobCoGen and wrenfold: straight-line single-assignment scalars
-//! (`let v123: f64 = v45 * v67;`), each `sin`/`cos` computed once, per-body blocks, a header with
+//! (`v123 = v45 * v67;`, declared once per block: `let [v123, …]: [f64; N];`), each `sin`/`cos` computed once, per-body blocks, a header with
 //! operation counts, inputs by `&[f64; N]` and outputs by `&mut [f64; M]`: no allocation and no
 //! matrix library, no `std`: `sin`, `cos`, `sqrt` and `abs` are called as `math::sin(x)` …
 //! from the including module's `math` (`use super::math;`), which the host crate provides: std's
@@ -251,38 +251,67 @@ fn dispatcher(kernels: &[Kernel]) -> TokenStream {
     }
 }
 
-/// Parses, formats and replaces the section markers by comments.
+/// Parses, formats, and replaces each section marker and the declaration after it by a comment
+/// and a compact declaration (prettyplease would put one name per line).
 fn format(tokens: TokenStream, sections: &Sections) -> Result<String, EmitError> {
     let file = syn::parse2::<syn::File>(tokens).map_err(|e| EmitError::Syntax(e.to_string()))?;
     let text = prettyplease::unparse(&file);
     let prefix = format!("{SECTION_MARKER}!(");
-    let mut out = String::with_capacity(text.len() + 64 * sections.labels.len());
+    let mut out = String::with_capacity(text.len() + 64 * sections.blocks.len());
     let mut previous_opens_block = false;
-    for line in text.lines() {
+    let mut lines = text.lines().peekable();
+    while let Some(line) = lines.next() {
         let trimmed = line.trim_start();
         let marker = trimmed
             .strip_prefix(&prefix)
             .and_then(|rest| rest.strip_suffix(");"))
             .and_then(|k| k.parse::<usize>().ok());
-        match marker {
-            Some(k) => {
-                let indent = &line[..line.len() - trimmed.len()];
-                let label = sections.labels[k].replace(['\n', '\r'], " ");
-                if !previous_opens_block {
-                    out.push('\n');
-                }
-                let _ = writeln!(out, "{indent}// ---- {label} ----");
-                previous_opens_block = false;
-            }
-            None => {
-                out.push_str(line);
-                out.push('\n');
-                previous_opens_block = line.ends_with('{');
+        let Some(k) = marker else {
+            out.push_str(line);
+            out.push('\n');
+            previous_opens_block = line.ends_with('{');
+            continue;
+        };
+        let indent = &line[..line.len() - trimmed.len()];
+        let block = &sections.blocks[k];
+        if !previous_opens_block {
+            out.push('\n');
+        }
+        let label = block.label.replace(['\n', '\r'], " ");
+        let _ = writeln!(out, "{indent}// ---- {label} ----");
+        previous_opens_block = false;
+        if block.names.is_empty() {
+            continue;
+        }
+        // Skip prettyplease's declaration (one or several lines, ending in `: [f64; N];`).
+        let end = format!("]: [f64; {}];", block.names.len());
+        for l in lines.by_ref() {
+            if l.ends_with(&end) {
+                break;
             }
         }
+        out.push_str(&declaration(indent, &block.names));
     }
     syn::parse_file(&out).map_err(|e| EmitError::Syntax(e.to_string()))?;
     Ok(out)
+}
+
+/// `let [v1, v2, …]: [f64; N];`, on one line if it fits in 100 columns, else wrapped.
+fn declaration(indent: &str, names: &[String]) -> String {
+    let one_line = format!(
+        "{indent}let [{}]: [f64; {}];\n",
+        names.join(", "),
+        names.len()
+    );
+    if one_line.len() <= 101 {
+        return one_line;
+    }
+    let mut s = format!("{indent}let [\n");
+    for line in function::wrap(&names.join(", "), 96 - indent.len()) {
+        let _ = writeln!(s, "{indent}    {line}");
+    }
+    let _ = writeln!(s, "{indent}]: [f64; {}];", names.len());
+    s
 }
 
 /// One kernel as formatted source: its function (with section comments) and, if it needs it,
@@ -333,8 +362,9 @@ fn header(model: &Model, kernels: &[(&Kernel, OpCounts)]) -> String {
     for &(k, counts) in kernels {
         total += counts;
         let _ = writeln!(h, "//");
-        for line in function::wrap(&format!("- {}: {}", k.name, counts), 96) {
-            let _ = writeln!(h, "// {line}");
+        let _ = writeln!(h, "// - {}", k.name);
+        for line in function::wrap(&counts.to_string(), 92) {
+            let _ = writeln!(h, "//     {line}");
         }
         for line in function::wrap(&k.doc, 92) {
             let _ = writeln!(h, "//     {line}");

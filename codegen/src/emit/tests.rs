@@ -125,7 +125,7 @@ fn float_literals_round_trip() {
 
 fn model() -> crate::Model {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
-    crate::load_model(&dir.join("thesis_sim_octo_arm2.urdf")).unwrap()
+    crate::load_model(dir.join("thesis_sim_octo_arm2.urdf")).unwrap()
 }
 
 #[test]
@@ -151,9 +151,12 @@ fn robot_file_has_header_constants_and_parses() {
     assert!(src.contains("thesis_sim_octo_arm2.urdf — do not edit."));
     assert!(src.contains("// Robot: thesis_sim_octo_arm2"));
     assert!(src.contains("n = 2 arm joints, m = 8 rotors, N_d = 6 + n + m = 16"));
-    assert!(src.contains(&format!("// - sample: {counts}")), "{src}");
+    assert!(
+        src.contains(&format!("// - sample\n//     {counts}\n")),
+        "{src}"
+    );
     assert!(src.contains("//     A test kernel (3.9)."));
-    assert!(src.contains("// - other: "));
+    assert!(src.contains("// - other\n"));
     assert!(src.contains("pub const N_DOF: usize = 16;"));
     assert!(src.contains("pub const N_JOINTS: usize = N_ARM + N_ROTORS;"));
     assert!(src.contains("pub const JOINT_NAMES: [&str; N_JOINTS] = ["));
@@ -213,11 +216,46 @@ fn bad_kernels_are_rejected_with_context() {
 }
 
 #[test]
-fn one_let_per_scheduled_node() {
+fn one_assignment_and_one_declaration_per_scheduled_node() {
     let k = sample();
     let src = emit_kernel_source(&k).unwrap();
     let scheduled = crate::sym::schedule(&k.all_outputs()).len();
-    assert_eq!(src.matches("let v").count(), scheduled);
+    let assignments = src
+        .lines()
+        .filter(|l| {
+            let t = l.trim_start();
+            t.starts_with('v') && t.split_once(" = ").is_some_and(|(n, _)| is_node_name(n))
+        })
+        .count();
+    assert_eq!(assignments, scheduled, "{src}");
+    // One block per section run: two here, declaring every value once.
+    assert!(src.contains("let [v"), "{src}");
+    let declared: usize = src
+        .lines()
+        .filter_map(|l| {
+            l.trim()
+                .strip_prefix("let [")
+                .and_then(|r| r.split_once("]: [f64; "))
+        })
+        .map(|(names, _)| names.split(", ").count())
+        .sum();
+    assert_eq!(declared, scheduled, "{src}");
+    assert_eq!(src.matches("let ").count(), 2, "{src}");
+}
+
+#[test]
+fn long_declarations_are_wrapped() {
+    let names: Vec<String> = (1000..1100).map(|i| format!("v{i}")).collect();
+    let d = declaration("    ", &names);
+    assert!(d.starts_with("    let [\n        v1000, v1001,"), "{d}");
+    assert!(d.ends_with("\n    ]: [f64; 100];\n"), "{d}");
+    assert!(d.lines().all(|l| l.len() <= 100), "{d}");
+    let f = format!("fn f() {{\n{d}}}");
+    syn::parse_file(&f).unwrap();
+    assert_eq!(
+        declaration("", &names[..2]),
+        "let [v1000, v1001]: [f64; 2];\n"
+    );
 }
 
 #[test]

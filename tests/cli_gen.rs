@@ -1,0 +1,94 @@
+//! `aerovdc gen`: prints exactly what `build.rs` compiled, a table of op counts on stderr, and a
+//! clear error for a bad URDF or an unknown kernel.
+
+use std::process::{Command, Output};
+
+fn aerovdc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aerovdc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run aerovdc")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[test]
+fn gen_prints_what_the_build_compiled() {
+    for name in aerovdc::robots::ALL {
+        let out = aerovdc(&["gen", &format!("robots/{name}.urdf")]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let built = std::fs::read_to_string(format!("{}/robots/{name}.rs", env!("OUT_DIR")))
+            .expect("build.rs output");
+        assert!(
+            text(&out.stdout) == built,
+            "{name}: `aerovdc gen` differs from build.rs"
+        );
+        let table = text(&out.stderr);
+        assert!(
+            table.contains("kernel") && table.contains("total"),
+            "{table}"
+        );
+        assert!(table.contains("inverse_dynamics"), "{table}");
+    }
+}
+
+#[test]
+fn gen_one_kernel() {
+    let out = aerovdc(&[
+        "gen",
+        "robots/thesis_sim_octo_arm2.urdf",
+        "--kernel",
+        "transforms",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let src = text(&out.stdout);
+    assert!(src.contains("pub fn transforms("), "{src}");
+    assert!(!src.contains("pub fn inverse_dynamics("));
+    assert_eq!(
+        text(&out.stderr).lines().count(),
+        3,
+        "title, header and one row"
+    );
+}
+
+#[test]
+fn gen_errors_are_clear() {
+    let out = aerovdc(&[
+        "gen",
+        "robots/thesis_sim_octo_arm2.urdf",
+        "--kernel",
+        "nope",
+    ]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("no kernel named `nope`") && err.contains("inverse_dynamics"),
+        "{err}"
+    );
+
+    let dir = std::env::temp_dir().join(format!("aerovdc-gen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.urdf");
+    let good = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robots/thesis_sim_octo_arm2.urdf"
+    ))
+    .unwrap();
+    std::fs::write(
+        &bad,
+        good.replacen("<mass value=\"2.93\"/>", "<mass value=\"-1\"/>", 1),
+    )
+    .unwrap();
+    let out = aerovdc(&["gen", bad.to_str().unwrap()]);
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(!out.status.success());
+    assert!(out.stdout.is_empty());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("bad.urdf") && err.contains("mass -1 is not positive"),
+        "{err}"
+    );
+}
