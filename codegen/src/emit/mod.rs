@@ -209,8 +209,9 @@ fn sign_helper() -> TokenStream {
 /// `run_kernel(name, inputs, outputs)`: calls a kernel by name on slices (for tests and
 /// benchmarks that go over every kernel; flight code calls the functions directly).
 fn dispatcher(kernels: &[Kernel]) -> TokenStream {
-    let arms = kernels.iter().map(|k| {
+    let wrappers = kernels.iter().map(|k| {
         let f = format_ident!("{}", k.name);
+        let w = format_ident!("slices_{}", k.name);
         let ins: Vec<_> = k
             .inputs
             .iter()
@@ -221,32 +222,52 @@ fn dispatcher(kernels: &[Kernel]) -> TokenStream {
             .iter()
             .map(|o| format_ident!("out_{}", o.name))
             .collect();
-        let name = &k.name;
         quote! {
-            #name => {
-                let [#(#ins),*] = inputs else { return None };
-                let [#(#outs),*] = outputs else { return None };
-                #f(#((*#ins).try_into().ok()?,)* #((&mut **#outs).try_into().ok()?),*);
+            #[allow(clippy::all, unused)]
+            fn #w(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> bool {
+                let [#(#ins),*] = inputs else { return false };
+                let [#(#outs),*] = outputs else { return false };
+                #(let Ok(#ins) = (*#ins).try_into() else { return false };)*
+                #(let Ok(#outs) = (&mut **#outs).try_into() else { return false };)*
+                #f(#(#ins,)* #(#outs),*);
+                true
             }
         }
     });
+    let arms = kernels.iter().map(|k| {
+        let name = &k.name;
+        let w = format_ident!("slices_{}", k.name);
+        quote! { #name => Some(#w as KernelFn), }
+    });
+    let signatures = kernels.iter().map(|k| {
+        let name = &k.name;
+        let ins = k.inputs.iter().map(|i| i.len);
+        let outs = k.outputs.iter().map(|o| o.exprs.len());
+        quote! { (#name, &[#(#ins),*], &[#(#outs),*]), }
+    });
     quote! {
-        /// Runs the kernel called `name` on `inputs` and `outputs` given as slices, in the
-        /// order of its arguments. False when there is no such kernel or a slice count or
-        /// length does not match. For tests and benchmarks that go over every kernel; flight
-        /// code calls the functions directly.
-        #[allow(clippy::all, unused)]
-        pub fn run_kernel(name: &str, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> bool {
-            run_by_name(name, inputs, outputs).is_some()
-        }
+        /// A kernel called through slices: inputs and outputs in the order of its arguments.
+        /// False when a slice count or length does not match.
+        pub type KernelFn = fn(&[&[f64]], &mut [&mut [f64]]) -> bool;
 
-        #[allow(clippy::all, unused)]
-        fn run_by_name(name: &str, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Option<()> {
+        /// Every kernel's name with the lengths of its input and output arrays.
+        pub const SIGNATURES: &[(&str, &[usize], &[usize])] = &[#(#signatures)*];
+
+        #(#wrappers)*
+
+        /// The kernel called `name` behind the uniform slice interface, for tests and
+        /// benchmarks that go over every kernel; flight code calls the functions directly.
+        pub fn kernel_fn(name: &str) -> Option<KernelFn> {
             match name {
                 #(#arms)*
-                _ => return None,
+                _ => None,
             }
-            Some(())
+        }
+
+        /// Runs the kernel called `name` on slices. False when there is no such kernel or a
+        /// slice count or length does not match.
+        pub fn run_kernel(name: &str, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> bool {
+            kernel_fn(name).is_some_and(|f| f(inputs, outputs))
         }
     }
 }
