@@ -2,6 +2,7 @@
 //! inverse dynamics (3.31)–(3.32) out. The names are fixed because outside checks call it.
 
 use crate::codegen::Model;
+use crate::robots::RobotInfo;
 use crate::runtime::State;
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -51,6 +52,8 @@ pub struct ResultsJson {
 /// An input that does not fit the model.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum EvalError {
+    #[error("the generated robot has no kernel '{0}' with the expected signature")]
+    NoKernel(String),
     #[error("state {index}: joint '{joint}' of the model is missing from \"joints\"")]
     MissingJoint { index: usize, joint: String },
     #[error("state {index}: \"joints\" names '{joint}', which is not a movable joint of robot '{robot}' (movable joints: {known})")]
@@ -62,32 +65,38 @@ pub enum EvalError {
     },
 }
 
+/// One state as flat arrays: E, [q_m; q_p], 𝒱 (3.10) and 𝒱̇ (3.17), joints in model order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlatState {
+    pub euler: [f64; 3],
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    pub a: Vec<f64>,
+}
+
 impl StateJson {
-    /// The state and the generalized acceleration 𝒱̇ (3.17) in model order.
-    pub fn to_state(
+    /// The state in the joint order `names`; every movable joint must be given, and no other.
+    pub fn flatten(
         &self,
-        model: &Model,
+        names: &[&str],
+        robot: &str,
         index: usize,
-    ) -> Result<(State, DVector<f64>), EvalError> {
-        let names: Vec<&str> = model.joint_names().collect();
+    ) -> Result<FlatState, EvalError> {
         if let Some(unknown) = self.joints.keys().find(|k| !names.contains(&k.as_str())) {
             return Err(EvalError::UnknownJoint {
                 index,
                 joint: unknown.clone(),
-                robot: model.name.clone(),
+                robot: robot.to_string(),
                 known: names.join(", "),
             });
         }
-        let n_dof = model.n_dof();
-        let mut state = State::rest(model);
-        let mut accel = DVector::zeros(n_dof);
-        state.base_position = Vector3::from(self.base_position);
-        state.base_euler = Vector3::from(self.base_euler_zyx);
-        for k in 0..6 {
-            state.velocity[k] = self.base_twist[k];
-            accel[k] = self.base_twist_dot[k];
-        }
-        for (j, name) in names.iter().enumerate() {
+        let mut flat = FlatState {
+            euler: self.base_euler_zyx,
+            q: Vec::with_capacity(names.len()),
+            v: self.base_twist.to_vec(),
+            a: self.base_twist_dot.to_vec(),
+        };
+        for name in names {
             let js = self
                 .joints
                 .get(*name)
@@ -95,21 +104,37 @@ impl StateJson {
                     index,
                     joint: name.to_string(),
                 })?;
-            state.joint_positions[j] = js.q;
-            state.velocity[6 + j] = js.qd;
-            accel[6 + j] = js.qdd;
+            flat.q.push(js.q);
+            flat.v.push(js.qd);
+            flat.a.push(js.qdd);
         }
-        Ok((state, accel))
+        Ok(flat)
+    }
+
+    /// The state and the generalized acceleration 𝒱̇ (3.17) in model order.
+    pub fn to_state(
+        &self,
+        model: &Model,
+        index: usize,
+    ) -> Result<(State, DVector<f64>), EvalError> {
+        let names: Vec<&str> = model.joint_names().collect();
+        let flat = self.flatten(&names, &model.name, index)?;
+        let state = State {
+            base_position: Vector3::from(self.base_position),
+            base_euler: Vector3::from(flat.euler),
+            joint_positions: DVector::from_vec(flat.q),
+            velocity: DVector::from_vec(flat.v),
+        };
+        Ok((state, DVector::from_vec(flat.a)))
     }
 }
 
 impl ResultJson {
     /// Packs a generalized force [F_B0; τ_m; τ_p] by joint name.
-    pub fn from_generalized_force(model: &Model, force: &DVector<f64>) -> Self {
+    pub fn from_generalized_force<'a>(names: impl Iterator<Item = &'a str>, force: &[f64]) -> Self {
         let mut base_wrench = [0.0; 6];
-        base_wrench.copy_from_slice(&force.as_slice()[..6]);
-        let joint_effort = model
-            .joint_names()
+        base_wrench.copy_from_slice(&force[..6]);
+        let joint_effort = names
             .enumerate()
             .map(|(j, name)| (name.to_string(), serde_json::Value::from(force[6 + j])))
             .collect();
@@ -133,8 +158,44 @@ pub fn eval_reference(
         .map(|(i, s)| {
             let (state, accel) = s.to_state(model, i)?;
             let force = crate::runtime::reference::inverse_dynamics(model, &state, &accel, aero);
-            Ok(ResultJson::from_generalized_force(model, &force))
+            Ok(ResultJson::from_generalized_force(
+                model.joint_names(),
+                force.as_slice(),
+            ))
         })
         .collect::<Result<_, _>>()?;
+    Ok(ResultsJson { results })
+}
+
+/// Evaluates the generated `inverse_dynamics` kernel of a compiled-in robot for every state;
+/// with `aero`, subtracts the generated `rotor_aero_forces` ((3.28) as in the reference).
+pub fn eval_generated(
+    robot: &RobotInfo,
+    input: &StatesJson,
+    aero: bool,
+) -> Result<ResultsJson, EvalError> {
+    let kernel =
+        |name: &str| (robot.kernel_fn)(name).ok_or_else(|| EvalError::NoKernel(name.to_string()));
+    let inverse = kernel("inverse_dynamics")?;
+    let aero_forces = kernel("rotor_aero_forces")?;
+    let mut results = Vec::with_capacity(input.states.len());
+    for (i, s) in input.states.iter().enumerate() {
+        let flat = s.flatten(robot.joint_names, robot.module, i)?;
+        let mut tau = vec![0.0; robot.n_dof];
+        if !inverse(&[&flat.euler, &flat.q, &flat.v, &flat.a], &mut [&mut tau]) {
+            return Err(EvalError::NoKernel("inverse_dynamics".into()));
+        }
+        if aero {
+            let mut f = vec![0.0; robot.n_dof];
+            if !aero_forces(&[&flat.q, &flat.v], &mut [&mut f]) {
+                return Err(EvalError::NoKernel("rotor_aero_forces".into()));
+            }
+            tau.iter_mut().zip(&f).for_each(|(t, f)| *t -= f);
+        }
+        results.push(ResultJson::from_generalized_force(
+            robot.joint_names.iter().copied(),
+            &tau,
+        ));
+    }
     Ok(ResultsJson { results })
 }

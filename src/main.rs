@@ -1,7 +1,7 @@
 //! The `aerovdc` command line.
 
 use aerovdc::codegen::load_model;
-use aerovdc::eval::{eval_reference, StatesJson};
+use aerovdc::eval::{eval_generated, eval_reference, StatesJson};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -28,8 +28,11 @@ enum Command {
     /// Inverse dynamics (3.31)-(3.32) for a list of states, as JSON (docs/conventions.md).
     Eval {
         /// Evaluate the interpreted reference model of this URDF.
+        #[arg(long, conflicts_with = "robot", required_unless_present = "robot")]
+        urdf: Option<PathBuf>,
+        /// Evaluate the generated code of robots/NAME.urdf, compiled in.
         #[arg(long)]
-        urdf: PathBuf,
+        robot: Option<String>,
         /// States file (JSON): {"states": [...]}.
         #[arg(long)]
         states: PathBuf,
@@ -53,14 +56,30 @@ fn run(cli: Cli) -> Result<()> {
             let model = load_model(&urdf)?;
             print!("{}", aerovdc::check::summary(&model));
         }
-        Command::Eval { urdf, states, aero } => {
-            let model = load_model(&urdf)?;
+        Command::Eval {
+            urdf,
+            robot,
+            states,
+            aero,
+        } => {
             let text = std::fs::read_to_string(&states)
                 .with_context(|| format!("cannot read states file {}", states.display()))?;
             let input: StatesJson = serde_json::from_str(&text)
                 .with_context(|| format!("{}: not a valid states document", states.display()))?;
-            let results = eval_reference(&model, &input, aero)
-                .with_context(|| format!("{}", states.display()))?;
+            let results = match (urdf, robot) {
+                (Some(urdf), _) => eval_reference(&load_model(&urdf)?, &input, aero),
+                (None, Some(name)) => {
+                    let robot = aerovdc::robots::robot(&name).with_context(|| {
+                        format!(
+                            "no compiled-in robot '{name}' (built in: {})",
+                            aerovdc::robots::ALL.join(", ")
+                        )
+                    })?;
+                    eval_generated(robot, &input, aero)
+                }
+                (None, None) => unreachable!("clap requires --urdf or --robot"),
+            }
+            .with_context(|| format!("{}", states.display()))?;
             println!("{}", serde_json::to_string(&results)?);
         }
         Command::Gen { urdf, kernel } => {

@@ -1,6 +1,6 @@
 //! The kernels generated at build time: one module per `robots/NAME.urdf`, e.g.
-//! `aerovdc::robots::thesis_sim_octo_arm2::inverse_dynamics`, [`ALL`] (every robot's name) and
-//! [`run_kernel`] (any kernel of any robot by name, on slices).
+//! `aerovdc::robots::thesis_sim_octo_arm2::inverse_dynamics`, [`ALL`] (every robot's module
+//! name), [`ROBOTS`] (their sizes and kernels) and [`run_kernel`] (any kernel by name).
 //!
 //! `build.rs` runs the compiler (`aerovdc_codegen::kernels::build_kernels` and
 //! `aerovdc_codegen::emit::emit_robot`) over `robots/*.urdf` and writes
@@ -8,6 +8,48 @@
 //! `aerovdc gen robots/NAME.urdf` prints the same source.
 
 include!(concat!(env!("OUT_DIR"), "/robots/all.rs"));
+
+/// A kernel behind the uniform slice interface: inputs and outputs in argument order; false
+/// when a slice count or length does not match.
+pub type KernelFn = fn(&[&[f64]], &mut [&mut [f64]]) -> bool;
+
+/// One generated robot, for code that picks a robot by name at run time.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotInfo {
+    /// The URDF `<robot name>`.
+    pub name: &'static str,
+    /// The module name, `robots/<module>.urdf`.
+    pub module: &'static str,
+    pub source: &'static str,
+    pub n_arm: usize,
+    pub n_rotors: usize,
+    pub n_dof: usize,
+    /// Arm joints then rotor joints, the order of every joint-indexed array.
+    pub joint_names: &'static [&'static str],
+    /// Kernel names with their op counts.
+    pub kernels: &'static [(&'static str, usize)],
+    /// Kernel names with their input and output array lengths.
+    pub signatures: &'static [(&'static str, &'static [usize], &'static [usize])],
+    pub kernel_fn: fn(&str) -> Option<KernelFn>,
+}
+
+/// The generated robot whose module is `module` (the URDF file stem).
+pub fn robot(module: &str) -> Option<&'static RobotInfo> {
+    ROBOTS.iter().find(|r| r.module == module)
+}
+
+/// Runs kernel `kernel` of robot `robot` on slices. False for an unknown robot or kernel, or
+/// mismatched slices.
+pub fn run_kernel(
+    robot_module: &str,
+    kernel: &str,
+    inputs: &[&[f64]],
+    outputs: &mut [&mut [f64]],
+) -> bool {
+    robot(robot_module)
+        .and_then(|r| (r.kernel_fn)(kernel))
+        .is_some_and(|f| f(inputs, outputs))
+}
 
 /// The scalar functions the generated kernels call (`use super::math;` in each robot module).
 ///

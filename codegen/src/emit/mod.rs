@@ -484,20 +484,21 @@ pub fn emit_index(names: &[&str]) -> String {
          pub const ALL: &[&str] = &[{}];\n",
         list.join(", ")
     );
-    let _ = writeln!(
-        s,
-        "/// Runs kernel `kernel` of robot `robot` on slices (see each robot's `run_kernel`).\n\
-         /// False for an unknown robot or kernel, or mismatched slices.\n\
-         pub fn run_kernel(\n    robot: &str,\n    kernel: &str,\n    inputs: &[&[f64]],\n    \
-         outputs: &mut [&mut [f64]],\n) -> bool {{\n    match robot {{"
+    s.push_str(
+        "/// Every generated robot's sizes and kernels, sorted by name (see [`RobotInfo`]).\n\
+         pub const ROBOTS: &[RobotInfo] = &[\n",
     );
     for name in names {
         let _ = writeln!(
             s,
-            "        {name:?} => {name}::run_kernel(kernel, inputs, outputs),"
+            "    RobotInfo {{\n        name: {name}::NAME,\n        module: {name:?},\n        \
+             source: {name}::SOURCE,\n        n_arm: {name}::N_ARM,\n        \
+             n_rotors: {name}::N_ROTORS,\n        n_dof: {name}::N_DOF,\n        \
+             joint_names: &{name}::JOINT_NAMES,\n        kernels: {name}::KERNELS,\n        \
+             signatures: {name}::SIGNATURES,\n        kernel_fn: {name}::kernel_fn,\n    }},"
         );
     }
-    s.push_str("        _ => false,\n    }\n}\n");
+    s.push_str("];\n");
     s
 }
 
