@@ -10,7 +10,9 @@
 pub use aerovdc_codegen as codegen;
 pub use aerovdc_runtime as runtime;
 
+pub mod bench;
 pub mod check;
 pub mod eval;
 pub mod generate;
 pub mod robots;
+pub mod twins;

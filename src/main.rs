@@ -40,6 +40,24 @@ enum Command {
         #[arg(long)]
         aero: bool,
     },
+    /// Per-call latency of each generated kernel beside its interpreted twin, in one run.
+    Bench {
+        /// A compiled-in robot (robots/NAME.urdf).
+        #[arg(long, default_value = "thesis_sim_octo_arm2")]
+        robot: String,
+        /// Only this kernel (default: every kernel).
+        #[arg(long)]
+        kernel: Option<String>,
+        /// Print one JSON object {"kernels": {NAME: {"generated_ns", "generated_p99_ns", "reference_ns", ...}}}.
+        #[arg(long)]
+        json: bool,
+        /// Measuring time per kernel and implementation, in milliseconds.
+        #[arg(long, default_value_t = 300)]
+        budget_ms: u64,
+        /// Instead of timing, call the generated kernel this many times (for callgrind).
+        #[arg(long, requires = "kernel")]
+        calls: Option<u64>,
+    },
     /// Print the Rust the compiler generates for a URDF (stdout) and its op counts (stderr).
     Gen {
         /// The URDF file.
@@ -68,25 +86,89 @@ fn run(cli: Cli) -> Result<()> {
                 .with_context(|| format!("{}: not a valid states document", states.display()))?;
             let results = match (urdf, robot) {
                 (Some(urdf), _) => eval_reference(&load_model(&urdf)?, &input, aero),
-                (None, Some(name)) => {
-                    let robot = aerovdc::robots::robot(&name).with_context(|| {
-                        format!(
-                            "no compiled-in robot '{name}' (built in: {})",
-                            aerovdc::robots::ALL.join(", ")
-                        )
-                    })?;
-                    eval_generated(robot, &input, aero)
-                }
+                (None, Some(name)) => eval_generated(find_robot(&name)?, &input, aero),
                 (None, None) => unreachable!("clap requires --urdf or --robot"),
             }
             .with_context(|| format!("{}", states.display()))?;
             println!("{}", serde_json::to_string(&results)?);
         }
+        Command::Bench {
+            robot,
+            kernel,
+            calls: Some(calls),
+            ..
+        } => {
+            let info = find_robot(&robot)?;
+            let kernel = kernel.as_deref().unwrap_or("inverse_dynamics");
+            let sum = aerovdc::bench::run_calls(info, &info.model()?, kernel, calls)
+                .map_err(anyhow::Error::msg)?;
+            println!("{calls} calls of {kernel}: checksum {sum:e}");
+        }
+        Command::Bench {
+            robot,
+            kernel,
+            json,
+            budget_ms,
+            calls: None,
+        } => run_bench(&robot, kernel.as_deref(), json, budget_ms)?,
         Command::Gen { urdf, kernel } => {
             let generated = aerovdc::generate::generate(&urdf, kernel.as_deref())?;
             print!("{}", generated.source);
             eprint!("{}", generated.table);
         }
+    }
+    Ok(())
+}
+
+fn find_robot(robot: &str) -> Result<&'static aerovdc::robots::RobotInfo> {
+    aerovdc::robots::robot(robot).with_context(|| {
+        format!(
+            "no compiled-in robot '{robot}' (built in: {})",
+            aerovdc::robots::ALL.join(", ")
+        )
+    })
+}
+
+fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> Result<()> {
+    let info = find_robot(robot)?;
+    let model = info.model()?;
+    let names: Vec<&str> = match kernel {
+        Some(k) => vec![k],
+        None => info.kernels.iter().map(|(name, _)| *name).collect(),
+    };
+    let options = aerovdc::bench::BenchOptions {
+        budget: std::time::Duration::from_millis(budget_ms),
+        ..Default::default()
+    };
+    let bar = indicatif::ProgressBar::new(names.len() as u64).with_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .expect("a valid template"),
+    );
+    let mut timings = Vec::new();
+    for name in names {
+        bar.set_message(name.to_string());
+        let t =
+            aerovdc::bench::time_kernel(info, &model, name, options).map_err(anyhow::Error::msg)?;
+        timings.push((name.to_string(), t));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if json {
+        let kernels: serde_json::Map<String, serde_json::Value> = timings
+            .iter()
+            .map(|(name, t)| {
+                (
+                    name.clone(),
+                    serde_json::to_value(t).expect("plain numbers"),
+                )
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({ "robot": robot, "kernels": kernels })
+        );
+    } else {
+        print!("{}", aerovdc::bench::table(robot, &timings));
     }
     Ok(())
 }

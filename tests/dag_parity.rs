@@ -1,5 +1,7 @@
 //! The compiler's symbolic kernels, evaluated by the DAG interpreter (before any code is
-//! emitted), against the interpreted reference on random states of every robot.
+//! emitted), against the interpreted reference on random states of every robot: through the
+//! kernels' reference twins (`aerovdc::twins`, shared with `tests/generated_parity.rs`), plus
+//! a finite-difference check of 𝒥̇ and the Euler-rate matrices near the pitch singularity.
 
 use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
@@ -7,6 +9,7 @@ use aerovdc::codegen::sym::{eval, op_counts, Var};
 use aerovdc::codegen::{load_model, Model};
 use aerovdc::runtime::reference;
 use aerovdc::runtime::State;
+use aerovdc::twins;
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
 
@@ -47,31 +50,40 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
 }
 
-/// Evaluates kernel `name`'s outputs (flattened) on a state with the DAG interpreter.
-fn eval_kernel(kernel: &Kernel, s: &State, a: &DVector<f64>) -> Vec<f64> {
-    let value = |v: &Var| match v.group.as_str() {
-        "euler" => s.base_euler[v.index],
-        "q" => s.joint_positions[v.index],
-        "v" => s.velocity[v.index],
-        "a" => a[v.index],
-        g => panic!("unexpected input {g}"),
+/// Evaluates `kernel`'s outputs on flat inputs (in argument order) with the DAG interpreter.
+fn eval_kernel(kernel: &Kernel, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let value = |v: &Var| {
+        let i = kernel.inputs.iter().position(|x| x.name == v.group);
+        inputs[i.unwrap_or_else(|| panic!("unexpected input {}", v.group))][v.index]
     };
-    kernel.with_graph(|| eval(&kernel.all_outputs(), &value))
+    let all = kernel.with_graph(|| eval(&kernel.all_outputs(), &value));
+    let mut at = 0;
+    kernel
+        .outputs
+        .iter()
+        .map(|o| {
+            at += o.exprs.len();
+            all[at - o.exprs.len()..at].to_vec()
+        })
+        .collect()
 }
 
-/// Compares one state's kernel outputs with the reference; returns the worst relative error.
-type Check = dyn Fn(&Model, &State, &DVector<f64>, &[f64]) -> f64;
-
-/// Runs `check` on 50 random states per robot for kernel `name`.
-fn parity(name: &str, check: &Check) {
+/// Kernel `name`'s DAG against its reference twin (`aerovdc::twins`, which holds the mapping
+/// of every input and output to the reference) on 50 random inputs per robot; relative error
+/// `|got − want| / max(1, |want|)` below 1e-12.
+fn parity(name: &str) {
     let mut rng = rand::rngs::StdRng::seed_from_u64(42);
     for model in robots() {
         let kernels = build_kernels(&model);
         let kernel = kernels.iter().find(|k| k.name == name).unwrap();
+        let twin = twins::reference_kernel(&model, name).unwrap();
         let mut worst: f64 = 0.0;
         for _ in 0..50 {
-            let (s, a) = random_state(&model, &mut rng);
-            worst = worst.max(check(&model, &s, &a, &eval_kernel(kernel, &s, &a)));
+            let inputs = twins::random_inputs(&model, name, &mut rng);
+            let ins: Vec<&[f64]> = inputs.iter().map(Vec::as_slice).collect();
+            let want = twins::call(&model, name, &twin, &ins).unwrap();
+            let got = eval_kernel(kernel, &inputs);
+            worst = worst.max(twins::worst_error(&model, name, &ins, &got, &want));
         }
         let ops = kernel.with_graph(|| op_counts(&kernel.all_outputs()));
         println!("{name} {}: {ops}, worst {worst:.2e}", model.name);
@@ -89,73 +101,46 @@ fn worst(got: &[f64], want: &[f64]) -> f64 {
 
 #[test]
 fn inverse_dynamics_dag_matches_reference() {
-    parity("inverse_dynamics", &|m, s, a, got| {
-        worst(got, reference::inverse_dynamics(m, s, a, false).as_slice())
-    });
+    parity("inverse_dynamics");
 }
 
 #[test]
 fn mass_matrix_dag_matches_reference() {
-    parity("mass_matrix", &|m, s, _, got| {
-        let want = reference::generalized_mass_matrix(m, &s.joint_positions).transpose();
-        worst(got, want.as_slice())
-    });
+    parity("mass_matrix");
 }
 
 #[test]
 fn bias_forces_dag_matches_reference() {
-    parity("bias_forces", &|m, s, _, got| {
-        worst(got, reference::bias_forces(m, s, false).as_slice())
-    });
+    parity("bias_forces");
 }
 
 #[test]
 fn rotor_aero_forces_dag_matches_reference() {
-    // ID with aerodynamics = rigid ID − the aerodynamic generalized force.
-    parity("rotor_aero_forces", &|m, s, a, got| {
-        let rigid = reference::inverse_dynamics(m, s, a, false);
-        let aero = reference::inverse_dynamics(m, s, a, true);
-        let want: Vec<f64> = (0..m.n_dof()).map(|k| rigid[k] - aero[k]).collect();
-        worst(got, &want)
-    });
+    parity("rotor_aero_forces");
 }
 
 #[test]
 fn twists_dag_match_reference() {
-    parity("twists", &|m, s, a, got| {
-        let v = reference::twists(m, s);
-        let r = reference::twist_rates(m, s, a);
-        let want: Vec<f64> = v
-            .iter()
-            .chain(r.iter())
-            .flat_map(|x| x.iter().copied())
-            .collect();
-        worst(got, &want)
-    });
+    parity("twists");
+    parity("twists_lumped");
 }
 
 #[test]
 fn transforms_dag_match_reference() {
-    parity("transforms", &|m, s, _, got| {
-        let poses = reference::poses_in_parent(m, &s.joint_positions);
-        let want: Vec<f64> = poses[1..]
-            .iter()
-            .flat_map(|p| {
-                let r = p.rotation.transpose(); // column-major storage of Rᵀ = row-major R
-                r.iter()
-                    .copied()
-                    .chain(p.translation.iter().copied())
-                    .collect::<Vec<_>>()
-            })
-            .collect();
-        worst(got, &want)
-    });
+    parity("transforms");
+}
+
+#[test]
+fn allocation_dag_matches_reference() {
+    parity("allocation");
 }
 
 #[test]
 fn end_effector_dag_matches_reference() {
-    // Pose against the reference; 𝒥 against the reference's generalized Jacobian rows of
-    // B(n+1); 𝒥̇ against a central finite difference of the reference 𝒥 along q + q̇·t.
+    // Pose, 𝒥 and 𝒥̇ against the twin (reference pose and generalized Jacobian rows of B(n+1)
+    // and of its derivative); besides, 𝒥 against the reference directly and 𝒥̇ against a
+    // central finite difference of the reference 𝒥 along q + q̇·t.
+    parity("end_effector");
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     for model in robots() {
         let kernels = build_kernels(&model);

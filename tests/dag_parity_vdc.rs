@@ -1,7 +1,7 @@
 //! The VDC kernels (required motion, regressor products, required-force recursion, constraint
-//! matrices), evaluated by the DAG interpreter, against their reference twins
-//! (`reference::vdc_terms`) on random states of every robot; plus consistency checks that tie
-//! them to the reference inverse dynamics and to each other.
+//! matrices), evaluated by the DAG interpreter, against their reference twins (`aerovdc::twins`
+//! over `reference::vdc_terms`) on random controller inputs of every robot; plus consistency
+//! checks that tie them to the reference inverse dynamics and to each other.
 
 use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
@@ -11,6 +11,7 @@ use aerovdc::codegen::sym::{eval, op_counts, Var};
 use aerovdc::codegen::{load_model, Model};
 use aerovdc::runtime::reference::{self, Chain};
 use aerovdc::runtime::State;
+use aerovdc::twins;
 use nalgebra::{DVector, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use std::collections::HashMap;
@@ -187,14 +188,6 @@ fn parity(name: &str, seed: u64, check: &dyn Fn(&Model, &Kernel, &Case) -> f64) 
     }
 }
 
-fn chain_of(name: &str) -> Chain {
-    if name.ends_with("_rotors") {
-        Chain::Rotors
-    } else {
-        Chain::Lumped
-    }
-}
-
 /// Per-body measured twists, required twists and required rates.
 type Motion = (Vec<Vector6<f64>>, Vec<Vector6<f64>>, Vec<Vector6<f64>>);
 
@@ -212,18 +205,52 @@ fn reference_motion(model: &Model, chain: Chain, c: &Case) -> Motion {
     )
 }
 
+/// Kernel `name`'s DAG against its reference twin (`aerovdc::twins`, which maps every input
+/// and output to `reference::vdc_terms`) on `STATES` random controller inputs per robot, with
+/// the twins' scale-aware metric `|got − want| / max(1, |want|, scale)` (`twins::error_scales`:
+/// the size of the cancelling rotor terms of Y·θ̂, Yᵀ·s and of ℬ of the rotor constraints; 1
+/// elsewhere).
+fn twin_parity(name: &str, seed: u64) {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    for model in robots() {
+        let kernels = build_kernels(&model);
+        let kernel = kernels.iter().find(|k| k.name == name).unwrap();
+        let twin = twins::reference_kernel(&model, name).unwrap();
+        let mut worst: f64 = 0.0;
+        for _ in 0..STATES {
+            let x = twins::random_inputs(&model, name, &mut rng);
+            let ins: Vec<&[f64]> = x.iter().map(Vec::as_slice).collect();
+            let want = twins::call(&model, name, &twin, &ins).unwrap();
+            let value = |v: &Var| {
+                let i = kernel
+                    .inputs
+                    .iter()
+                    .position(|x| x.name == v.group)
+                    .unwrap();
+                x[i][v.index]
+            };
+            let all = kernel.with_graph(|| eval(&kernel.all_outputs(), &value));
+            let mut at = 0;
+            let got: Vec<Vec<f64>> = kernel
+                .outputs
+                .iter()
+                .map(|o| {
+                    at += o.exprs.len();
+                    all[at - o.exprs.len()..at].to_vec()
+                })
+                .collect();
+            worst = worst.max(twins::worst_error(&model, name, &ins, &got, &want));
+        }
+        let ops = kernel.with_graph(|| op_counts(&kernel.all_outputs()));
+        println!("{name} {}: {ops}, worst {worst:.2e}", model.name);
+        assert!(worst < TOL, "{name} {}: {worst:e}", model.name);
+    }
+}
+
 #[test]
 fn required_motion_dag_matches_reference() {
-    for name in ["required_motion", "required_motion_rotors"] {
-        parity(name, 1, &|m, k, c| {
-            let chain = chain_of(name);
-            let got = run(k, &inputs(m, chain, c));
-            let (v, vr, ar) = reference_motion(m, chain, c);
-            worst(&got["v_body"], &flat6(&v))
-                .max(worst(&got["vr_body"], &flat6(&vr)))
-                .max(worst(&got["ar_body"], &flat6(&ar)))
-        });
-    }
+    twin_parity("required_motion", 1);
+    twin_parity("required_motion_rotors", 1);
 }
 
 /// The reference Y·θ̂ and Yᵀ·s of bodies `range` of the full body list.
@@ -251,36 +278,12 @@ fn reference_products(
 
 #[test]
 fn regressor_products_dag_match_reference() {
-    parity("regressor_products", 2, &|m, k, c| {
-        let (yt, ys, inp) = reference_products(m, c, 0..m.n_arm() + 2);
-        let got = run(k, &inp);
-        worst(&got["y_theta"], &yt).max(worst(&got["yt_s"], &ys))
-    });
-    // Rotor spin (hundreds of rad/s) makes Y's entries differences of terms of size |ω|·|V_r|
-    // that cancel (ω_z·w_z − ω·w, say), so the rotors are compared relative to the size of the
-    // terms summed, `(|ω|·|V_r| + |V̇_r| + g)·|x|` with x = θ̂ or s, as well as to max(1, |value|).
-    parity("regressor_products_rotors", 3, &|m, k, c| {
-        let range = m.n_arm() + 2..m.n_bodies();
-        let (yt, ys, inp) = reference_products(m, c, range.clone());
-        let got = run(k, &inp);
-        let (v, vr, ar) = reference_motion(m, Chain::Rotors, c);
-        let mut w: f64 = 0.0;
-        for (slot, b) in range.enumerate() {
-            let omega = v[b].fixed_rows::<3>(3).amax();
-            let term = omega * vr[b].amax() + ar[b].amax() + 9.81;
-            let theta_size = c.theta[b].iter().fold(0.0_f64, |x, t| x.max(t.abs()));
-            let s_size = (vr[b] - v[b]).amax();
-            for i in 0..6 {
-                let (g, y) = (got["y_theta"][6 * slot + i], yt[6 * slot + i]);
-                w = w.max((g - y).abs() / y.abs().max(1.0).max(term * theta_size));
-            }
-            for i in 0..N_THETA {
-                let (g, y) = (got["yt_s"][N_THETA * slot + i], ys[N_THETA * slot + i]);
-                w = w.max((g - y).abs() / y.abs().max(1.0).max(term * s_size));
-            }
-        }
-        w
-    });
+    twin_parity("regressor_products", 2);
+    // Rotor spin (hundreds of rad/s) makes Y's entries differences of terms of size |ω|·|V_r| that
+    // cancel (ω_z·w_z − ω·w, say), so the rotors are compared relative to the size of the terms
+    // summed, `(|ω|·|V_r| + |V̇_r| + g)·|x|` with x = θ̂ or s, as well as to max(1, |value|)
+    // (`twins::error_scales`).
+    twin_parity("regressor_products_rotors", 3);
 }
 
 #[test]
@@ -314,52 +317,18 @@ fn regressor_times_true_theta_is_the_rigid_body_dynamics() {
 
 #[test]
 fn required_wrench_dag_matches_reference() {
-    for name in ["required_wrench", "required_wrench_rotors"] {
-        parity(name, 5, &|m, k, c| {
-            let chain = chain_of(name);
-            let got = run(k, &inputs(m, chain, c));
-            let want = reference::required_wrench_recursion(
-                m,
-                chain,
-                &c.s.joint_positions,
-                &c.f_star,
-                &c.rotor_speed,
-            );
-            worst(&got["tau"], want.as_slice())
-        });
-    }
+    twin_parity("required_wrench", 5);
+    twin_parity("required_wrench_rotors", 5);
 }
 
 #[test]
 fn constraint_matrices_dag_match_reference() {
-    for (name, rows) in [
-        ("constraint_matrices", vec![0, 1]),
-        ("constraint_matrices_full", (0..6).collect()),
-        ("constraint_matrices_rotors", (0..6).collect()),
+    for name in [
+        "constraint_matrices",
+        "constraint_matrices_full",
+        "constraint_matrices_rotors",
     ] {
-        parity(name, 6, &|m, k, c| {
-            let chain = chain_of(name);
-            let nb = chain.n_bodies(m);
-            let nd = chain.n_dof(m);
-            let got = run(k, &inputs(m, chain, c));
-            let vr = c.vr.rows(0, nd).into_owned();
-            let (a, b) = reference::constraint_matrices(
-                m,
-                chain,
-                &c.s,
-                &vr,
-                &c.theta[..nb],
-                &c.gains[..nb],
-                &c.rotor_speed,
-            );
-            let a_rows: Vec<f64> = rows
-                .iter()
-                .flat_map(|&r| (0..nd).map(move |j| (r, j)))
-                .map(|(r, j)| a[(r, j)])
-                .collect();
-            let b_rows: Vec<f64> = rows.iter().map(|&r| b[r]).collect();
-            worst(&got["a_con"], &a_rows).max(worst(&got["b_con"], &b_rows))
-        });
+        twin_parity(name, 6);
     }
 }
 

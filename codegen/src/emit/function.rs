@@ -137,6 +137,44 @@ fn value(e: Expr) -> TokenStream {
     }
 }
 
+/// Moves the cos of every argument whose sin is also scheduled (or the other way round) to
+/// right after the first of the two, so both come from one `math::sin_cos` call. The move is
+/// safe: the only operand of either precedes both. Returns the new order and, for each paired
+/// node, its partner and whether it is the first (the one that emits the call).
+fn pair_sin_cos(
+    scheduled: Vec<Expr>,
+) -> (Vec<Expr>, std::collections::HashMap<Expr, (Expr, bool)>) {
+    use std::collections::HashMap;
+    let mut by_arg: HashMap<Expr, (Option<Expr>, Option<Expr>)> = HashMap::new();
+    for &e in &scheduled {
+        match node(e) {
+            Node::Sin(a) => by_arg.entry(a).or_default().0 = Some(e),
+            Node::Cos(a) => by_arg.entry(a).or_default().1 = Some(e),
+            _ => {}
+        }
+    }
+    let mut partner = HashMap::new();
+    for (s, c) in by_arg.into_values() {
+        if let (Some(s), Some(c)) = (s, c) {
+            let (first, second) = if s < c { (s, c) } else { (c, s) };
+            partner.insert(first, (second, true));
+            partner.insert(second, (first, false));
+        }
+    }
+    let mut order = Vec::with_capacity(scheduled.len());
+    for &e in &scheduled {
+        match partner.get(&e) {
+            Some(&(_, false)) => {}
+            Some(&(second, true)) => {
+                order.push(e);
+                order.push(second);
+            }
+            None => order.push(e),
+        }
+    }
+    (order, partner)
+}
+
 fn call(f: TokenStream, a: Expr) -> TokenStream {
     let a = atom(a);
     quote!(#f(#a))
@@ -231,8 +269,14 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     }
 
     let mut body = TokenStream::new();
-    let scheduled = schedule(&kernel.all_outputs());
-    let labels: Vec<String> = scheduled.iter().map(|&e| section_label(e)).collect();
+    let (scheduled, partner) = pair_sin_cos(schedule(&kernel.all_outputs()));
+    let labels: Vec<String> = scheduled
+        .iter()
+        .map(|&e| match partner.get(&e) {
+            Some(&(first, false)) => section_label(first),
+            _ => section_label(e),
+        })
+        .collect();
     let mut start = 0;
     while start < scheduled.len() {
         let end = (start..scheduled.len())
@@ -244,8 +288,22 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
         };
         body.extend(sections.open(label, &scheduled[start..end]));
         for &e in &scheduled[start..end] {
-            let (n, rhs) = (name(e), value(e));
-            body.extend(quote!(#n = #rhs;));
+            match (partner.get(&e), node(e)) {
+                // sin and cos of one argument come from one `sin_cos` call.
+                (Some(&(cos, true)), Node::Sin(a)) => {
+                    let (s, c, a) = (name(e), name(cos), atom(a));
+                    body.extend(quote!((#s, #c) = math::sin_cos(#a);));
+                }
+                (Some(&(sin, true)), Node::Cos(a)) => {
+                    let (s, c, a) = (name(sin), name(e), atom(a));
+                    body.extend(quote!((#s, #c) = math::sin_cos(#a);));
+                }
+                (Some(&(_, false)), _) => {}
+                _ => {
+                    let (n, rhs) = (name(e), value(e));
+                    body.extend(quote!(#n = #rhs;));
+                }
+            }
         }
         start = end;
     }
@@ -258,11 +316,32 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
         }
     }
 
+    // An input no output depends on (e.g. `q` of `rotor_aero_forces`: the rotors sit on B0 and
+    // spin about their thrust axes) stays in the signature, which is the kernel's interface;
+    // only such kernels allow `unused_variables`, so the rest of the `unused` lints stay on.
+    let unread = kernel
+        .inputs
+        .iter()
+        .any(|i| !mentions(&body, &format_ident!("{}", i.name)));
+    let allow = if unread {
+        quote!(#[allow(clippy::all, non_snake_case, unused_variables)])
+    } else {
+        quote!(#[allow(clippy::all, non_snake_case)])
+    };
     quote! {
         #doc
-        #[allow(clippy::all, unused, non_snake_case)]
+        #allow
         pub fn #fname(#(#args),*) {
             #body
         }
     }
+}
+
+/// Whether `tokens` contain the identifier `ident` (at any depth).
+fn mentions(tokens: &TokenStream, ident: &proc_macro2::Ident) -> bool {
+    tokens.clone().into_iter().any(|t| match t {
+        proc_macro2::TokenTree::Ident(i) => i == *ident,
+        proc_macro2::TokenTree::Group(g) => mentions(&g.stream(), ident),
+        _ => false,
+    })
 }

@@ -241,8 +241,11 @@ fn dispatcher(kernels: &[Kernel]) -> TokenStream {
     });
     let signatures = kernels.iter().map(|k| {
         let name = &k.name;
-        let ins = k.inputs.iter().map(|i| i.len);
-        let outs = k.outputs.iter().map(|o| o.exprs.len());
+        let ins = k.inputs.iter().map(|i| Literal::usize_unsuffixed(i.len));
+        let outs = k
+            .outputs
+            .iter()
+            .map(|o| Literal::usize_unsuffixed(o.exprs.len()));
         quote! { (#name, &[#(#ins),*], &[#(#outs),*]), }
     });
     quote! {
@@ -495,7 +498,8 @@ pub fn emit_index(names: &[&str]) -> String {
              source: {name}::SOURCE,\n        n_arm: {name}::N_ARM,\n        \
              n_rotors: {name}::N_ROTORS,\n        n_dof: {name}::N_DOF,\n        \
              joint_names: &{name}::JOINT_NAMES,\n        kernels: {name}::KERNELS,\n        \
-             signatures: {name}::SIGNATURES,\n        kernel_fn: {name}::kernel_fn,\n    }},"
+             signatures: {name}::SIGNATURES,\n        kernel_fn: {name}::kernel_fn,\n        \
+             urdf: include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/robots/{name}.urdf\")),\n    }},"
         );
     }
     s.push_str("];\n");

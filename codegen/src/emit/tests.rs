@@ -35,14 +35,18 @@ fn kernel_tokens_parse_and_read_well() {
     assert!(src.contains("// ---- Link 'link_1' ----"), "{src}");
     assert!(src.contains("// ---- Output 'out' ----"), "{src}");
     assert!(!src.contains(SECTION_MARKER), "{src}");
-    assert!(src.contains("math::sin(q[0])") && src.contains("math::cos(q[0])"));
+    assert!(src.contains("math::sin_cos(q[0])"), "{src}");
     assert!(src.contains("math::sqrt(") && src.contains("math::abs(dq[0])"));
     assert!(src.contains("sign(dq[0])") && src.contains("fn sign(x: f64) -> f64"));
     assert!(src.contains("/// A test kernel (3.9).") && src.contains("/// Second line of doc."));
     assert!(src.contains("- `q` (2): joint positions (rad)"));
-    // sin and cos of q0 are computed once each even though both are used twice.
-    assert_eq!(src.matches("math::sin(").count(), 1, "{src}");
-    assert_eq!(src.matches("math::cos(").count(), 1, "{src}");
+    // sin and cos of q0 come from one sin_cos call even though both are used twice.
+    assert_eq!(src.matches("math::sin_cos(").count(), 1, "{src}");
+    assert_eq!(
+        src.matches("math::sin(").count() + src.matches("math::cos(").count(),
+        0,
+        "{src}"
+    );
     // a − b is a subtraction, a negative constant added is a subtraction too.
     assert!(src.contains(" - "), "{src}");
     assert!(src.contains(" - 3.0;"), "{src}");
@@ -227,7 +231,9 @@ fn one_assignment_and_one_declaration_per_scheduled_node() {
             t.starts_with('v') && t.split_once(" = ").is_some_and(|(n, _)| is_node_name(n))
         })
         .count();
-    assert_eq!(assignments, scheduled, "{src}");
+    // A sin/cos pair is one statement `(vS, vC) = math::sin_cos(x);`.
+    let pairs = src.matches("= math::sin_cos(").count();
+    assert_eq!(assignments + 2 * pairs, scheduled, "{src}");
     // One block per section run: two here, declaring every value once.
     assert!(src.contains("let [v"), "{src}");
     let declared: usize = src
@@ -282,12 +288,13 @@ fn robot_file_has_a_dispatcher() {
         "{src}"
     );
     assert!(src.contains("let [in_q, in_dq] = inputs else {"), "{src}");
-    assert!(src.contains("\"sample\" => {"), "{src}");
-    let index = emit_index(&["x"]);
     assert!(
-        index.contains("\"x\" => x::run_kernel(kernel, inputs, outputs),"),
-        "{index}"
+        src.contains("\"sample\" => Some(slices_sample as KernelFn),"),
+        "{src}"
     );
+    assert!(src.contains("(\"sample\", &[2, 1], &[5])"), "{src}");
+    let index = emit_index(&["x"]);
+    assert!(index.contains("kernel_fn: x::kernel_fn,"), "{index}");
 }
 
 #[test]

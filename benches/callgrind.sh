@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Executed instructions per call of a generated kernel, counted by callgrind, beside the DAG's
+# operation count. Two runs with different call counts; the difference divided by the extra
+# calls removes start-up and input generation.
+#   benches/callgrind.sh [ROBOT] [KERNEL]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+robot=${1:-thesis_sim_octo_arm2}
+kernel=${2:-inverse_dynamics}
+command -v valgrind >/dev/null || { echo "valgrind is not installed"; exit 2; }
+cargo build --release -q
+bin=target/release/aerovdc
+count() {
+  local out; out=$(mktemp)
+  valgrind --tool=callgrind --callgrind-out-file="$out" -q "$bin" bench --robot "$robot" --kernel "$kernel" --calls "$1" >/dev/null
+  callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}'
+  rm -f "$out"
+}
+n1=2000; n2=12000
+i1=$(count $n1); i2=$(count $n2)
+per_call=$(( (i2 - i1) / (n2 - n1) ))
+ops=$("$bin" gen "robots/$robot.urdf" --kernel "$kernel" 2>&1 >/dev/null | awk -v k="$kernel" '$1 == k {print $2}')
+ratio=$(python3 -c "print(f'{$per_call / $ops:.2f}')")
+echo "{\"robot\": \"$robot\", \"kernel\": \"$kernel\", \"instructions_per_call\": $per_call, \"dag_ops\": $ops, \"ratio\": $ratio}"

@@ -1,0 +1,183 @@
+//! `aerovdc bench`: per-call latency of every generated kernel and of its interpreted twin,
+//! measured side by side in one run.
+//!
+//! Each kernel runs over a ring of pre-drawn inputs (realistic states from
+//! [`crate::twins::random_inputs`]). Generated kernels are timed in batches of calls (a clock
+//! read costs about as much as a small kernel) and the per-call time of each batch is one
+//! sample; the reference is timed call by call. Reported: the median and 99th percentile of
+//! the samples.
+
+use crate::codegen::Model;
+use crate::robots::RobotInfo;
+use rand::SeedableRng;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// Timing of one kernel.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct KernelTiming {
+    pub generated_ns: f64,
+    pub generated_p99_ns: f64,
+    pub reference_ns: f64,
+    pub reference_p99_ns: f64,
+    /// Operation count of the generated code (the DAG's).
+    pub ops: usize,
+    /// reference_ns / generated_ns.
+    pub speedup: f64,
+}
+
+/// How long to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct BenchOptions {
+    /// Measuring time per kernel and implementation.
+    pub budget: Duration,
+    /// Distinct input sets cycled through.
+    pub inputs: usize,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions {
+            budget: Duration::from_millis(300),
+            inputs: 64,
+        }
+    }
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[k]
+}
+
+/// Per-call samples (ns) of `call`, over the input ring, for `budget`.
+fn sample(batch: usize, budget: Duration, mut call: impl FnMut(usize)) -> Vec<f64> {
+    // Warm-up: caches, branch predictors, frequency.
+    let warm = Instant::now();
+    let mut i = 0;
+    while warm.elapsed() < budget / 10 {
+        call(i);
+        i += 1;
+    }
+    let mut samples = Vec::new();
+    let start = Instant::now();
+    while start.elapsed() < budget || samples.len() < 10 {
+        let t = Instant::now();
+        for _ in 0..batch {
+            call(i);
+            i += 1;
+        }
+        samples.push(t.elapsed().as_nanos() as f64 / batch as f64);
+    }
+    samples.sort_by(f64::total_cmp);
+    samples
+}
+
+type Buffers = (Vec<Vec<Vec<f64>>>, Vec<Vec<f64>>);
+
+fn buffers(model: &Model, kernel: &str, outputs: &[usize], n: usize) -> Buffers {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0xbe7c);
+    let inputs = (0..n)
+        .map(|_| crate::twins::random_inputs(model, kernel, &mut rng))
+        .collect();
+    (inputs, outputs.iter().map(|&len| vec![0.0; len]).collect())
+}
+
+/// Times kernel `kernel` of `robot`, generated and reference (`model` is its URDF's model).
+pub fn time_kernel(
+    robot: &RobotInfo,
+    model: &Model,
+    kernel: &str,
+    options: BenchOptions,
+) -> Result<KernelTiming, String> {
+    let (_, _, out_lens) = robot
+        .signatures
+        .iter()
+        .find(|(name, _, _)| *name == kernel)
+        .ok_or_else(|| format!("robot '{}' has no kernel '{kernel}'", robot.module))?;
+    let generated = (robot.kernel_fn)(kernel).ok_or_else(|| format!("no kernel '{kernel}'"))?;
+    let twin = crate::twins::reference_kernel(model, kernel)
+        .ok_or_else(|| format!("no reference twin for kernel '{kernel}'"))?;
+    let (inputs, mut outputs) = buffers(model, kernel, out_lens, options.inputs.max(1));
+    let views: Vec<Vec<&[f64]>> = inputs
+        .iter()
+        .map(|set| set.iter().map(Vec::as_slice).collect())
+        .collect();
+    // Output views are built once: nothing is allocated inside the timed loops.
+    let mut outs: Vec<&mut [f64]> = outputs.iter_mut().map(Vec::as_mut_slice).collect();
+    let mut check = true;
+    let gen_samples = sample(32, options.budget, |i| {
+        check &= generated(black_box(&views[i % views.len()]), black_box(&mut outs));
+    });
+    let ref_samples = sample(1, options.budget, |i| {
+        check &= twin(black_box(&views[i % views.len()]), black_box(&mut outs));
+    });
+    if !check {
+        return Err(format!(
+            "kernel '{kernel}': input or output sizes do not match"
+        ));
+    }
+    let ops = robot
+        .kernels
+        .iter()
+        .find(|(name, _)| *name == kernel)
+        .map_or(0, |(_, ops)| *ops);
+    let generated_ns = percentile(&gen_samples, 0.5);
+    let reference_ns = percentile(&ref_samples, 0.5);
+    Ok(KernelTiming {
+        generated_ns,
+        generated_p99_ns: percentile(&gen_samples, 0.99),
+        reference_ns,
+        reference_p99_ns: percentile(&ref_samples, 0.99),
+        ops,
+        speedup: reference_ns / generated_ns,
+    })
+}
+
+/// A human-readable table of timings.
+pub fn table(robot: &str, timings: &[(String, KernelTiming)]) -> String {
+    use std::fmt::Write;
+    let mut s = format!(
+        "robot '{robot}'\n{:<28} {:>7} {:>12} {:>12} {:>14} {:>9}\n",
+        "kernel", "ops", "generated", "gen p99", "reference", "speedup"
+    );
+    for (name, t) in timings {
+        let _ = writeln!(
+            s,
+            "{name:<28} {:>7} {:>9.1} ns {:>9.1} ns {:>11.1} ns {:>8.1}x",
+            t.ops, t.generated_ns, t.generated_p99_ns, t.reference_ns, t.speedup
+        );
+    }
+    s
+}
+
+/// Calls the generated kernel `calls` times over pre-drawn inputs and returns a checksum of its
+/// outputs: the workload `benches/callgrind.sh` counts instructions of (two call counts, so
+/// that start-up cancels out).
+pub fn run_calls(
+    robot: &RobotInfo,
+    model: &Model,
+    kernel: &str,
+    calls: u64,
+) -> Result<f64, String> {
+    let (_, _, out_lens) = robot
+        .signatures
+        .iter()
+        .find(|(name, _, _)| *name == kernel)
+        .ok_or_else(|| format!("robot '{}' has no kernel '{kernel}'", robot.module))?;
+    let generated = (robot.kernel_fn)(kernel).ok_or_else(|| format!("no kernel '{kernel}'"))?;
+    let (inputs, mut outputs) = buffers(model, kernel, out_lens, 16);
+    let views: Vec<Vec<&[f64]>> = inputs
+        .iter()
+        .map(|set| set.iter().map(Vec::as_slice).collect())
+        .collect();
+    let mut outs: Vec<&mut [f64]> = outputs.iter_mut().map(Vec::as_mut_slice).collect();
+    let mut sum = 0.0;
+    for i in 0..calls as usize {
+        generated(black_box(&views[i % views.len()]), black_box(&mut outs));
+        sum += outs.first().and_then(|o| o.first()).copied().unwrap_or(0.0);
+    }
+    Ok(sum)
+}

@@ -1,0 +1,103 @@
+//! The generated kernels never allocate: every kernel of every robot, called through its
+//! `kernel_fn` slice wrapper with pre-allocated buffers, `CALLS` times, under a counting global
+//! allocator.
+//!
+//! The counter is per thread (a `thread_local!` `Cell`, const-initialised so that reading it
+//! never allocates) and only counts while the measuring thread has switched it on: the test
+//! harness's own threads (output capture, other tests) allocate concurrently and are not
+//! counted, so this test needs no `--test-threads=1`.
+
+use aerovdc::robots::ROBOTS;
+use aerovdc::twins::{generated_model, random_inputs};
+use rand::SeedableRng;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::hint::black_box;
+
+const CALLS: usize = 1000;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// `System`, counting allocations and reallocations of the current thread while `COUNTING`.
+struct Counting;
+
+impl Counting {
+    fn note() {
+        // `try_with`: during thread teardown the thread-locals may be gone.
+        let _ = COUNTING.try_with(|on| {
+            if on.get() {
+                let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+            }
+        });
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        Self::note();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        Self::note();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        Self::note();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Runs `f` with counting on; returns its allocation count on this thread.
+fn allocations_during(f: impl FnOnce()) -> usize {
+    ALLOCATIONS.with(|n| n.set(0));
+    COUNTING.with(|on| on.set(true));
+    f();
+    COUNTING.with(|on| on.set(false));
+    ALLOCATIONS.with(|n| n.get())
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let n = allocations_during(|| {
+        black_box(vec![1.0_f64; 16]);
+    });
+    assert_eq!(n, 1);
+}
+
+#[test]
+fn generated_kernels_do_not_allocate() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let (mut total, mut calls) = (0, 0);
+    for info in ROBOTS {
+        let model = generated_model(info.module).unwrap();
+        for &(kernel, _, out_lens) in info.signatures {
+            let f = (info.kernel_fn)(kernel).unwrap();
+            let inputs = random_inputs(&model, kernel, &mut rng);
+            let ins: Vec<&[f64]> = inputs.iter().map(Vec::as_slice).collect();
+            let mut bufs: Vec<Vec<f64>> = out_lens.iter().map(|&l| vec![0.0; l]).collect();
+            let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(Vec::as_mut_slice).collect();
+            let n = allocations_during(|| {
+                for _ in 0..CALLS {
+                    assert!(f(black_box(&ins), black_box(&mut outs)));
+                }
+            });
+            println!(
+                "{}::{kernel}: {n} allocations in {CALLS} calls",
+                info.module
+            );
+            assert_eq!(n, 0, "{}::{kernel} allocated", info.module);
+            total += n;
+            calls += CALLS;
+        }
+    }
+    println!("{calls} kernel calls, {total} allocations");
+}
