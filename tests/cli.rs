@@ -115,10 +115,13 @@ fn hover_states(speed: f64) -> Value {
 }
 
 fn eval(states: &Value, extra: &[&str]) -> Result<Value, String> {
+    // One file per call: the tests run in parallel threads of one process.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let path = std::env::temp_dir().join(format!(
         "aerovdc-states-{}-{}.json",
         std::process::id(),
-        extra.len()
+        call
     ));
     std::fs::write(&path, states.to_string()).unwrap();
     let mut args = vec![
