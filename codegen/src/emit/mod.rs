@@ -477,7 +477,10 @@ pub fn emit_index(names: &[&str]) -> String {
             s,
             "/// The generated kernels of `robots/{name}.urdf` (see the header of the file).\n\
              pub mod {name} {{\n    \
-             include!(concat!(env!(\"OUT_DIR\"), \"/robots/{name}.rs\"));\n}}\n"
+             include!(concat!(env!(\"OUT_DIR\"), \"/robots/{name}.rs\"));\n\n    \
+             /// This robot behind the `Robot` trait of the runtime.\n    \
+             #[derive(Clone, Copy, Debug, Default)]\n    \
+             pub struct Robot;\n}}\nimpl_robot!({name});\n"
         );
     }
     let list: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();

@@ -1,0 +1,95 @@
+//! The `Robot` trait: every generated robot against the interpreted `ReferenceRobot` through
+//! the same generic code, including forward dynamics with aerodynamics.
+
+use aerovdc::robots;
+use aerovdc::runtime::{ReferenceRobot, Robot};
+use nalgebra::SVector;
+use rand::{Rng, SeedableRng};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1.0)
+}
+
+fn worst<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> f64 {
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| rel(*x, *y))
+        .fold(0.0, f64::max)
+}
+
+/// Generic over the trait: the controller and the plant are written this way.
+fn compare<const NJ: usize, const ND: usize>(generated: &impl Robot<NJ, ND>, module: &str) {
+    let model = robots::robot(module).unwrap().model().unwrap();
+    let reference = ReferenceRobot::<NJ, ND>::new(model.clone()).unwrap();
+    assert_eq!(generated.name(), reference.name());
+    let n = model.n_arm();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let mut err: f64 = 0.0;
+    for _ in 0..200 {
+        let euler = [
+            rng.random_range(-1.2..1.2),
+            rng.random_range(-1.2..1.2),
+            rng.random_range(-3.0..3.0),
+        ];
+        let q: [f64; NJ] = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+        let v: [f64; ND] = std::array::from_fn(|k| {
+            rng.random_range(-1.0..1.0) * if k >= 6 + n { 600.0 } else { 2.0 }
+        });
+        let a: [f64; ND] = std::array::from_fn(|_| rng.random_range(-5.0..5.0));
+        err = err.max(worst(
+            &generated.inverse_dynamics(&euler, &q, &v, &a),
+            &reference.inverse_dynamics(&euler, &q, &v, &a),
+        ));
+        err = err.max(worst(
+            &generated.bias_forces(&euler, &q, &v),
+            &reference.bias_forces(&euler, &q, &v),
+        ));
+        err = err.max(worst(
+            &generated.rotor_aero_forces(&q, &v),
+            &reference.rotor_aero_forces(&q, &v),
+        ));
+        let (mg, mr) = (generated.mass_matrix(&q), reference.mass_matrix(&q));
+        err = err.max(
+            mg.iter()
+                .zip(mr.iter())
+                .map(|(x, y)| rel(*x, *y))
+                .fold(0.0, f64::max),
+        );
+        let force = SVector::<f64, ND>::from_fn(|k, _| {
+            rng.random_range(-10.0..10.0) * if k < 6 { 5.0 } else { 0.1 }
+        });
+        let fg = generated
+            .forward_dynamics(&euler, &q, &v, &force, true)
+            .unwrap();
+        let fr = reference
+            .forward_dynamics(&euler, &q, &v, &force, true)
+            .unwrap();
+        err = err.max(worst(&fg, &fr) * 1e-3); // through a solve: compare at 1e-9
+                                               // forward(inverse(a)) = a through the generated robot.
+        let tau = generated.inverse_dynamics(&euler, &q, &v, &a);
+        let back = generated
+            .forward_dynamics(&euler, &q, &v, &tau, false)
+            .unwrap();
+        assert!(
+            worst(&back, &SVector::from(a)) < 1e-8,
+            "{module}: forward(inverse(a)) ≠ a"
+        );
+    }
+    println!("{module}: worst {err:.2e}");
+    assert!(err < 1e-12, "{module}: {err:e}");
+}
+
+#[test]
+fn generated_robots_match_the_reference_through_the_trait() {
+    compare(&robots::thesis_sim_octo_arm2::Robot, "thesis_sim_octo_arm2");
+    compare(&robots::thesis_octo_arm3::Robot, "thesis_octo_arm3");
+    compare(&robots::quad_arm6::Robot, "quad_arm6");
+    compare(&robots::rotors_hex_arm2::Robot, "rotors_hex_arm2");
+    // A robot added to robots/ must be added above.
+    assert_eq!(
+        robots::ALL.len(),
+        4,
+        "update this test for the new robot(s): {:?}",
+        robots::ALL
+    );
+}
