@@ -19,6 +19,14 @@ count() {
 n1=2000; n2=12000
 i1=$(count $n1); i2=$(count $n2)
 per_call=$(( (i2 - i1) / (n2 - n1) ))
+# The kernel's own body (without the libm calls it makes), from one profile.
+out=$(mktemp)
+valgrind --tool=callgrind --callgrind-out-file="$out" -q "$bin" bench --robot "$robot" --kernel "$kernel" --calls "$n2" >/dev/null
+body=$(callgrind_annotate "$out" 2>/dev/null | awk -v f="::$kernel " '
+  index($0, f) && /robots::/ {gsub(",", "", $1); print $1; exit}')
+rm -f "$out"
+body_per_call=$(( ${body:-0} / n2 ))
 ops=$("$bin" gen "robots/$robot.urdf" --kernel "$kernel" 2>&1 >/dev/null | awk -v k="$kernel" '$1 == k {print $2}')
 ratio=$(python3 -c "print(f'{$per_call / $ops:.2f}')")
-echo "{\"robot\": \"$robot\", \"kernel\": \"$kernel\", \"instructions_per_call\": $per_call, \"dag_ops\": $ops, \"ratio\": $ratio}"
+body_ratio=$(python3 -c "print(f'{$body_per_call / $ops:.2f}')")
+echo "{\"robot\": \"$robot\", \"kernel\": \"$kernel\", \"dag_ops\": $ops, \"instructions_per_call\": $per_call, \"ratio\": $ratio, \"kernel_body_instructions_per_call\": $body_per_call, \"kernel_body_ratio\": $body_ratio}"
