@@ -75,14 +75,43 @@ fn sample(batch: usize, budget: Duration, mut call: impl FnMut(usize)) -> Vec<f6
     samples
 }
 
-type Buffers = (Vec<Vec<Vec<f64>>>, Vec<Vec<f64>>);
+/// A generated kernel with pre-drawn inputs and output buffers.
+struct Prepared {
+    generated: crate::robots::KernelFn,
+    inputs: Vec<Vec<Vec<f64>>>,
+    outputs: Vec<Vec<f64>>,
+}
 
-fn buffers(model: &Model, kernel: &str, outputs: &[usize], n: usize) -> Buffers {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(0xbe7c);
-    let inputs = (0..n)
-        .map(|_| crate::twins::random_inputs(model, kernel, &mut rng))
-        .collect();
-    (inputs, outputs.iter().map(|&len| vec![0.0; len]).collect())
+impl Prepared {
+    fn new(robot: &RobotInfo, model: &Model, kernel: &str, sets: usize) -> Result<Self, String> {
+        let (_, _, out_lens) = robot
+            .signatures
+            .iter()
+            .find(|(name, _, _)| *name == kernel)
+            .ok_or_else(|| format!("robot '{}' has no kernel '{kernel}'", robot.module))?;
+        let generated = (robot.kernel_fn)(kernel).ok_or_else(|| format!("no kernel '{kernel}'"))?;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(0xbe7c);
+        let inputs = (0..sets.max(1))
+            .map(|_| crate::twins::random_inputs(model, kernel, &mut rng))
+            .collect();
+        let outputs = out_lens.iter().map(|&len| vec![0.0; len]).collect();
+        Ok(Prepared {
+            generated,
+            inputs,
+            outputs,
+        })
+    }
+
+    /// Input views per set, and output views built once, so nothing is allocated in loops.
+    fn views(&mut self) -> (Vec<Vec<&[f64]>>, Vec<&mut [f64]>) {
+        let ins = self
+            .inputs
+            .iter()
+            .map(|set| set.iter().map(Vec::as_slice).collect())
+            .collect();
+        let outs = self.outputs.iter_mut().map(Vec::as_mut_slice).collect();
+        (ins, outs)
+    }
 }
 
 /// Times kernel `kernel` of `robot`, generated and reference (`model` is its URDF's model).
@@ -92,21 +121,11 @@ pub fn time_kernel(
     kernel: &str,
     options: BenchOptions,
 ) -> Result<KernelTiming, String> {
-    let (_, _, out_lens) = robot
-        .signatures
-        .iter()
-        .find(|(name, _, _)| *name == kernel)
-        .ok_or_else(|| format!("robot '{}' has no kernel '{kernel}'", robot.module))?;
-    let generated = (robot.kernel_fn)(kernel).ok_or_else(|| format!("no kernel '{kernel}'"))?;
     let twin = crate::twins::reference_kernel(model, kernel)
         .ok_or_else(|| format!("no reference twin for kernel '{kernel}'"))?;
-    let (inputs, mut outputs) = buffers(model, kernel, out_lens, options.inputs.max(1));
-    let views: Vec<Vec<&[f64]>> = inputs
-        .iter()
-        .map(|set| set.iter().map(Vec::as_slice).collect())
-        .collect();
-    // Output views are built once: nothing is allocated inside the timed loops.
-    let mut outs: Vec<&mut [f64]> = outputs.iter_mut().map(Vec::as_mut_slice).collect();
+    let mut prepared = Prepared::new(robot, model, kernel, options.inputs)?;
+    let generated = prepared.generated;
+    let (views, mut outs) = prepared.views();
     let mut check = true;
     let gen_samples = sample(32, options.budget, |i| {
         check &= generated(black_box(&views[i % views.len()]), black_box(&mut outs));
@@ -162,18 +181,9 @@ pub fn run_calls(
     kernel: &str,
     calls: u64,
 ) -> Result<f64, String> {
-    let (_, _, out_lens) = robot
-        .signatures
-        .iter()
-        .find(|(name, _, _)| *name == kernel)
-        .ok_or_else(|| format!("robot '{}' has no kernel '{kernel}'", robot.module))?;
-    let generated = (robot.kernel_fn)(kernel).ok_or_else(|| format!("no kernel '{kernel}'"))?;
-    let (inputs, mut outputs) = buffers(model, kernel, out_lens, 16);
-    let views: Vec<Vec<&[f64]>> = inputs
-        .iter()
-        .map(|set| set.iter().map(Vec::as_slice).collect())
-        .collect();
-    let mut outs: Vec<&mut [f64]> = outputs.iter_mut().map(Vec::as_mut_slice).collect();
+    let mut prepared = Prepared::new(robot, model, kernel, 16)?;
+    let generated = prepared.generated;
+    let (views, mut outs) = prepared.views();
     let mut sum = 0.0;
     for i in 0..calls as usize {
         generated(black_box(&views[i % views.len()]), black_box(&mut outs));

@@ -18,24 +18,26 @@
 //! | `end_effector` | `end_effector_pose`; rows of B(n+1) of `generalized_jacobian(_dot)` |
 //! | `euler_rates` | `euler_rate_matrix`, `_inverse`, `_dot` |
 //! | `allocation` | `U_Pi^B0·F_Pi^aero / kT` at the hover spin sign, q = 0 |
-//! | `required_motion(_rotors)` | `body_twists`, `required_twist_rates` (`vdc_terms`) |
-//! | `regressor_products(_rotors)` | `regressor_product`, `regressor_transpose_product`, `gravity_in_bodies` |
-//! | `required_wrench(_rotors)` | `required_wrench_recursion` |
+//! | `required_motion(_rotors)` | `body_twists`, `required_twist_rates` (`vdc_terms`) + `[g_α; 0]` of `gravity_in_bodies` |
+//! | `regressor_products(_rotors)` | `regressor_product`, `regressor_transpose_product` (gravity is in the rates) |
+//! | `required_wrench(_rotors)` | `required_wrench_recursion` at the poses decoded like `transforms`' |
 //! | `constraint_matrices(_full, _rotors)` | `constraint_matrices` (rows fx, fy; all six; all six) |
 //!
 //! [`random_inputs`] draws one realistic controller situation (attitude within ±1.2 rad, arm
 //! joints within their limits at moderate rates, rotors spinning at hundreds of rad/s in their
 //! hover sense, θ̂ near the true θ, positive gains) and derives a kernel's inputs from it; the
-//! per-body motion and wrench inputs of the VDC kernels are computed from that situation by the
-//! reference (so they are consistent, as in the controller). [`error_scales`] gives the size of
+//! per-body motion, pose and wrench inputs of the VDC kernels are computed from that situation by
+//! the reference (so they are consistent, as in the controller: the rates with gravity of
+//! `regressor_products` are `required_motion`'s, the poses of `required_wrench` are
+//! `transforms`' for the same q). [`error_scales`] gives the size of
 //! the terms behind each output entry where their cancellation is inherent (the rotors'
 //! regressor products).
 
 use aerovdc_codegen::kernels::chain::lumped_base_inertia;
-use aerovdc_codegen::model::{Inertia, JointKind, Model, N_THETA};
+use aerovdc_codegen::model::{Inertia, JointKind, Model, Pose, N_THETA};
 use aerovdc_runtime::reference::{self, Chain};
 use aerovdc_runtime::State;
-use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use rand::Rng;
 
 /// A kernel behind the uniform slice interface of the generated `KernelFn` (inputs and outputs
@@ -122,17 +124,15 @@ pub fn signature(model: &Model, kernel: &str) -> Option<(Vec<usize>, Vec<usize>)
         "end_effector" => (vec![3, 3, nj, nl], vec![3, 9, 6 * nl, 6 * nl]),
         "euler_rates" => (vec![3, 3], vec![9, 9, 9]),
         "allocation" => (vec![], vec![6 * m]),
-        "required_motion" => (vec![nj, nl, nl, nl], vec![6 * nbl; 3]),
-        "required_motion_rotors" => (vec![nj, nd, nd, nd], vec![6 * nb; 3]),
+        "required_motion" => (vec![3, nj, nl, nl, nl], vec![6 * nbl; 3]),
+        "required_motion_rotors" => (vec![3, nj, nd, nd, nd], vec![6 * nb; 3]),
         "regressor_products" => (
-            vec![3, nj, 6 * nbl, 6 * nbl, 6 * nbl, t * nbl],
+            vec![6 * nbl, 6 * nbl, 6 * nbl, t * nbl],
             vec![6 * nbl, t * nbl],
         ),
-        "regressor_products_rotors" => {
-            (vec![3, nj, 6 * m, 6 * m, 6 * m, t * m], vec![6 * m, t * m])
-        }
-        "required_wrench" => (vec![nj, 6 * nbl], vec![nl]),
-        "required_wrench_rotors" => (vec![nj, 6 * nb, m], vec![nd]),
+        "regressor_products_rotors" => (vec![6 * m, 6 * m, 6 * m, t * m], vec![6 * m, t * m]),
+        "required_wrench" => (vec![12 * (nb - 1), 6 * nbl], vec![nl]),
+        "required_wrench_rotors" => (vec![12 * (nb - 1), 6 * nb, m], vec![nd]),
         "constraint_matrices" => (vec![3, nj, nl, nl, t * nbl, 6 * nbl], vec![2 * nl, 2]),
         "constraint_matrices_full" => (vec![3, nj, nl, nl, t * nbl, 6 * nbl], vec![6 * nl, 6]),
         "constraint_matrices_rotors" => (vec![3, nj, nd, nd, t * nb, 6 * nb, m], vec![6 * nd, 6]),
@@ -168,6 +168,46 @@ fn flat6(xs: &[Vector6<f64>]) -> Vec<f64> {
 /// A dense matrix's entries, row-major.
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.transpose().as_slice().to_vec()
+}
+
+/// The poses of B1..Bn, B(n+1), P1..Pm in their parents, flat in the layout of the `transforms`
+/// kernel: 12 per body, R row-major, then r.
+fn flat_poses(model: &Model, q: &[f64]) -> Vec<f64> {
+    reference::poses_in_parent(model, &dvec(q))[1..]
+        .iter()
+        .flat_map(|p| {
+            let r = p.rotation.transpose(); // column-major Rᵀ = row-major R
+            r.iter()
+                .copied()
+                .chain(p.translation.iter().copied())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The inverse of [`flat_poses`], with B0's identity pose in front (the order of (3.12)).
+fn poses_of_flat(x: &[f64]) -> Vec<Pose> {
+    std::iter::once(Pose::identity())
+        .chain(x.chunks_exact(12).map(|c| Pose {
+            rotation: Matrix3::from_row_slice(&c[..9]),
+            translation: vec3(&c[9..]),
+        }))
+        .collect()
+}
+
+/// Per-body rates with gravity, `V̇_α + [g_α; 0]`, g_α of the attitude `euler` and `q`.
+fn with_gravity(
+    model: &Model,
+    euler: &[f64],
+    q: &[f64],
+    mut rates: Vec<Vector6<f64>>,
+) -> Vec<Vector6<f64>> {
+    let g = reference::gravity_in_bodies(model, &state(model, euler, q, &[]));
+    for (a, g) in rates.iter_mut().zip(&g) {
+        let lin = a.fixed_rows::<3>(0) + g;
+        a.fixed_rows_mut::<3>(0).copy_from(&lin);
+    }
+    rates
 }
 
 /// A state from the kernels' Euler angles, joint positions and (possibly shorter) velocity,
@@ -228,20 +268,7 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
             let j = reference::generalized_jacobian(model, &q);
             vec![(j.transpose() * f).as_slice().to_vec()]
         }
-        "transforms" => {
-            let poses = reference::poses_in_parent(model, &dvec(x[0]));
-            let out = poses[1..]
-                .iter()
-                .flat_map(|p| {
-                    let r = p.rotation.transpose(); // column-major Rᵀ = row-major R
-                    r.iter()
-                        .copied()
-                        .chain(p.translation.iter().copied())
-                        .collect::<Vec<_>>()
-                })
-                .collect();
-            vec![out]
-        }
+        "transforms" => vec![flat_poses(model, x[0])],
         "twists" | "twists_lumped" => {
             let bodies = if kernel == "twists" { sz.nb } else { sz.nbl };
             let s = state(model, &[0.0; 3], x[0], x[1]);
@@ -292,35 +319,29 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
         }
         "required_motion" | "required_motion_rotors" => {
             let chain = chain_of(kernel);
-            let q = dvec(x[0]);
-            let (v, vr, dvr) = (dvec(x[1]), dvec(x[2]), dvec(x[3]));
+            let q = dvec(x[1]);
+            let (v, vr, dvr) = (dvec(x[2]), dvec(x[3]), dvec(x[4]));
+            let rates = reference::required_twist_rates(model, chain, &q, &v, &vr, &dvr);
             vec![
                 flat6(&reference::body_twists(model, chain, &q, &v)),
                 flat6(&reference::body_twists(model, chain, &q, &vr)),
-                flat6(&reference::required_twist_rates(
-                    model, chain, &q, &v, &vr, &dvr,
-                )),
+                flat6(&with_gravity(model, x[0], x[1], rates)),
             ]
         }
         "regressor_products" | "regressor_products_rotors" => {
-            let first = if kernel == "regressor_products" {
-                0
-            } else {
-                sz.nbl
-            };
-            let s = state(model, x[0], x[1], &[]);
-            let g = reference::gravity_in_bodies(model, &s);
-            let (v, vr, ar, theta) = (sixes(x[2]), sixes(x[3]), sixes(x[4]), thetas(x[5]));
+            // The rates carry [g_α; 0] already: Y(ω, V_r, V̇_r + [g; 0], 0) = Y(ω, V_r, V̇_r, g).
+            let (v, vr, ar, theta) = (sixes(x[0]), sixes(x[1]), sixes(x[2]), thetas(x[3]));
+            let no_g = Vector3::zeros();
             let (mut yt, mut ys) = (Vec::new(), Vec::new());
             for k in 0..v.len() {
                 let omega = v[k].fixed_rows::<3>(3).into_owned();
-                let gk = &g[first + k];
                 yt.extend(
-                    reference::regressor_product(&omega, &vr[k], &ar[k], gk, &theta[k]).iter(),
+                    reference::regressor_product(&omega, &vr[k], &ar[k], &no_g, &theta[k]).iter(),
                 );
                 let sk = vr[k] - v[k];
                 ys.extend(
-                    reference::regressor_transpose_product(&omega, &vr[k], &ar[k], gk, &sk).iter(),
+                    reference::regressor_transpose_product(&omega, &vr[k], &ar[k], &no_g, &sk)
+                        .iter(),
                 );
             }
             vec![yt, ys]
@@ -335,7 +356,7 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
             let tau = reference::required_wrench_recursion(
                 model,
                 chain,
-                &dvec(x[0]),
+                &poses_of_flat(x[0]),
                 &sixes(x[1]),
                 &speed,
             );
@@ -490,12 +511,6 @@ fn situation(model: &Model, rng: &mut impl Rng) -> Situation {
 }
 
 impl Situation {
-    fn state(&self, model: &Model) -> State {
-        let mut s = state(model, self.euler.as_slice(), &self.q, &self.v);
-        s.base_position = self.position;
-        s
-    }
-
     /// θ̂ of the chain's bodies.
     fn chain_theta(&self, model: &Model, chain: Chain) -> Vec<[f64; N_THETA]> {
         let mut t = self.theta[..chain.n_bodies(model)].to_vec();
@@ -509,7 +524,8 @@ impl Situation {
         self.v[6 + model.n_arm()..].to_vec()
     }
 
-    /// The reference's per-body measured twists, required twists and required rates.
+    /// The reference's per-body measured twists, required twists and required rates with
+    /// gravity `V̇_α^(r) + [g_α; 0]` (what the `required_motion` kernels output).
     fn motion(&self, model: &Model, chain: Chain) -> [Vec<Vector6<f64>>; 3] {
         let nd = chain.n_dof(model);
         let q = dvec(&self.q);
@@ -521,19 +537,24 @@ impl Situation {
         [
             reference::body_twists(model, chain, &q, &v),
             reference::body_twists(model, chain, &q, &vr),
-            reference::required_twist_rates(model, chain, &q, &v, &vr, &dvr),
+            with_gravity(
+                model,
+                self.euler.as_slice(),
+                &self.q,
+                reference::required_twist_rates(model, chain, &q, &v, &vr, &dvr),
+            ),
         ]
     }
 
     /// The required net wrenches of the controller, `F*_α = Y_α·θ̂_α + K_α·(V_α^(r) − V_α)` (4.1).
     fn f_star(&self, model: &Model, chain: Chain) -> Vec<f64> {
         let [v, vr, ar] = self.motion(model, chain);
-        let g = reference::gravity_in_bodies(model, &self.state(model));
         let theta = self.chain_theta(model, chain);
+        let no_g = Vector3::zeros(); // in the rates
         let f: Vec<Vector6<f64>> = (0..chain.n_bodies(model))
             .map(|k| {
                 let omega = v[k].fixed_rows::<3>(3).into_owned();
-                reference::regressor_product(&omega, &vr[k], &ar[k], &g[k], &theta[k])
+                reference::regressor_product(&omega, &vr[k], &ar[k], &no_g, &theta[k])
                     + self.gains[k].component_mul(&(vr[k] - v[k]))
             })
             .collect();
@@ -568,6 +589,7 @@ pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec
         "required_motion" | "required_motion_rotors" => {
             let nd = chain_of(kernel).n_dof(model);
             vec![
+                euler,
                 q,
                 s.v[..nd].to_vec(),
                 s.vr[..nd].to_vec(),
@@ -583,18 +605,18 @@ pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec
             let [v, vr, ar] = s.motion(model, chain);
             let theta = s.chain_theta(model, chain)[range.clone()].to_vec();
             vec![
-                euler,
-                q,
                 flat6(&v[range.clone()]),
                 flat6(&vr[range.clone()]),
                 flat6(&ar[range]),
                 theta_flat(theta),
             ]
         }
-        "required_wrench" => vec![q, s.f_star(model, Chain::Lumped)],
-        "required_wrench_rotors" => {
-            vec![q, s.f_star(model, Chain::Rotors), s.rotor_speed(model)]
-        }
+        "required_wrench" => vec![flat_poses(model, &q), s.f_star(model, Chain::Lumped)],
+        "required_wrench_rotors" => vec![
+            flat_poses(model, &q),
+            s.f_star(model, Chain::Rotors),
+            s.rotor_speed(model),
+        ],
         "constraint_matrices" | "constraint_matrices_full" | "constraint_matrices_rotors" => {
             let chain = chain_of(kernel);
             let (nd, nb) = (chain.n_dof(model), chain.n_bodies(model));
@@ -621,7 +643,8 @@ pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec
 /// `regressor_products_rotors`: rotor spin (hundreds of rad/s) makes the
 /// entries of Y_α differences of terms of size |ω|·|V^(r)| that cancel (ω_z·w_z − ω·w, say), so
 /// an entry of Y·θ̂ is the sum of terms up to `(|ω|·|V^(r)| + |V̇^(r)| + g)·|θ̂|` and one of Yᵀ·s
-/// of terms up to `(|ω|·|V^(r)| + |V̇^(r)| + g)·|s|` (max norms per body), s = V^(r) − V. Two
+/// of terms up to `(|ω|·|V^(r)| + |V̇^(r)| + g)·|s|` (max norms per body), s = V^(r) − V (the
+/// rate input carries g already; adding g again keeps the scale of the gravity-free rate). Two
 /// correct evaluations in different operation orders then differ by ~1e-16 of that size, which
 /// can exceed 1e-12 of the result. (The scale of `tests/dag_parity_vdc.rs`.)
 ///
@@ -636,10 +659,10 @@ pub fn error_scales(model: &Model, kernel: &str, inputs: &[&[f64]]) -> Vec<Vec<f
     let mut scales: Vec<Vec<f64>> = outs.iter().map(|&l| vec![1.0; l]).collect();
     if kernel == "regressor_products_rotors" {
         let (v, vr, ar, theta) = (
+            sixes(inputs[0]),
+            sixes(inputs[1]),
             sixes(inputs[2]),
-            sixes(inputs[3]),
-            sixes(inputs[4]),
-            thetas(inputs[5]),
+            thetas(inputs[3]),
         );
         let amax = |x: &[f64]| x.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
         for k in 0..v.len() {

@@ -188,7 +188,8 @@ fn parity(name: &str, seed: u64, check: &dyn Fn(&Model, &Kernel, &Case) -> f64) 
     }
 }
 
-/// Per-body measured twists, required twists and required rates.
+/// Per-body measured twists, required twists and required rates with gravity
+/// `V̇_α^(r) + [g_α; 0]` (the outputs of the `required_motion` kernels).
 type Motion = (Vec<Vector6<f64>>, Vec<Vector6<f64>>, Vec<Vector6<f64>>);
 
 /// The reference's [`Motion`].
@@ -198,10 +199,21 @@ fn reference_motion(model: &Model, chain: Chain, c: &Case) -> Motion {
     let v = c.s.velocity.rows(0, nd).into_owned();
     let vr = c.vr.rows(0, nd).into_owned();
     let dvr = c.dvr.rows(0, nd).into_owned();
+    let g = reference::gravity_in_bodies(model, &c.s);
+    let rates = reference::required_twist_rates(model, chain, q, &v, &vr, &dvr)
+        .iter()
+        .zip(&g)
+        .map(|(a, g)| {
+            let mut a = *a;
+            let lin = a.fixed_rows::<3>(0) + g;
+            a.fixed_rows_mut::<3>(0).copy_from(&lin);
+            a
+        })
+        .collect();
     (
         reference::body_twists(model, chain, q, &v),
         reference::body_twists(model, chain, q, &vr),
-        reference::required_twist_rates(model, chain, q, &v, &vr, &dvr),
+        rates,
     )
 }
 
@@ -260,13 +272,13 @@ fn reference_products(
     range: std::ops::Range<usize>,
 ) -> (Vec<f64>, Vec<f64>, Inputs) {
     let (v, vr, ar) = reference_motion(model, Chain::Rotors, c);
-    let g = reference::gravity_in_bodies(model, &c.s);
+    let no_g = Vector3::zeros(); // in the rates
     let (mut yt, mut ys) = (Vec::new(), Vec::new());
     for k in range.clone() {
         let omega = v[k].fixed_rows::<3>(3).into_owned();
-        yt.extend(reference::regressor_product(&omega, &vr[k], &ar[k], &g[k], &c.theta[k]).iter());
+        yt.extend(reference::regressor_product(&omega, &vr[k], &ar[k], &no_g, &c.theta[k]).iter());
         let s = vr[k] - v[k];
-        ys.extend(reference::regressor_transpose_product(&omega, &vr[k], &ar[k], &g[k], &s).iter());
+        ys.extend(reference::regressor_transpose_product(&omega, &vr[k], &ar[k], &no_g, &s).iter());
     }
     let mut inp = inputs(model, Chain::Rotors, c);
     inp.insert("v_body", flat6(&v[range.clone()]));
@@ -298,15 +310,13 @@ fn regressor_times_true_theta_is_the_rigid_body_dynamics() {
         let range = 0..m.n_arm() + 2;
         let (_, _, inp) = reference_products(m, &c2, range.clone());
         let got = run(k, &inp);
+        // The rates carry [g_α; 0], so M·(V̇_r + [g; 0]) = M·V̇_r + G.
         let (v, vr, ar) = reference_motion(m, Chain::Rotors, &c2);
-        let g = reference::gravity_in_bodies(m, &c2.s);
         let want: Vec<f64> = range
             .flat_map(|b| {
                 let omega = v[b].fixed_rows::<3>(3).into_owned();
-                let mut g6 = Vector6::zeros();
-                g6.fixed_rows_mut::<3>(0).copy_from(&g[b]);
                 let i = &inertias[b];
-                let x = reference::mass_matrix(i) * (ar[b] + g6)
+                let x = reference::mass_matrix(i) * ar[b]
                     + reference::coriolis_matrix(i, &omega) * vr[b];
                 x.iter().copied().collect::<Vec<_>>()
             })
@@ -338,7 +348,8 @@ fn run_named(kernels: &[Kernel], name: &str, inputs: &Inputs) -> HashMap<String,
     run(k, inputs)
 }
 
-/// The controller's pipeline of kernels: required motion → Y·θ̂ (+ K·s) → backward recursion.
+/// The controller's pipeline of kernels: transforms and required motion (with gravity) → Y·θ̂
+/// (+ K·s) → backward recursion at the transforms' poses.
 /// Returns `[F_B0^(r); τ]`, the constraint matrices' `𝒜·𝒱̇^(r) − ℬ` (all six rows) and the size
 /// of the terms of that difference, `Σ_j |𝒜_rj·𝒱̇_j^(r)| + |ℬ_r|`.
 fn pipeline(
@@ -372,6 +383,8 @@ fn pipeline(
         .map(|i| y_theta[i] + inp["k"][i] * (motion["vr_body"][i] - motion["v_body"][i]))
         .collect();
     inp.insert("f_star", f_star);
+    let poses = run_named(kernels, "transforms", &inp)["poses"].clone();
+    inp.insert("poses", poses);
     let tau = run_named(kernels, &format!("required_wrench{sfx}"), &inp)["tau"].clone();
     let name = if rotors {
         "constraint_matrices_rotors"

@@ -16,6 +16,9 @@ pub mod inputs {
     pub const A: &str = "a";
     /// Base Euler angles E = [roll, pitch, yaw].
     pub const EULER: &str = "euler";
+    /// Poses of B1..Bn, B(n+1), P1..Pm in their parents, 12 per body (R row-major, then r): the
+    /// output of the `transforms` kernel.
+    pub const POSES: &str = "poses";
 }
 
 /// What kind of body, for section labels of the generated code.
@@ -109,6 +112,19 @@ pub fn bodies(model: &Model, with_rotors: bool) -> Vec<ChainBody<'_>> {
         }
     }
     out
+}
+
+/// `bodies` with every transform U (3.9) read from the [`inputs::POSES`] input (body k ≥ 1 is
+/// slot k − 1 of the `transforms` kernel's output, for both chains: the lumped chain is a prefix
+/// of the rotor chain) instead of computed from q (see [`super::spatial::Transform::given`]).
+pub fn with_given_poses(mut bodies: Vec<ChainBody<'_>>) -> Vec<ChainBody<'_>> {
+    for (k, b) in bodies.iter_mut().enumerate().skip(1) {
+        b.transform = b
+            .transform
+            .as_ref()
+            .map(|t| t.given(inputs::POSES, 12 * (k - 1)));
+    }
+    bodies
 }
 
 /// Forward propagation (3.11) of twists and (3.18) of twist rates:

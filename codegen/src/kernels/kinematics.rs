@@ -34,7 +34,7 @@ pub fn transforms(model: &Model) -> Kernel {
          (row-major) and origin r in the parent frame, 12 numbers per body.",
     )
     .input(inputs::Q, n_joints(model), "joint positions [q_m; q_p]")
-    .output("poses", out, "12 per body: R (row-major), r")
+    .output(inputs::POSES, out, "12 per body: R (row-major), r")
 }
 
 fn twist_kernel(model: &Model, with_rotors: bool) -> Kernel {

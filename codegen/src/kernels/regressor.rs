@@ -36,9 +36,16 @@
 //! ```
 //!
 //! The test `dag_parity_vdc` checks `Y·θ` against the hand-typed regressor of the reference.
+//!
+//! ## Gravity comes with the rates
+//!
+//! The kernels read `a` directly: the `required_motion` kernels add `[g_B0; 0]` to the base's
+//! required rate, and since `Uᵀ·[g; 0] = [Rᵀ·g; 0]` (3.8) while the joint and crm terms of the
+//! rate propagation do not involve it, every body's propagated rate is `V̇_α^(r) + [g_α; 0]`
+//! (the trick of [`super::inverse_dynamics`]). No joint or attitude trigonometry is left here:
+//! it is computed once per cycle by `required_motion`.
 
-use super::chain::{bodies, inputs, ChainBody};
-use super::inverse_dynamics::gravity_in_base;
+use super::chain::{bodies, ChainBody};
 use super::spatial::{add, cross, scale, Spatial, M3, V3};
 use crate::kernel::Kernel;
 use crate::model::{Model, N_THETA};
@@ -50,7 +57,8 @@ pub mod names {
     pub const TWISTS: &str = "v_body";
     /// Required twists `V_α^(r)`, 6 per body.
     pub const REQUIRED_TWISTS: &str = "vr_body";
-    /// Required twist rates `V̇_α^(r)` (without gravity), 6 per body.
+    /// Required twist rates with gravity, `V̇_α^(r) + [g_α; 0]`, 6 per body (the output of the
+    /// `required_motion` kernels).
     pub const REQUIRED_RATES: &str = "ar_body";
     /// Parameter estimates `θ̂_α`, 13 per body, conventions' order.
     pub const THETA: &str = "theta";
@@ -131,22 +139,6 @@ pub fn transpose_times(y: &RegressorRows, s: &Spatial) -> [Expr; N_THETA] {
     std::array::from_fn(|k| sum((0..6).map(|i| y[i][k] * s[i])))
 }
 
-/// `g_α` for every body, by `g_child = Rᵀ·g_parent` from `g_B0` (pointing up, conventions).
-pub fn gravity_in_bodies(bodies: &[ChainBody], g_base: V3) -> Vec<V3> {
-    let mut g = vec![g_base];
-    for b in &bodies[1..] {
-        section(b.label("gravity g_α"));
-        let parent = b.parent.expect("only the base has no parent");
-        let u = b
-            .transform
-            .as_ref()
-            .expect("non-base bodies have a transform");
-        let gc = u.to_child(&g[parent]);
-        g.push(gc);
-    }
-    g
-}
-
 /// `(Y_α·θ̂_α, Y_αᵀ·s_α)` of one body from its measured twist, required twist and required
 /// rate (gravity already added to the rate's linear part). Both products are sums over the 42
 /// structurally non-zero entries of Y, which they share: about 210 operations per body, against
@@ -175,14 +167,11 @@ fn spatial_input(group: &str, slot: usize) -> Spatial {
 /// The kernel over `chain[range]`; body `k` of the range is slot `k − range.start` of the flat
 /// per-body inputs.
 fn products_kernel(
-    model: &Model,
     chain: &[ChainBody],
     range: std::ops::Range<usize>,
     name: &str,
     doc: &str,
 ) -> Kernel {
-    section("Base 'gravity'");
-    let g = gravity_in_bodies(chain, gravity_in_base());
     let count = range.len();
     let mut y_theta = Vec::with_capacity(6 * count);
     let mut yt_s = Vec::with_capacity(N_THETA * count);
@@ -190,24 +179,13 @@ fn products_kernel(
         section(chain[k].label("regressor (3.22), (4.1), (4.3)"));
         let twist = spatial_input(names::TWISTS, slot);
         let required = spatial_input(names::REQUIRED_TWISTS, slot);
-        let mut rate = spatial_input(names::REQUIRED_RATES, slot);
-        rate.lin = add(&rate.lin, &g[k]);
+        let rate_with_gravity = spatial_input(names::REQUIRED_RATES, slot);
         let theta = theta_vars(names::THETA, slot);
-        let (yt, ys) = products(&theta, &twist, &required, &rate);
+        let (yt, ys) = products(&theta, &twist, &required, &rate_with_gravity);
         y_theta.extend(yt.to_vec());
         yt_s.extend(ys);
     }
     Kernel::new(name, doc)
-        .input(
-            inputs::EULER,
-            3,
-            "base Euler angles [roll, pitch, yaw] (rad), for g_α",
-        )
-        .input(
-            inputs::Q,
-            model.n_arm() + model.n_rotors(),
-            "joint positions [q_m; q_p] (rad or m), for g_α",
-        )
         .input(
             names::TWISTS,
             6 * count,
@@ -221,7 +199,8 @@ fn products_kernel(
         .input(
             names::REQUIRED_RATES,
             6 * count,
-            "required twist rates dV_α^(r)/dt (no gravity: g_α is added inside), 6 per body",
+            "required twist rates with gravity dV_α^(r)/dt + [g_α; 0] (the required_motion \
+             output), 6 per body",
         )
         .input(
             names::THETA,
@@ -247,13 +226,12 @@ pub fn kernel(model: &Model) -> Kernel {
     let chain = bodies(model, false);
     let n = chain.len();
     products_kernel(
-        model,
         &chain,
         0..n,
         "regressor_products",
         "Per-body regressor products of the chain B0, B1..Bn, B(n+1): Y_α·θ̂_α of (4.1), (4.2), \
          (6.15)-(6.16) and Y_αᵀ·(V_α^(r) − V_α) of (4.3), (6.17); Y_α of (3.22) by symbolic \
-         differentiation; g_α from the Euler angles and q_m.",
+         differentiation; gravity arrives with the required rates.",
     )
 }
 
@@ -263,12 +241,11 @@ pub fn rotor_kernel(model: &Model) -> Kernel {
     let first = model.n_arm() + 2;
     let n = all.len();
     products_kernel(
-        model,
         &all,
         first..n,
         "regressor_products_rotors",
         "Per-body regressor products of the rotors P1..Pm (chapter 8, (8.2)-(8.5)): Y_α·θ̂_α of \
          (4.1), (4.2) and Y_αᵀ·(V_α^(r) − V_α) of (4.3); Y_α of (3.22) by symbolic \
-         differentiation; g_α from the Euler angles and q_p.",
+         differentiation; gravity arrives with the required rates.",
     )
 }

@@ -5,7 +5,7 @@
 //! while the DAG is built.
 
 use crate::model::{Joint, JointKind, Pose};
-use crate::sym::{constant, Expr};
+use crate::sym::{as_const, constant, var, Expr};
 use nalgebra::{Matrix3, Vector3};
 
 pub type V3 = [Expr; 3];
@@ -213,6 +213,28 @@ impl Transform {
 
     pub fn translation(&self) -> V3 {
         self.p
+    }
+
+    /// The same pose with its R and r read from the flat input `group` at `offset`, in the
+    /// layout of the `transforms` kernel (R row-major, then r: 12 numbers), for kernels that
+    /// receive the poses computed once per control cycle instead of recomputing `cos q`, `sin q`.
+    /// Entries that are model constants (the zeros and ones of a joint about a frame axis, the
+    /// whole pose of a fixed joint) stay constants, as they are in the `transforms` output, so
+    /// they still fold; the others become inputs.
+    pub fn given(&self, group: &str, offset: usize) -> Transform {
+        let read = |e: Expr, i: usize| {
+            if as_const(e).is_some() {
+                e
+            } else {
+                var(group, offset + i)
+            }
+        };
+        let r = self.rotation();
+        Transform {
+            r0: std::array::from_fn(|i| std::array::from_fn(|j| read(r[i][j], 3 * i + j))),
+            rj: identity3(),
+            p: std::array::from_fn(|i| read(self.p[i], 9 + i)),
+        }
     }
 }
 

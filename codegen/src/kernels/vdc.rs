@@ -9,7 +9,11 @@
 //! it comes from `dUᵀ/dt = −crm(s·q̇)·Uᵀ`, and 𝒥̇_e depends on q and q̇ only. (Feeding 𝒱^(r) and
 //! 𝒱̇^(r) to the plain twist kernel would put q̇^(r) there instead, which is not the derivative.)
 //! The `required_motion` kernels output what `regressor_products` reads, measured twists
-//! included.
+//! included. They take the base Euler angles and add gravity as an upward acceleration of the
+//! base, `V̇_B0^(r) + [g_B0; 0]`: since `Uᵀ·[g; 0] = [Rᵀ·g; 0]` (3.8) and the joint and crm terms
+//! do not involve it, every body's rate comes out as `V̇_α^(r) + [g_α; 0]`, which is what the
+//! regressor (3.22) reads (`M_α·[g_α; 0] = G_α`). The attitude and joint trigonometry behind
+//! g_α is so computed once per cycle, not again in every regressor body.
 //!
 //! ## Required forces
 //!
@@ -24,10 +28,14 @@
 //! The aerodynamic wrench (3.28) is computed inside from the rotor speeds the caller passes
 //! (measured q̇_p or the required q̇_p^(r): the thesis leaves it to the implementation), with the
 //! model's kT, kQ and rotor axes folded in as constants.
+//!
+//! The U of (6.18)/(8.4) are built from the body poses the caller passes, the output of the
+//! `transforms` kernel (R, r of (3.9), computed once per cycle), not from q: no trigonometry is
+//! left in the recursion ([`with_given_poses`]).
 
-use super::chain::{bodies, inputs, propagate, ChainBody};
+use super::chain::{bodies, inputs, propagate, with_given_poses, ChainBody};
 use super::dynamics::rotor_aero_wrench;
-use super::inverse_dynamics::{backward, generalized_force};
+use super::inverse_dynamics::{backward, generalized_force, gravity_in_base};
 use super::regressor::names as body_names;
 use super::spatial::{add, motion_axis, Spatial, V3};
 use crate::kernel::Kernel;
@@ -97,21 +105,33 @@ fn required_motion_kernel(model: &Model, with_rotors: bool) -> Kernel {
     let dvr = |c| var(names::DVR, c);
     let six = |f: &dyn Fn(usize) -> Expr| Spatial::from_slice(&(0..6).map(f).collect::<Vec<_>>());
     let (twists, _) = propagate(&chain, six(&v), None, &v, &v);
-    let (required, rates) = required_motion(&chain, &vr, &dvr, &v, None);
+    section("Base 'gravity'");
+    let (required, rates) = required_motion(&chain, &vr, &dvr, &v, Some(gravity_in_base()));
     let (name, doc, velocity) = if with_rotors {
         (
             "required_motion_rotors",
-            "Required motion of every body with the rotors as bodies (B0, B1..Bn, B(n+1),              P1..Pm): required twists (8.2)-(8.3), their time derivative 𝒥_e·d𝒱^(r)/dt +              d𝒥_e/dt·𝒱^(r) (8.9), and the measured twists (3.11); the inputs of              regressor_products and regressor_products_rotors.",
+            "Required motion of every body with the rotors as bodies (B0, B1..Bn, B(n+1), \
+             P1..Pm): required twists (8.2)-(8.3), their time derivative 𝒥_e·d𝒱^(r)/dt + \
+             d𝒥_e/dt·𝒱^(r) (8.9) with gravity [g_α; 0] added, and the measured twists (3.11); the \
+             inputs of regressor_products and regressor_products_rotors.",
             "[V_B0; q̇_m; q̇_p] (3.10)",
         )
     } else {
         (
             "required_motion",
-            "Required motion of every body with the rotors lumped into the base (B0, B1..Bn,              B(n+1)): required twists (6.12)-(6.14), their time derivative 𝒥_e·d𝒱^(r)/dt +              d𝒥_e/dt·𝒱^(r) (6.23), and the measured twists; the inputs of regressor_products.",
+            "Required motion of every body with the rotors lumped into the base (B0, B1..Bn, \
+             B(n+1)): required twists (6.12)-(6.14), their time derivative 𝒥_e·d𝒱^(r)/dt + \
+             d𝒥_e/dt·𝒱^(r) (6.23) with gravity [g_α; 0] added, and the measured twists; the \
+             inputs of regressor_products.",
             "[V_B0; q̇_m] (6.1)",
         )
     };
     Kernel::new(name, doc)
+        .input(
+            inputs::EULER,
+            3,
+            "base Euler angles [roll, pitch, yaw] (rad), for g_α",
+        )
         .input(
             inputs::Q,
             model.n_arm() + model.n_rotors(),
@@ -141,7 +161,7 @@ fn required_motion_kernel(model: &Model, with_rotors: bool) -> Kernel {
         .output(
             body_names::REQUIRED_RATES,
             flat(&rates),
-            "required twist rates dV_α^(r)/dt (no gravity), 6 per body",
+            "required twist rates with gravity dV_α^(r)/dt + [g_α; 0], 6 per body",
         )
 }
 
@@ -196,23 +216,32 @@ fn net_inputs(count: usize) -> Vec<Spatial> {
         .collect()
 }
 
+/// The `poses` input of the required-wrench kernels: the `transforms` output of every body
+/// B1..Bn, B(n+1), P1..Pm (both kernels take the whole array; the lumped one reads B1..B(n+1)).
+fn poses_input(kernel: Kernel, model: &Model) -> Kernel {
+    kernel.input(
+        inputs::POSES,
+        12 * (model.n_bodies() - 1),
+        "poses of B1..Bn, B(n+1), P1..Pm in their parents, 12 per body (R row-major, then r): \
+         the output of the transforms kernel",
+    )
+}
+
 /// `required_wrench`: (6.18)–(6.19), rotors lumped into the base.
 pub fn kernel(model: &Model) -> Kernel {
-    let chain = bodies(model, false);
+    let chain = with_given_poses(bodies(model, false));
     let count = chain.len();
     let f = required_interaction_wrenches(&chain, net_inputs(count), &[]);
     section("Control inputs (6.19)");
     let tau = generalized_force(&chain, &f, 6 + model.n_arm());
-    Kernel::new(
-        "required_wrench",
-        "Required force propagation of VDC with the rotors lumped into the base: backward \
-         recursion (6.18) of the required net wrenches from the object to the base, control \
-         inputs (6.19).",
-    )
-    .input(
-        inputs::Q,
-        model.n_arm() + model.n_rotors(),
-        "joint positions [q_m; q_p] (only q_m is read)",
+    poses_input(
+        Kernel::new(
+            "required_wrench",
+            "Required force propagation of VDC with the rotors lumped into the base: backward \
+             recursion (6.18) of the required net wrenches from the object to the base, control \
+             inputs (6.19); U (3.9) from the given body poses.",
+        ),
+        model,
     )
     .input(
         names::NET,
@@ -228,22 +257,21 @@ pub fn kernel(model: &Model) -> Kernel {
 
 /// `required_wrench_rotors`: (8.4)–(8.5), rotors as bodies.
 pub fn rotor_kernel(model: &Model) -> Kernel {
-    let chain = bodies(model, true);
+    let chain = with_given_poses(bodies(model, true));
     let count = chain.len();
     let aero = aero_wrenches(model);
     let f = required_interaction_wrenches(&chain, net_inputs(count), &aero);
     section("Control inputs (8.5)");
     let tau = generalized_force(&chain, &f, model.n_dof());
-    Kernel::new(
-        "required_wrench_rotors",
-        "Required force propagation of VDC with the rotors as bodies: backward recursion (8.4) \
-         with the aerodynamic wrenches (3.28), control inputs (8.5): arm torques τ_m and rotor \
-         motor torques τ_p; F_B0^(r) is what the constraint (8.6) sets to zero.",
-    )
-    .input(
-        inputs::Q,
-        model.n_arm() + model.n_rotors(),
-        "joint positions [q_m; q_p]",
+    poses_input(
+        Kernel::new(
+            "required_wrench_rotors",
+            "Required force propagation of VDC with the rotors as bodies: backward recursion \
+             (8.4) with the aerodynamic wrenches (3.28), control inputs (8.5): arm torques τ_m \
+             and rotor motor torques τ_p; F_B0^(r) is what the constraint (8.6) sets to zero; U \
+             (3.9) from the given body poses.",
+        ),
+        model,
     )
     .input(
         names::NET,

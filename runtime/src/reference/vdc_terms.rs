@@ -5,7 +5,8 @@
 //!   (the time derivative; 𝒥̇_e uses the measured q̇), with the measured `𝒱_e = 𝒥_e·𝒱`;
 //! - per-body products `Y_α·θ̂_α` (4.2) and `Y_αᵀ·s_α` (4.3) with the hand-typed regressor of
 //!   [`super::rigid_body::regressor`];
-//! - the required-force recursion (6.18)–(6.19) and (8.4)–(8.5) with U matrices;
+//! - the required-force recursion (6.18)–(6.19) and (8.4)–(8.5) with the U matrices of given
+//!   poses in the parents (those of [`super::kinematics::poses_in_parent`]);
 //! - the constraint matrices (6.26) and (8.11) by their matrix formulas,
 //!   `𝒜 = 𝓤_B0·M̂_e·𝒥_e`, `ℬ = 𝓤_P^B0·𝓕_p^aero − 𝓤_B0·[M̂_e𝒥̇_e𝒱^(r) + Ĉ_e𝒥_e𝒱^(r) + Ĝ_e +
 //!   𝒦_e𝒥_e(𝒱^(r) − 𝒱)]`, all six rows (the caller selects rows; 𝓛 keeps rows 0 and 1).
@@ -22,7 +23,7 @@ use super::inverse_dynamics::rotor_aero_wrench;
 use super::kinematics::{generalized_jacobian, generalized_jacobian_dot, poses_in_base};
 use super::rigid_body::{regressor, Regressor};
 use crate::State;
-use aerovdc_codegen::model::{Model, N_THETA};
+use aerovdc_codegen::model::{Model, Pose, N_THETA};
 use nalgebra::{DMatrix, DVector, Matrix6, SVector, Vector3, Vector6};
 
 /// Which body chain: rotors lumped into the base (chapters 6–7) or rotors as bodies (chapter 8).
@@ -143,13 +144,15 @@ pub fn mass_matrix_of_theta(theta: &[f64; N_THETA]) -> Matrix6<f64> {
 /// The required interaction wrenches and control inputs: (6.18)–(6.19) for
 /// [`Chain::Lumped`] (`[F_B0^(r); τ_m]`), (8.4)–(8.5) for [`Chain::Rotors`]
 /// (`[F_B0^(r); τ_m; τ_p]`, rotor wrenches minus the aerodynamic wrench at `rotor_speed`).
+/// `poses` holds every body's pose in its parent in the order of (3.12) (B0's is not read), as
+/// [`super::kinematics::poses_in_parent`] returns them.
 ///
 /// # Panics
-/// If `f_star` has fewer entries than the chain has bodies.
+/// If `f_star` or `poses` has fewer entries than the chain has bodies.
 pub fn required_wrench_recursion(
     model: &Model,
     chain: Chain,
-    q: &DVector<f64>,
+    poses: &[Pose],
     f_star: &[Vector6<f64>],
     rotor_speed: &DVector<f64>,
 ) -> DVector<f64> {
@@ -162,7 +165,7 @@ pub fn required_wrench_recursion(
             f[k] -= rotor_aero_wrench(&model.rotors[j], rotor_speed[j]);
         }
         if let Some(p) = b.parent {
-            let moved = b.pose_in_parent(q).u_matrix() * f[k];
+            let moved = poses[k].u_matrix() * f[k];
             f[p] += moved;
         }
     }
