@@ -166,3 +166,29 @@ pub fn propagate(
     }
     (twists, rates)
 }
+
+/// The inputs most kernels read, with their standard documentation.
+pub trait StandardInputs {
+    /// `euler` (3): the base Euler angles.
+    fn euler_input(self) -> Self;
+    /// `q` (n + m): the joint positions, arm then rotors.
+    fn joint_positions_input(self, model: &Model) -> Self;
+}
+
+impl StandardInputs for crate::kernel::Kernel {
+    fn euler_input(self) -> Self {
+        self.input(
+            inputs::EULER,
+            3,
+            "base Euler angles [roll, pitch, yaw] (rad)",
+        )
+    }
+
+    fn joint_positions_input(self, model: &Model) -> Self {
+        self.input(
+            inputs::Q,
+            model.n_arm() + model.n_rotors(),
+            "joint positions [q_m; q_p]",
+        )
+    }
+}

@@ -30,6 +30,7 @@
 //! Gains: `K_α` is diagonal, 6 entries per body, as in every gain table of the thesis
 //! (Tables 11.2–11.4).
 
+use super::chain::StandardInputs;
 use super::chain::{bodies, inputs, propagate};
 use super::inverse_dynamics::gravity_in_base;
 use super::regressor::{dynamics, inertia_about_origin, theta_vars, Theta};
@@ -259,16 +260,8 @@ fn constraint_kernel(
         .collect::<Vec<_>>()
         .join(", ");
     let mut k = Kernel::new(name, doc)
-        .input(
-            inputs::EULER,
-            3,
-            "base Euler angles [roll, pitch, yaw] (rad)",
-        )
-        .input(
-            inputs::Q,
-            model.n_arm() + model.n_rotors(),
-            "joint positions [q_m; q_p]",
-        )
+        .euler_input()
+        .joint_positions_input(model)
         .input(
             inputs::V,
             n_dof,

@@ -9,6 +9,7 @@
 //!   `−𝒞^aero·𝒱` term of (3.37) — so that `𝓜·𝒱̇ = τ + aero − bias`.
 
 use super::chain::inputs;
+use super::chain::StandardInputs;
 use super::inverse_dynamics::{base_spatial, rnea};
 use super::spatial::{v3, Spatial, Transform};
 use crate::kernel::Kernel;
@@ -33,11 +34,7 @@ pub fn mass_matrix(model: &Model) -> Kernel {
         "mass_matrix",
         "Generalized mass matrix 𝓜 = 𝒥_eᵀ𝓜_e𝒥_e of (3.37), rotors as bodies, row-major N_d × N_d.",
     )
-    .input(
-        inputs::Q,
-        model.n_arm() + model.n_rotors(),
-        "joint positions [q_m; q_p]",
-    )
+    .joint_positions_input(model)
     .output("mass", m, "𝓜, row-major, symmetric positive definite")
 }
 
@@ -55,8 +52,8 @@ pub fn bias_forces(model: &Model) -> Kernel {
         "bias_forces",
         "Bias 𝒞·𝒱 + 𝒢 of (3.36)-(3.37) without aerodynamics: inverse dynamics at zero acceleration.",
     )
-    .input(inputs::EULER, 3, "base Euler angles [roll, pitch, yaw] (rad)")
-    .input(inputs::Q, model.n_arm() + model.n_rotors(), "joint positions [q_m; q_p]")
+    .euler_input()
+    .joint_positions_input(model)
     .input(inputs::V, model.n_dof(), "generalized velocity [V_B0; q̇_m; q̇_p] (3.10)")
     .output("bias", bias, "𝒞·𝒱 + 𝒢, length N_d")
 }
@@ -95,11 +92,7 @@ pub fn rotor_aero_forces(model: &Model) -> Kernel {
         "Generalized force of the rotor aerodynamic wrenches (3.28) moved to B0 by U (3.31) and \
          projected on the rotor axes (3.32): the −𝒞^aero·𝒱 term of (3.37).",
     )
-    .input(
-        inputs::Q,
-        model.n_arm() + model.n_rotors(),
-        "joint positions [q_m; q_p]",
-    )
+    .joint_positions_input(model)
     .input(
         inputs::V,
         nd,

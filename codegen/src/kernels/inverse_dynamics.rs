@@ -8,6 +8,7 @@
 //! Each body's net wrench uses the spatial form `F* = I·V̇ + crf(V)·I·V`, which equals
 //! `M·V̇ + C(ω)·V` of (3.21) when the twist is the actual one.
 
+use super::chain::StandardInputs;
 use super::chain::{bodies, inputs, propagate, ChainBody};
 use super::spatial::{add, cross, m3, mat_vec, motion_axis, scale, sub, v3, Spatial, V3};
 use crate::kernel::Kernel;
@@ -131,16 +132,8 @@ pub fn kernel(model: &Model) -> Kernel {
         "Rigid-body inverse dynamics, rotors as bodies, no aerodynamics: forward propagation \
          (3.11), (3.18); net wrenches (3.21); backward recursion (3.23)-(3.31); efforts (3.32).",
     )
-    .input(
-        inputs::EULER,
-        3,
-        "base Euler angles [roll, pitch, yaw] (rad)",
-    )
-    .input(
-        inputs::Q,
-        model.n_arm() + model.n_rotors(),
-        "joint positions [q_m; q_p]",
-    )
+    .euler_input()
+    .joint_positions_input(model)
     .input(
         inputs::V,
         model.n_dof(),

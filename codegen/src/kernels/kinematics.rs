@@ -2,16 +2,13 @@
 //! (6.12), (8.2), the end-effector pose with its Jacobian 𝒥 (7.4), (8.14) and 𝒥̇, and the
 //! Euler-rate matrix G (3.16) with G⁻¹ and Ġ.
 
+use super::chain::StandardInputs;
 use super::chain::{bodies, inputs, propagate, ChainBody};
 use super::inverse_dynamics::base_spatial;
 use super::spatial::{add, mat_vec, Spatial, Transform, M3, V3};
 use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::sym::{constant, section, time_derivatives, var, Expr, Var};
-
-fn n_joints(model: &Model) -> usize {
-    model.n_arm() + model.n_rotors()
-}
 
 fn flat(m: &M3) -> Vec<Expr> {
     m.iter().flatten().copied().collect()
@@ -33,7 +30,7 @@ pub fn transforms(model: &Model) -> Kernel {
         "Joint transforms U (3.9): for each body B1..Bn, B(n+1), P1..Pm its orientation R \
          (row-major) and origin r in the parent frame, 12 numbers per body.",
     )
-    .input(inputs::Q, n_joints(model), "joint positions [q_m; q_p]")
+    .joint_positions_input(model)
     .output(inputs::POSES, out, "12 per body: R (row-major), r")
 }
 
@@ -66,7 +63,7 @@ fn twist_kernel(model: &Model, with_rotors: bool) -> Kernel {
              {which}; the same kernel propagates required twists (feed 𝒱^(r), 𝒱̇^(r))."
         ),
     )
-    .input(inputs::Q, n_joints(model), "joint positions [q_m; q_p]")
+    .joint_positions_input(model)
     .input(inputs::V, nv, "generalized (required) velocity")
     .input(inputs::A, nv, "its time derivative")
     .output(
@@ -168,12 +165,8 @@ pub fn end_effector(model: &Model) -> Kernel {
          of (7.4)/(8.14) (6 × (6+n), row-major, twist in B(n+1)) and its time derivative.",
     )
     .input("position", 3, "base position ᴵP_B0 (m)")
-    .input(
-        inputs::EULER,
-        3,
-        "base Euler angles [roll, pitch, yaw] (rad)",
-    )
-    .input(inputs::Q, n_joints(model), "joint positions [q_m; q_p]")
+    .euler_input()
+    .joint_positions_input(model)
     .input(inputs::V, nv, "[V_B0; q̇_m] (6.1), for 𝒥̇")
     .output("position_out", position.to_vec(), "ᴵP_B(n+1)")
     .output("rotation", flat(&rotation), "R_I_B(n+1), row-major")

@@ -33,6 +33,7 @@
 //! `transforms` kernel (R, r of (3.9), computed once per cycle), not from q: no trigonometry is
 //! left in the recursion ([`with_given_poses`]).
 
+use super::chain::StandardInputs;
 use super::chain::{bodies, inputs, propagate, with_given_poses, ChainBody};
 use super::dynamics::rotor_aero_wrench;
 use super::inverse_dynamics::{backward, generalized_force, gravity_in_base};
@@ -132,11 +133,7 @@ fn required_motion_kernel(model: &Model, with_rotors: bool) -> Kernel {
             3,
             "base Euler angles [roll, pitch, yaw] (rad), for g_α",
         )
-        .input(
-            inputs::Q,
-            model.n_arm() + model.n_rotors(),
-            "joint positions [q_m; q_p]",
-        )
+        .joint_positions_input(model)
         .input(
             inputs::V,
             n_dof,
