@@ -3,52 +3,16 @@
 //! kernels' reference twins (`aerovdc::twins`, shared with `tests/generated_parity.rs`), plus
 //! a finite-difference check of 𝒥̇ and the Euler-rate matrices near the pitch singularity.
 
+mod common;
+use common::{random_state, robots, worst};
+
 use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
 use aerovdc::codegen::sym::{eval, op_counts, Var};
-use aerovdc::codegen::{load_model, Model};
 use aerovdc::runtime::reference;
-use aerovdc::runtime::State;
 use aerovdc::twins;
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
-
-fn robots() -> Vec<Model> {
-    let mut paths: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/robots"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "urdf"))
-        .collect();
-    paths.sort();
-    paths.iter().map(|p| load_model(p).unwrap()).collect()
-}
-
-/// A random state: attitude within ±1.2 rad, rotors at hundreds of rad/s.
-pub fn random_state(model: &Model, rng: &mut impl Rng) -> (State, DVector<f64>) {
-    let n = model.n_arm();
-    let mut s = State::rest(model);
-    s.base_position = Vector3::from_fn(|_, _| rng.random_range(-2.0..2.0));
-    s.base_euler = Vector3::new(
-        rng.random_range(-1.2..1.2),
-        rng.random_range(-1.2..1.2),
-        rng.random_range(-3.1..3.1),
-    );
-    for j in 0..s.joint_positions.len() {
-        s.joint_positions[j] = rng.random_range(-3.0..3.0);
-    }
-    let mut a = DVector::zeros(model.n_dof());
-    for k in 0..model.n_dof() {
-        let rotor = k >= 6 + n;
-        let (v, acc) = if rotor { (800.0, 2000.0) } else { (2.0, 5.0) };
-        s.velocity[k] = rng.random_range(-v..v);
-        a[k] = rng.random_range(-acc..acc);
-    }
-    (s, a)
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1.0)
-}
 
 /// Evaluates `kernel`'s outputs on flat inputs (in argument order) with the DAG interpreter.
 fn eval_kernel(kernel: &Kernel, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
@@ -89,14 +53,6 @@ fn parity(name: &str) {
         println!("{name} {}: {ops}, worst {worst:.2e}", model.name);
         assert!(worst < 1e-12, "{name} {}: {worst:e}", model.name);
     }
-}
-
-fn worst(got: &[f64], want: &[f64]) -> f64 {
-    assert_eq!(got.len(), want.len());
-    got.iter()
-        .zip(want)
-        .map(|(g, w)| rel(*g, *w))
-        .fold(0.0, f64::max)
 }
 
 #[test]

@@ -3,12 +3,15 @@
 //! over `reference::vdc_terms`) on random controller inputs of every robot; plus consistency
 //! checks that tie them to the reference inverse dynamics and to each other.
 
+mod common;
+use common::{robots, worst};
+
 use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
 use aerovdc::codegen::kernels::chain::lumped_base_inertia;
 use aerovdc::codegen::model::{Inertia, N_THETA};
 use aerovdc::codegen::sym::{eval, op_counts, Var};
-use aerovdc::codegen::{load_model, Model};
+use aerovdc::codegen::Model;
 use aerovdc::runtime::reference::{self, Chain};
 use aerovdc::runtime::State;
 use aerovdc::twins;
@@ -18,16 +21,6 @@ use std::collections::HashMap;
 
 const STATES: usize = 200;
 const TOL: f64 = 1e-12;
-
-fn robots() -> Vec<Model> {
-    let mut paths: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/robots"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "urdf"))
-        .collect();
-    paths.sort();
-    paths.iter().map(|p| load_model(p).unwrap()).collect()
-}
 
 /// One random controller situation: measured state, 𝒱̇, required 𝒱^(r) and 𝒱̇^(r), estimates,
 /// gains, rotor speeds and required net wrenches, over all N_b bodies / N_d entries (the
@@ -57,24 +50,12 @@ fn body_inertias(model: &Model) -> Vec<Inertia> {
 fn random_case(model: &Model, rng: &mut impl Rng) -> Case {
     let n = model.n_arm();
     let nd = model.n_dof();
-    let mut s = State::rest(model);
-    s.base_position = Vector3::from_fn(|_, _| rng.random_range(-2.0..2.0));
-    s.base_euler = Vector3::new(
-        rng.random_range(-1.2..1.2),
-        rng.random_range(-1.2..1.2),
-        rng.random_range(-3.1..3.1),
-    );
-    for j in 0..s.joint_positions.len() {
-        s.joint_positions[j] = rng.random_range(-3.0..3.0);
-    }
-    let mut a = DVector::zeros(nd);
+    let (s, a) = common::random_state(model, rng);
     let mut vr = DVector::zeros(nd);
     let mut dvr = DVector::zeros(nd);
     for k in 0..nd {
         let rotor = k >= 6 + n;
         let (v, acc) = if rotor { (800.0, 2000.0) } else { (2.0, 5.0) };
-        s.velocity[k] = rng.random_range(-v..v);
-        a[k] = rng.random_range(-acc..acc);
         vr[k] = s.velocity[k] + rng.random_range(-0.1 * v..0.1 * v);
         dvr[k] = rng.random_range(-acc..acc);
     }
@@ -109,18 +90,6 @@ fn random_case(model: &Model, rng: &mut impl Rng) -> Case {
 fn cases(model: &Model, seed: u64) -> Vec<Case> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     (0..STATES).map(|_| random_case(model, &mut rng)).collect()
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1.0)
-}
-
-fn worst(got: &[f64], want: &[f64]) -> f64 {
-    assert_eq!(got.len(), want.len());
-    got.iter()
-        .zip(want)
-        .map(|(g, w)| rel(*g, *w))
-        .fold(0.0, f64::max)
 }
 
 fn flat6(xs: &[Vector6<f64>]) -> Vec<f64> {

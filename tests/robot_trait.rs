@@ -1,14 +1,13 @@
 //! The `Robot` trait: every generated robot against the interpreted `ReferenceRobot` through
 //! the same generic code, including forward dynamics with aerodynamics.
 
+mod common;
+use common::rel;
+
 use aerovdc::robots;
 use aerovdc::runtime::{ReferenceRobot, Robot};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1.0)
-}
 
 fn worst<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> f64 {
     a.iter()
