@@ -4,6 +4,7 @@
 pub mod reference;
 pub mod robot;
 pub mod state;
+pub mod vdc;
 
 pub use robot::{ReferenceRobot, Robot};
 pub use state::State;

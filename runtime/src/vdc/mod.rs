@@ -1,0 +1,7 @@
+//! Pieces of the Virtual Decomposition Controller (thesis Ch. 4, 6–8).
+//!
+//! - [`adaptation`]: the local adaptation law (4.3) with Zhu's projection.
+//! - [`config`]: the controller configuration `robots/NAME.toml` (gains of Tables 11.2–11.4).
+
+pub mod adaptation;
+pub mod config;
