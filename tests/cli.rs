@@ -3,19 +3,8 @@
 
 use serde_json::{json, Value};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn aerovdc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerovdc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run aerovdc")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+mod common;
+use common::{aerovdc, text};
 
 #[test]
 fn check_summarises_every_robot() {

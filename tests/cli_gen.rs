@@ -1,19 +1,8 @@
 //! `aerovdc gen`: prints exactly what `build.rs` compiled, a table of op counts on stderr, and a
 //! clear error for a bad URDF or an unknown kernel.
 
-use std::process::{Command, Output};
-
-fn aerovdc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aerovdc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run aerovdc")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+mod common;
+use common::{aerovdc, text};
 
 #[test]
 fn gen_prints_what_the_build_compiled() {

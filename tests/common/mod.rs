@@ -5,6 +5,21 @@ use aerovdc::codegen::{load_model, Model};
 use aerovdc::runtime::State;
 use nalgebra::{DVector, Vector3};
 use rand::Rng;
+use std::process::{Command, Output};
+
+/// Runs the `aerovdc` binary in the package root.
+pub fn aerovdc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aerovdc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run aerovdc")
+}
+
+/// Output bytes as text.
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
 
 /// Every `robots/*.urdf`, sorted by file name.
 pub fn robots() -> Vec<Model> {

@@ -1,7 +1,7 @@
 //! Numeric evaluation of the DAG: the interpreter the compiler's own tests use to check
 //! simplification and differentiation before any code is emitted.
 
-use super::graph::{Expr, Node, Var, GRAPH};
+use super::graph::{signum0, Expr, Node, Var, GRAPH};
 
 /// Evaluates `outputs` with variable values from `value`.
 pub fn eval(outputs: &[Expr], value: &dyn Fn(&Var) -> f64) -> Vec<f64> {
@@ -36,16 +36,7 @@ pub fn eval(outputs: &[Expr], value: &dyn Fn(&Var) -> f64) -> Vec<f64> {
                 Node::Cos(a) => v(a).cos(),
                 Node::Sqrt(a) => v(a).sqrt(),
                 Node::Abs(a) => v(a).abs(),
-                Node::Sign(a) => {
-                    let x = v(a);
-                    if x > 0.0 {
-                        1.0
-                    } else if x < 0.0 {
-                        -1.0
-                    } else {
-                        0.0
-                    }
-                }
+                Node::Sign(a) => signum0(v(a)),
             };
         }
         outputs.iter().map(|e| val[e.id()]).collect()

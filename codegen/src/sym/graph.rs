@@ -192,6 +192,17 @@ fn canonical(a: Expr, b: Expr) -> (Expr, Expr) {
     }
 }
 
+/// sgn(x) as the DAG means it: −1, 0 or +1 (0 for ±0 and NaN, unlike `f64::signum`).
+pub fn signum0(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
 /// Interns a node after simplification.
 pub fn intern(n: Node) -> Expr {
     use Node::*;
@@ -264,13 +275,7 @@ pub fn intern(n: Node) -> Expr {
             _ => raw(Abs(a)),
         },
         Sign(a) => match (c(a), node(a)) {
-            (Some(x), _) => constant(if x > 0.0 {
-                1.0
-            } else if x < 0.0 {
-                -1.0
-            } else {
-                0.0
-            }),
+            (Some(x), _) => constant(signum0(x)),
             (_, Neg(x)) => intern(Neg(intern(Sign(x)))),
             _ => raw(Sign(a)),
         },
