@@ -12,6 +12,7 @@ pub use aerovdc_runtime as runtime;
 
 pub mod bench;
 pub mod check;
+pub mod controllers;
 pub mod eval;
 pub mod generate;
 pub mod robots;

@@ -226,7 +226,7 @@ pub struct BodyControl {
     pub k: [f64; 6],
     /// Γ_α diagonal of (4.3) (0 = off).
     pub gamma: Theta,
-    /// θ̂(0): the URDF θ.
+    /// θ̂(0): the URDF θ (for B0 without rotor dynamics: the base with its rotors lumped).
     pub theta0: Theta,
     /// Adaptation law with ρ = 1/Γ and the bounds θ⁻/θ⁺.
     pub adaptation: Adaptation,
@@ -552,7 +552,12 @@ impl ControllerConfig {
             "k.base".into(),
             &self.gamma.base,
             "gamma.base".into(),
-            &model.base.inertia,
+            // Rotors lumped into the base (Ch. 6–7): B0 is the base with its rotors.
+            &if self.rotor_dynamics {
+                model.base.inertia
+            } else {
+                aerovdc_codegen::kernels::chain::lumped_base_inertia(model)
+            },
         )?;
         for (i, link) in model.arm.iter().enumerate() {
             let name = format!("link{}", i + 1);

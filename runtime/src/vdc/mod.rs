@@ -5,3 +5,10 @@
 
 pub mod adaptation;
 pub mod config;
+pub mod controller;
+pub mod dense;
+pub mod kernels;
+pub mod task;
+
+pub use controller::{Diagnostics, Vdc, VdcError};
+pub use kernels::{GeneratedKernels, KernelId, VdcKernels};

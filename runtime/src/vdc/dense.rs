@@ -1,0 +1,155 @@
+//! Small dense linear algebra on caller-owned row-major slices, for the controller step: no
+//! allocation, sizes at run time (they depend on the robot), bounded by the capacities of
+//! [`crate::control`].
+//!
+//! The right pseudo-inverse of (7.12), `P = Lᵀ·(L·Lᵀ)⁻¹`, goes through a Cholesky factor of the
+//! small Gram matrix `S = L·Lᵀ` (at most 10 × 10). A nearly singular S (an arm at a singular
+//! pose, a rank-deficient L_v) is regularised to `S + λ²·I` with λ² relative to the size of S:
+//! the damped least-squares fallback, reported to the caller.
+
+/// `out (m×n) = a (m×k) · b (k×n)`.
+pub fn mul(a: &[f64], b: &[f64], out: &mut [f64], m: usize, k: usize, n: usize) {
+    for i in 0..m {
+        for j in 0..n {
+            let mut s = 0.0;
+            for l in 0..k {
+                s += a[i * k + l] * b[l * n + j];
+            }
+            out[i * n + j] = s;
+        }
+    }
+}
+
+/// `out (m×n) = a (m×k) · bᵀ` with b (n×k).
+pub fn mul_bt(a: &[f64], b: &[f64], out: &mut [f64], m: usize, k: usize, n: usize) {
+    for i in 0..m {
+        for j in 0..n {
+            let mut s = 0.0;
+            for l in 0..k {
+                s += a[i * k + l] * b[j * k + l];
+            }
+            out[i * n + j] = s;
+        }
+    }
+}
+
+/// `out (m) = a (m×n) · x (n)`.
+pub fn mul_vec(a: &[f64], x: &[f64], out: &mut [f64], m: usize, n: usize) {
+    for i in 0..m {
+        let mut s = 0.0;
+        for j in 0..n {
+            s += a[i * n + j] * x[j];
+        }
+        out[i] = s;
+    }
+}
+
+/// In-place Cholesky `S = L·Lᵀ` of the n×n SPD matrix `s` (lower triangle overwritten with L).
+/// If a pivot falls below `tol·max|diag|`, `damping·max|diag|` is added to the diagonal of the
+/// original matrix and the factorisation repeated (once); the return value is the λ² used (0 when
+/// undamped), or `None` when S is not finite or still not factorisable.
+pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Option<f64> {
+    let scale = (0..n).map(|i| s[i * n + i].abs()).fold(0.0, f64::max);
+    if !scale.is_finite() || scale == 0.0 {
+        return None;
+    }
+    let mut copy = [0.0; 16 * 16];
+    copy[..n * n].copy_from_slice(&s[..n * n]);
+    if factor(s, n, tol * scale) {
+        return Some(0.0);
+    }
+    let lambda2 = damping * scale;
+    s[..n * n].copy_from_slice(&copy[..n * n]);
+    for i in 0..n {
+        s[i * n + i] += lambda2;
+    }
+    factor(s, n, 0.0).then_some(lambda2)
+}
+
+fn factor(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
+    for j in 0..n {
+        let mut d = s[j * n + j];
+        for k in 0..j {
+            d -= s[j * n + k] * s[j * n + k];
+        }
+        if d.is_nan() || d <= min_pivot || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        s[j * n + j] = d;
+        for i in j + 1..n {
+            let mut x = s[i * n + j];
+            for k in 0..j {
+                x -= s[i * n + k] * s[j * n + k];
+            }
+            s[i * n + j] = x / d;
+        }
+    }
+    true
+}
+
+/// Solve `L·Lᵀ·x = b` in place for one right-hand side, L from [`cholesky_damped`].
+pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut x = b[i];
+        for k in 0..i {
+            x -= l[i * n + k] * b[k];
+        }
+        b[i] = x / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut x = b[i];
+        for k in i + 1..n {
+            x -= l[k * n + i] * b[k];
+        }
+        b[i] = x / l[i * n + i];
+    }
+}
+
+/// Solve the 2×2 system `a·x = b`; `None` when |det| ≤ tol·‖a‖².
+pub fn solve2(a: [[f64; 2]; 2], b: [f64; 2], tol: f64) -> Option<[f64; 2]> {
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let norm = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    if det.is_nan() || det.abs() <= tol * norm * norm {
+        return None;
+    }
+    Some([
+        (b[0] * a[1][1] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cholesky_solves_and_damps() {
+        // S = [[4, 2], [2, 3]], b = [2, 1] → x = [0.5, 0].
+        let mut s = [4.0, 2.0, 2.0, 3.0];
+        assert_eq!(cholesky_damped(&mut s, 2, 1e-12, 1e-6), Some(0.0));
+        let mut b = [2.0, 1.0];
+        cholesky_solve(&s, 2, &mut b);
+        assert!((b[0] - 0.5).abs() < 1e-15 && b[1].abs() < 1e-15);
+        // A rank-1 S gets damped, never NaN.
+        let mut s = [1.0, 1.0, 1.0, 1.0];
+        let l2 = cholesky_damped(&mut s, 2, 1e-9, 1e-6).unwrap();
+        assert!(l2 > 0.0);
+        let mut b = [1.0, 1.0];
+        cholesky_solve(&s, 2, &mut b);
+        assert!(b.iter().all(|x| x.is_finite()));
+        let mut s = [f64::NAN, 0.0, 0.0, 1.0];
+        assert_eq!(cholesky_damped(&mut s, 2, 1e-9, 1e-6), None);
+    }
+
+    #[test]
+    fn products_and_solve2() {
+        let a = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]; // 2×3
+        let mut out = [0.0; 4];
+        mul_bt(&a, &a, &mut out, 2, 3, 2);
+        assert_eq!(out, [14.0, 32.0, 32.0, 77.0]);
+        let x = solve2([[2.0, 1.0], [1.0, 3.0]], [3.0, 5.0], 1e-12).unwrap();
+        assert!((x[0] - 0.8).abs() < 1e-15 && (x[1] - 1.4).abs() < 1e-15);
+        assert_eq!(solve2([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0], 1e-12), None);
+    }
+}

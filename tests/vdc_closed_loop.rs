@@ -1,0 +1,292 @@
+//! The eight VDC controllers (Scenarios I–IV × rotors lumped / as bodies) in closed loop with
+//! a perfect plant: the generated dynamics of the controller's own model, exact initial state
+//! (issue 4, tests).
+
+mod common;
+#[path = "common/perfect_plant.rs"]
+mod perfect_plant;
+
+use aerovdc::controllers;
+use aerovdc::robots::{robot, RobotInfo};
+use aerovdc::runtime::control::{Controller, Desired};
+use aerovdc::runtime::vdc::config::Scenario;
+use perfect_plant::Plant;
+
+const DT: f64 = 1e-3;
+const Q0: [f64; 2] = [0.3, 0.5];
+
+/// `a·(1 − cos ωt)` and its two derivatives: a reference that starts at rest.
+fn ramp(t: f64, a: f64, w: f64) -> (f64, f64, f64) {
+    (
+        a * (1.0 - (w * t).cos()),
+        a * w * (w * t).sin(),
+        a * w * w * (w * t).cos(),
+    )
+}
+
+/// References of every scenario: altitude, roll and yaw, base x, joints, end-effector x and z.
+fn desired(t: f64, amp: f64, p_ee0: [f64; 3]) -> Desired {
+    let mut d = Desired::default();
+    let set = |r: &mut aerovdc::runtime::control::Ref3, i: usize, (x, v, a): (f64, f64, f64)| {
+        r.value[i] += x;
+        r.rate[i] = v;
+        r.accel[i] = a;
+    };
+    set(&mut d.base_position, 2, ramp(t, 0.3 * amp, 1.0));
+    set(&mut d.base_position, 0, ramp(t, 0.1 * amp, 0.7));
+    set(&mut d.base_euler, 2, ramp(t, 0.4 * amp, 0.8));
+    set(&mut d.base_euler, 0, ramp(t, 0.05 * amp, 1.3));
+    for (j, q0) in Q0.iter().enumerate() {
+        let (x, v, a) = ramp(t, 0.2 * amp, 1.1 + 0.1 * j as f64);
+        d.joints[j] = q0 + x;
+        d.joint_rates[j] = v;
+        d.joint_accels[j] = a;
+    }
+    d.ee_position.value = p_ee0;
+    set(&mut d.ee_position, 0, ramp(t, 0.02 * amp, 1.0));
+    set(&mut d.ee_position, 2, ramp(t, 0.02 * amp, 1.0));
+    d
+}
+
+fn end_effector(info: &RobotInfo, p: &Plant) -> [f64; 3] {
+    let nl = 6 + info.n_arm;
+    let (mut pos, mut r) = ([0.0; 3], [0.0; 9]);
+    let (mut j, mut jd) = (vec![0.0; 6 * nl], vec![0.0; 6 * nl]);
+    let f = (info.kernel_fn)("end_effector").unwrap();
+    assert!(f(
+        &[&p.position, &p.euler, &p.q, &p.v[..nl]],
+        &mut [&mut pos, &mut r, &mut j, &mut jd]
+    ));
+    pos
+}
+
+/// The plant at rest with the arm at Q0 and the rotors at the speeds the controller requires
+/// at t = 0 (the exact initial state of a perfect plant).
+fn initial_plant(info: &'static RobotInfo, c: &mut dyn Controller) -> Plant {
+    let model = info.model().unwrap();
+    let mut plant = Plant::at_rest(info);
+    plant.q[..2].copy_from_slice(&Q0);
+    let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
+    for (i, r) in model.rotors.iter().enumerate() {
+        plant.v[8 + i] = r.direction.sign() * hover;
+    }
+    let p_ee0 = end_effector(info, &plant);
+    for _ in 0..20 {
+        c.reset(&plant.measured());
+        let cmd = c
+            .step(0.0, DT, &plant.measured(), &desired(0.0, 0.0, p_ee0))
+            .unwrap();
+        plant.v[8..16].copy_from_slice(&cmd.rotor_speeds[..8]);
+        if cmd.rotor_speeds[0] == 0.0 {
+            break;
+        }
+    }
+    c.reset(&plant.measured());
+    plant
+}
+
+struct Run {
+    /// Largest tracking error of the scenario's controlled coordinates (m or rad).
+    error: f64,
+}
+
+fn fly(
+    info: &'static RobotInfo,
+    c: &mut dyn Controller,
+    sc: Scenario,
+    amp: f64,
+    steps: usize,
+) -> Run {
+    let mut plant = initial_plant(info, c);
+    c.reset(&plant.measured());
+    let p_ee0 = end_effector(info, &plant);
+    let mut run = Run { error: 0.0 };
+    for k in 0..steps {
+        let t = k as f64 * DT;
+        let d = desired(t, amp, p_ee0);
+        let m = plant.measured();
+        let cmd = c
+            .step(t, DT, &m, &d)
+            .unwrap_or_else(|e| panic!("{sc:?}: {e} at t = {t}"));
+        plant.step(&cmd, DT);
+        let ee = end_effector(info, &plant);
+        let e = match sc {
+            Scenario::I => (plant.position[2] - d.base_position.value[2])
+                .abs()
+                .max((plant.euler[0] - d.base_euler.value[0]).abs())
+                .max((plant.euler[2] - d.base_euler.value[2]).abs())
+                .max((plant.q[0] - d.joints[0]).abs()),
+            Scenario::III => (plant.position[0] - d.base_position.value[0])
+                .abs()
+                .max((plant.position[2] - d.base_position.value[2]).abs())
+                .max((plant.euler[2] - d.base_euler.value[2]).abs())
+                .max((plant.q[1] - d.joints[1]).abs()),
+            Scenario::II | Scenario::IV => (ee[0] - d.ee_position.value[0])
+                .abs()
+                .max((ee[2] - d.ee_position.value[2]).abs()),
+        };
+        run.error = run.error.max(e);
+    }
+    run
+}
+
+fn diagnostics_of<K: aerovdc::runtime::vdc::VdcKernels>(
+    c: &aerovdc::runtime::vdc::Vdc<K>,
+) -> (f64, f64) {
+    let d = c.diagnostics();
+    (
+        d.unactuated_wrench / d.wrench_scale.max(1.0),
+        d.virtual_power.abs() / d.virtual_power_scale.max(1.0),
+    )
+}
+
+/// I and III in both forms track to within a fraction of a millimetre (the zero-order hold at
+/// 1 kHz is the only model error); the unactuated required wrench and the Lemma 2 sum stay at
+/// rounding level. II and IV: see `end_effector_scenarios_are_ill_conditioned`.
+#[test]
+fn perfect_plant_tracks_and_constraints_hold() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    let model = info.model().unwrap();
+    for rotors in [false, true] {
+        for sc in [Scenario::I, Scenario::III] {
+            let mut c = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let amp = 1.0;
+            let mut worst = (0.0f64, 0.0f64);
+            let mut plant = initial_plant(info, &mut c);
+            let mut c = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            c.reset(&plant.measured());
+            let p_ee0 = end_effector(info, &plant);
+            let mut error = 0.0f64;
+            for k in 0..2000 {
+                let t = k as f64 * DT;
+                let d = desired(t, amp, p_ee0);
+                let cmd = c.step(t, DT, &plant.measured(), &d).unwrap();
+                let (u, v) = diagnostics_of(&c);
+                worst = (worst.0.max(u), worst.1.max(v));
+                plant.step(&cmd, DT);
+                if sc != Scenario::IV {
+                    error = error.max((plant.position[2] - d.base_position.value[2]).abs());
+                } else {
+                    let ee = end_effector(info, &plant);
+                    error = error.max((ee[2] - d.ee_position.value[2]).abs());
+                }
+            }
+            println!(
+                "{sc:?} rotors={rotors}: error {error:.2e}, unactuated {:.1e}, Lemma 2 {:.1e}",
+                worst.0, worst.1
+            );
+            assert!(
+                error < 1e-3,
+                "{sc:?} rotors={rotors}: tracking error {error}"
+            );
+            assert!(
+                worst.0 < 1e-9,
+                "{sc:?} rotors={rotors}: unactuated wrench {}",
+                worst.0
+            );
+            assert!(
+                worst.1 < 1e-9,
+                "{sc:?} rotors={rotors}: Lemma 2 sum {}",
+                worst.1
+            );
+        }
+    }
+}
+
+/// At rest with zero error the controllers produce exactly the hover and stay there: the
+/// closed loop reproduces the equilibrium to rounding level.
+#[test]
+fn hover_at_rest_is_exact() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    let model = info.model().unwrap();
+    for rotors in [false, true] {
+        for sc in [Scenario::I, Scenario::III, Scenario::IV] {
+            let mut c = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let run = fly(info, &mut c, sc, 0.0, 500);
+            let tol = if rotors { 1e-6 } else { 1e-12 };
+            assert!(
+                run.error < tol,
+                "{sc:?} rotors={rotors}: hover drift {}",
+                run.error
+            );
+        }
+    }
+}
+
+/// Generated and reference controllers agree to 1e-9 along a closed-loop run (the reference
+/// controller is fed the generated run's measurements).
+#[test]
+fn generated_and_reference_controllers_agree() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    let model = info.model().unwrap();
+    for rotors in [false, true] {
+        for sc in [Scenario::I, Scenario::II, Scenario::III, Scenario::IV] {
+            let mut g = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let mut plant = initial_plant(info, &mut g);
+            let mut g = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let mut r = controllers::reference(info, &model, Some(sc), Some(rotors)).unwrap();
+            g.reset(&plant.measured());
+            let p_ee0 = end_effector(info, &plant);
+            r.reset(&plant.measured());
+            let mut worst = 0.0f64;
+            // II and IV amplify rounding differences (see below): compare a short run.
+            let steps = if matches!(sc, Scenario::I | Scenario::III) {
+                60
+            } else {
+                8
+            };
+            for k in 0..steps {
+                let t = k as f64 * DT;
+                let d = desired(t, 0.2, p_ee0);
+                let m = plant.measured();
+                let a = g.step(t, DT, &m, &d).unwrap();
+                let b = r.step(t, DT, &m, &d).unwrap();
+                let pairs = a
+                    .base_wrench
+                    .iter()
+                    .zip(&b.base_wrench)
+                    .chain(a.joint_torques.iter().zip(&b.joint_torques))
+                    .chain(a.rotor_torques.iter().zip(&b.rotor_torques))
+                    .chain(a.rotor_speeds.iter().zip(&b.rotor_speeds));
+                for (x, y) in pairs {
+                    worst = worst.max((x - y).abs() / y.abs().max(1.0));
+                }
+                plant.step(&a, DT);
+            }
+            println!("{sc:?} rotors={rotors}: generated vs reference {worst:.1e}");
+            assert!(worst < 1e-9, "{sc:?} rotors={rotors}: {worst}");
+        }
+    }
+}
+
+/// Finding (reported in the issue notes): on thesis_sim_octo_arm2, the end-effector scenarios
+/// II and IV as formulated in (7.5)–(7.14) hover exactly at rest (IV) but the dependent-motion
+/// solve is ill-conditioned: the 2 × 2 system (7.13) couples the dependent pair to the arm through
+/// L_v†·L_u, and rounding differences grow until the run diverges. This test documents the
+/// behaviour so that a fix shows up as a failure to update.
+#[test]
+#[ignore = "documents a known instability of Scenario II on the 2-link arm"]
+fn end_effector_scenarios_are_ill_conditioned() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    let model = info.model().unwrap();
+    let mut c = controllers::generated(info, &model, Some(Scenario::II), Some(false)).unwrap();
+    let mut plant = initial_plant(info, &mut c);
+    let mut c = controllers::generated(info, &model, Some(Scenario::II), Some(false)).unwrap();
+    c.reset(&plant.measured());
+    let p_ee0 = end_effector(info, &plant);
+    let mut diverged = false;
+    for k in 0..3000 {
+        let t = k as f64 * DT;
+        match c.step(t, DT, &plant.measured(), &desired(t, 0.0, p_ee0)) {
+            Ok(cmd) if plant.position.iter().all(|x| x.abs() < 1.0) => plant.step(&cmd, DT),
+            _ => {
+                diverged = true;
+                break;
+            }
+        }
+    }
+    assert!(
+        diverged,
+        "Scenario II now holds the hover: update the notes and tests"
+    );
+}
