@@ -9,6 +9,8 @@
 
 use crate::codegen::Model;
 use crate::robots::RobotInfo;
+use aerovdc_runtime::control::{Controller, Desired, Measured};
+use aerovdc_runtime::vdc::config::Scenario;
 use rand::SeedableRng;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -190,4 +192,116 @@ pub fn run_calls(
         sum += outs.first().and_then(|o| o.first()).copied().unwrap_or(0.0);
     }
     Ok(sum)
+}
+
+/// The name of a whole controller step in the bench output: `vdc_step_<scenario>[_rotors]`.
+pub fn controller_step_name(scenario: Scenario, rotors: bool) -> String {
+    format!(
+        "vdc_step_{scenario:?}{}",
+        if rotors { "_rotors" } else { "" }
+    )
+}
+
+/// The scenario and form of a `vdc_step_*` name.
+pub fn parse_controller_step(name: &str) -> Option<(Scenario, bool)> {
+    let rest = name.strip_prefix("vdc_step_")?;
+    let (sc, rotors) = match rest.strip_suffix("_rotors") {
+        Some(sc) => (sc, true),
+        None => (rest, false),
+    };
+    let sc = match sc {
+        "I" => Scenario::I,
+        "II" => Scenario::II,
+        "III" => Scenario::III,
+        "IV" => Scenario::IV,
+        _ => return None,
+    };
+    Some((sc, rotors))
+}
+
+/// Every controller step name, I–IV, lumped then with rotors.
+pub fn controller_step_names() -> Vec<String> {
+    [false, true]
+        .iter()
+        .flat_map(|&r| {
+            [Scenario::I, Scenario::II, Scenario::III, Scenario::IV]
+                .into_iter()
+                .map(move |s| controller_step_name(s, r))
+        })
+        .collect()
+}
+
+/// Measurements near hover: small attitude, arm within ±0.5 rad, rotors at hover speed ±10 %.
+fn hover_measurements(model: &Model, sets: usize) -> Vec<Measured> {
+    use rand::Rng;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0x57e9);
+    let (n, m) = (model.n_arm(), model.n_rotors());
+    let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
+    (0..sets.max(1))
+        .map(|_| {
+            let mut x = Measured::default();
+            for i in 0..3 {
+                x.position[i] = rng.random_range(-1.0..1.0);
+                x.euler[i] = rng.random_range(-0.2..0.2);
+                x.velocity[i] = rng.random_range(-0.3..0.3);
+                x.velocity[3 + i] = rng.random_range(-0.3..0.3);
+            }
+            for j in 0..n {
+                x.joints[j] = rng.random_range(-0.5..0.5);
+                x.velocity[6 + j] = rng.random_range(-0.3..0.3);
+            }
+            for (i, r) in model.rotors.iter().enumerate() {
+                x.joints[n + i] = rng.random_range(-3.0..3.0);
+                x.velocity[6 + n + i] = r.direction.sign() * hover * rng.random_range(0.9..1.1);
+            }
+            let _ = m;
+            x
+        })
+        .collect()
+}
+
+/// Times one whole controller step (`reset` from the measurement, then `step`), generated and
+/// reference, side by side.
+pub fn time_controller(
+    robot: &RobotInfo,
+    model: &Model,
+    scenario: Scenario,
+    rotors: bool,
+    options: BenchOptions,
+) -> Result<KernelTiming, String> {
+    let err = |e: anyhow::Error| format!("{e:#}");
+    let mut generated =
+        crate::controllers::generated(robot, model, Some(scenario), Some(rotors)).map_err(err)?;
+    let mut reference =
+        crate::controllers::reference(robot, model, Some(scenario), Some(rotors)).map_err(err)?;
+    let states = hover_measurements(model, options.inputs);
+    let desired = Desired::default();
+    let mut failures = 0usize;
+    let mut run = |c: &mut dyn Controller, i: usize| {
+        let x = &states[i % states.len()];
+        c.reset(x);
+        if c.step(0.0, 1e-3, black_box(x), black_box(&desired))
+            .is_err()
+        {
+            failures += 1;
+        }
+    };
+    let gen_samples = sample(8, options.budget, |i| run(&mut generated, i));
+    let ref_samples = sample(1, options.budget, |i| run(&mut reference, i));
+    if failures > 0 {
+        return Err(format!(
+            "{}: {failures} controller steps failed on hover states",
+            controller_step_name(scenario, rotors)
+        ));
+    }
+    let generated_ns = percentile(&gen_samples, 0.5);
+    let reference_ns = percentile(&ref_samples, 0.5);
+    Ok(KernelTiming {
+        generated_ns,
+        generated_p99_ns: percentile(&gen_samples, 0.99),
+        reference_ns,
+        reference_p99_ns: percentile(&ref_samples, 0.99),
+        ops: 0,
+        speedup: reference_ns / generated_ns,
+    })
 }

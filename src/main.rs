@@ -132,9 +132,14 @@ fn find_robot(robot: &str) -> Result<&'static aerovdc::robots::RobotInfo> {
 fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> Result<()> {
     let info = find_robot(robot)?;
     let model = info.model()?;
-    let names: Vec<&str> = match kernel {
-        Some(k) => vec![k],
-        None => info.kernels.iter().map(|(name, _)| *name).collect(),
+    let names: Vec<String> = match kernel {
+        Some(k) => vec![k.to_string()],
+        None => info
+            .kernels
+            .iter()
+            .map(|(name, _)| name.to_string())
+            .chain(aerovdc::bench::controller_step_names())
+            .collect(),
     };
     let options = aerovdc::bench::BenchOptions {
         budget: std::time::Duration::from_millis(budget_ms),
@@ -146,10 +151,15 @@ fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> R
     );
     let mut timings = Vec::new();
     for name in names {
-        bar.set_message(name.to_string());
-        let t =
-            aerovdc::bench::time_kernel(info, &model, name, options).map_err(anyhow::Error::msg)?;
-        timings.push((name.to_string(), t));
+        bar.set_message(name.clone());
+        let t = match aerovdc::bench::parse_controller_step(&name) {
+            Some((scenario, rotors)) => {
+                aerovdc::bench::time_controller(info, &model, scenario, rotors, options)
+            }
+            None => aerovdc::bench::time_kernel(info, &model, &name, options),
+        }
+        .map_err(anyhow::Error::msg)?;
+        timings.push((name, t));
         bar.inc(1);
     }
     bar.finish_and_clear();
