@@ -135,7 +135,10 @@ pub fn signature(model: &Model, kernel: &str) -> Option<(Vec<usize>, Vec<usize>)
         "required_wrench_rotors" => (vec![12 * (nb - 1), 6 * nb, m], vec![nd]),
         "constraint_matrices" => (vec![3, nj, nl, nl, t * nbl, 6 * nbl], vec![2 * nl, 2]),
         "constraint_matrices_full" => (vec![3, nj, nl, nl, t * nbl, 6 * nbl], vec![6 * nl, 6]),
-        "constraint_matrices_rotors" => (vec![3, nj, nd, nd, t * nb, 6 * nb, m], vec![6 * nd, 6]),
+        "constraint_matrices_rotors" => (
+            vec![3, nj, nd, nd, t * nb, 6 * nb, m],
+            vec![6 * nd, 6, 6 * m],
+        ),
         _ => return None,
     };
     Some((i, o))
@@ -371,15 +374,18 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
             } else {
                 DVector::zeros(sz.m)
             };
-            let (a, b) = reference::constraint_matrices(
-                model,
-                chain,
-                &s,
-                &dvec(x[3]),
-                &thetas(x[4]),
-                &sixes(x[5]),
-                &speed,
-            );
+            let matrices = |vr: &DVector<f64>| {
+                reference::constraint_matrices(
+                    model,
+                    chain,
+                    &s,
+                    vr,
+                    &thetas(x[4]),
+                    &sixes(x[5]),
+                    &speed,
+                )
+            };
+            let (a, b) = matrices(&dvec(x[3]));
             let rows: Vec<usize> = if kernel == "constraint_matrices" {
                 vec![0, 1]
             } else {
@@ -390,7 +396,26 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
                 .flat_map(|&r| (0..nd).map(move |c| (r, c)))
                 .map(|(r, c)| a[(r, c)])
                 .collect();
-            vec![a_rows, rows.iter().map(|&r| b[r]).collect()]
+            let mut out = vec![a_rows, rows.iter().map(|&r| b[r]).collect()];
+            if kernel == "constraint_matrices_rotors" {
+                // ∂ℬ/∂q̇_p^(r): ℬ is affine in 𝒱^(r), so a central difference is exact up to
+                // rounding (step B_SPEED_STEP rad/s).
+                let columns: Vec<DVector<f64>> = (0..sz.m)
+                    .map(|i| {
+                        let mut hi = dvec(x[3]);
+                        let mut lo = hi.clone();
+                        hi[nd - sz.m + i] += B_SPEED_STEP;
+                        lo[nd - sz.m + i] -= B_SPEED_STEP;
+                        (matrices(&hi).1 - matrices(&lo).1) / (2.0 * B_SPEED_STEP)
+                    })
+                    .collect();
+                out.push(
+                    (0..6)
+                        .flat_map(|r| columns.iter().map(move |c| c[r]))
+                        .collect(),
+                );
+            }
+            out
         }
         _ => unreachable!("kernel {kernel} has a signature but no twin"),
     }
@@ -418,6 +443,9 @@ pub fn reference_kernel<'m>(model: &'m Model, kernel: &str) -> Option<Twin<'m>> 
         },
     ))
 }
+
+/// Step of the central difference of ℬ in the rotor speeds (rad/s).
+const B_SPEED_STEP: f64 = 8.0;
 
 /// One random controller situation over the whole robot (every N_d entry, every N_b body).
 struct Situation {
@@ -677,6 +705,12 @@ pub fn error_scales(model: &Model, kernel: &str, inputs: &[&[f64]]) -> Vec<Vec<f
     }
     if kernel == "constraint_matrices_rotors" {
         scales[1] = rotor_constraint_b_scale(model, inputs);
+        // The central difference of ℬ divides its rounding by the step.
+        let m = model.n_rotors();
+        for r in 0..6 {
+            let row = scales[1][r] / B_SPEED_STEP;
+            scales[2][r * m..(r + 1) * m].fill(row);
+        }
     }
     scales
 }

@@ -101,3 +101,37 @@ fn generated_kernels_do_not_allocate() {
     }
     println!("{calls} kernel calls, {total} allocations");
 }
+
+/// A whole VDC controller step (issue 4: "one controller step is allocation-free") of every
+/// scenario and form, after construction, on a hovering state.
+#[test]
+fn controller_steps_do_not_allocate() {
+    use aerovdc::runtime::control::{Controller, Desired, Measured};
+    use aerovdc::runtime::vdc::config::Scenario;
+    for module in ["thesis_sim_octo_arm2", "thesis_octo_arm3"] {
+        let info = aerovdc::robots::robot(module).unwrap();
+        let model = info.model().unwrap();
+        let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
+        let mut x = Measured::default();
+        x.euler = [0.05, -0.05, 0.3];
+        for (i, r) in model.rotors.iter().enumerate() {
+            x.velocity[6 + model.n_arm() + i] = r.direction.sign() * hover;
+        }
+        for rotors in [false, true] {
+            for sc in [Scenario::I, Scenario::II, Scenario::III, Scenario::IV] {
+                let mut c =
+                    aerovdc::controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+                c.reset(&x);
+                let d = Desired::default();
+                let mut ok = true;
+                let n = allocations_during(|| {
+                    for k in 0..100 {
+                        ok &= black_box(c.step(k as f64 * 1e-3, 1e-3, &x, &d)).is_ok();
+                    }
+                });
+                assert!(ok, "{module} {sc:?} rotors={rotors}: a step failed");
+                assert_eq!(n, 0, "{module} {sc:?} rotors={rotors}: {n} allocations");
+            }
+        }
+    }
+}

@@ -290,3 +290,61 @@ fn end_effector_scenarios_are_ill_conditioned() {
         "Scenario II now holds the hover: update the notes and tests"
     );
 }
+
+/// Singular and bad inputs: pitch at ±90° is a clear error, an arm at a singular pose (fully
+/// stretched) takes the damped fallback with a finite command, and non-finite measurements or
+/// references are refused — never a NaN command.
+#[test]
+fn singular_and_bad_inputs() {
+    use aerovdc::runtime::control::{ControlError, Measured};
+    let info = robot("thesis_octo_arm3").unwrap();
+    let model = info.model().unwrap();
+    let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
+    let mut x = Measured::default();
+    for (i, r) in model.rotors.iter().enumerate() {
+        x.velocity[9 + i] = r.direction.sign() * hover;
+    }
+    for rotors in [false, true] {
+        for sc in [Scenario::I, Scenario::II, Scenario::III, Scenario::IV] {
+            let mk = || controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            // Pitch at 90°.
+            let mut y = x;
+            y.euler[1] = std::f64::consts::FRAC_PI_2 - 1e-6;
+            let mut c = mk();
+            assert!(matches!(
+                c.step(0.0, DT, &y, &Desired::default()),
+                Err(ControlError::Singular(_))
+            ));
+            // NaN in a measurement and in a reference.
+            let mut y = x;
+            y.velocity[4] = f64::NAN;
+            assert!(matches!(
+                mk().step(0.0, DT, &y, &Desired::default()),
+                Err(ControlError::BadMeasurement(_))
+            ));
+            let mut d = Desired::default();
+            d.joints[1] = f64::INFINITY;
+            assert!(matches!(
+                mk().step(0.0, DT, &x, &d),
+                Err(ControlError::BadDesired(_))
+            ));
+            assert!(matches!(
+                mk().step(0.0, 0.0, &x, &Desired::default()),
+                Err(ControlError::BadDt(_))
+            ));
+            // The arm stretched straight down (q = 0) is a singular pose of the end-effector
+            // rows: damped, finite.
+            let mut c = mk();
+            let cmd = c.step(0.0, DT, &x, &Desired::default()).unwrap();
+            assert!(cmd.is_finite());
+            if matches!(sc, Scenario::II | Scenario::IV) {
+                assert!(
+                    c.diagnostics().damped,
+                    "{sc:?} rotors={rotors}: expected damping"
+                );
+            } else {
+                assert!(!c.diagnostics().damped, "{sc:?} rotors={rotors}");
+            }
+        }
+    }
+}

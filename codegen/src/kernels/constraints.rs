@@ -40,7 +40,7 @@ use super::spatial::{
 use super::vdc::{aero_wrenches, required_interaction_wrenches, required_motion};
 use crate::kernel::Kernel;
 use crate::model::{Model, N_THETA};
-use crate::sym::{constant, section, var, Expr};
+use crate::sym::{constant, partials, section, var, Expr};
 
 /// Input and output names of the constraint kernels.
 pub mod names {
@@ -58,6 +58,8 @@ pub mod names {
     pub const A: &str = "a_con";
     /// Output ℬ.
     pub const B: &str = "b_con";
+    /// Output ∂ℬ/∂q̇_p^(r) of the rotor kernel.
+    pub const B_SPEED: &str = "b_speed";
 }
 
 /// `F_B0^(r)` of (6.22) / (8.8) as a function of 𝒱̇^(r) `dvr`, all other quantities read from the
@@ -289,20 +291,41 @@ fn constraint_kernel(
             "rotor speeds for the aerodynamic wrenches (3.28) (rad/s)",
         );
     }
-    k.output(
-        names::A,
-        a,
-        &format!(
+    let b_speed = with_rotors.then(|| {
+        section("∂ℬ/∂q̇_p^(r) (8.11): the rotor-speed Newton step of the controller");
+        let nl = 6 + model.n_arm();
+        let columns: Vec<Vec<Expr>> = (0..model.n_rotors())
+            .map(|i| partials(&b, var(names::VR, nl + i)))
+            .collect();
+        (0..rows.len())
+            .flat_map(|r| columns.iter().map(move |c| c[r]))
+            .collect::<Vec<Expr>>()
+    });
+    let k = k
+        .output(
+            names::A,
+            a,
+            &format!(
             "𝒜, {} × {n_dof} row-major, rows [{row_names}] of F_B0^(r), columns the entries of \
              d𝒱^(r)/dt",
             rows.len()
         ),
-    )
-    .output(
-        names::B,
-        b,
-        &format!("ℬ, rows [{row_names}]: 𝒜·d𝒱^(r)/dt − ℬ = F_B0^(r) on those rows"),
-    )
+        )
+        .output(
+            names::B,
+            b,
+            &format!("ℬ, rows [{row_names}]: 𝒜·d𝒱^(r)/dt − ℬ = F_B0^(r) on those rows"),
+        );
+    match b_speed {
+        Some(bs) => k.output(
+            names::B_SPEED,
+            bs,
+            "∂ℬ/∂q̇_p^(r), 6 × m row-major: how ℬ changes with the required rotor speeds in 𝒱^(r) \
+             (ℬ is affine in them; the aerodynamic wrench of the rotor_speed input is not \
+             included)",
+        ),
+        None => k,
+    }
 }
 
 /// `constraint_matrices`: (6.25)–(6.26), rotors lumped, rows x and y of F_B0^(r).

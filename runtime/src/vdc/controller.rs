@@ -103,8 +103,8 @@ pub struct Diagnostics {
 }
 
 /// Relative tolerance of the rotor-speed Newton iterations on the unactuated wrench.
-const NEWTON_TOL: f64 = 1e-12;
-const NEWTON_MAX: u32 = 6;
+const NEWTON_TOL: f64 = 1e-13;
+const NEWTON_MAX: u32 = 8;
 
 struct RotorConst {
     /// Thrust axis t in B0, rotor position p in B0, axis in the rotor frame.
@@ -127,6 +127,7 @@ struct Work {
     tau: Vec<f64>,
     a_con: Vec<f64>,
     b_con: Vec<f64>,
+    b_speed: Vec<f64>,
     jac: Vec<f64>,
     jac_dot: Vec<f64>,
     vr: Vec<f64>,
@@ -263,6 +264,7 @@ impl<K: VdcKernels> Vdc<K> {
             tau: vec![0.0; nd],
             a_con: vec![0.0; if rotors { 6 } else { 2 } * nd],
             b_con: vec![0.0; if rotors { 6 } else { 2 }],
+            b_speed: vec![0.0; 6 * m],
             jac: vec![0.0; 6 * (6 + n)],
             jac_dot: vec![0.0; 6 * (6 + n)],
             vr: vec![0.0; nd],
@@ -361,8 +363,24 @@ impl<K: VdcKernels> Vdc<K> {
     }
 }
 /// The derivative of the rotors' aerodynamic base wrench `Σ U_Pi^B0·F_Pi^aero` (3.28) with
-/// respect to rotor speed i, rows fz, mx, my, mz.
-fn aero_column(r: &RotorConst, speed: f64) -> [f64; 4] {
+/// respect to rotor speed i, all six rows.
+/// The aerodynamic wrench (3.28) of one rotor at B0: thrust `kT·q̇²` along t at p and the drag
+/// torque `−kQ·q̇·|q̇|` about t.
+fn aero_wrench(r: &RotorConst, speed: f64) -> [f64; 6] {
+    let thrust = r.kt * speed * speed;
+    let drag = -r.kq * speed * speed.abs();
+    let f = [thrust * r.t[0], thrust * r.t[1], thrust * r.t[2]];
+    [
+        f[0],
+        f[1],
+        f[2],
+        r.p[1] * f[2] - r.p[2] * f[1] + drag * r.t[0],
+        r.p[2] * f[0] - r.p[0] * f[2] + drag * r.t[1],
+        r.p[0] * f[1] - r.p[1] * f[0] + drag * r.t[2],
+    ]
+}
+
+fn aero_column(r: &RotorConst, speed: f64) -> [f64; 6] {
     let dt = 2.0 * r.kt * speed;
     let dq = 2.0 * r.kq * speed.abs();
     let pxt = [
@@ -371,6 +389,8 @@ fn aero_column(r: &RotorConst, speed: f64) -> [f64; 4] {
         r.p[0] * r.t[1] - r.p[1] * r.t[0],
     ];
     [
+        dt * r.t[0],
+        dt * r.t[1],
         dt * r.t[2],
         dt * pxt[0] - dq * r.t[0],
         dt * pxt[1] - dq * r.t[1],
@@ -540,7 +560,6 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         let dep = self.dependent_columns();
         let kern = &self.kernels;
         let rotor_const = &self.rotor_const;
-        let gains_k = &self.k;
         let work = &mut self.work;
         work.q.copy_from_slice(&measured.joints[..n + m]);
         work.v.copy_from_slice(&measured.velocity[..nd]);
@@ -647,7 +666,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
                     &self.k,
                     &self.wr[..m],
                 ],
-                &mut [&mut work.a_con, &mut work.b_con],
+                &mut [&mut work.a_con, &mut work.b_con, &mut work.b_speed],
             )?;
         } else {
             call(
@@ -712,76 +731,123 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             }
         };
         if self.rotors {
-            // 3. Rotor speeds: Newton on F_B0^(r) = 0 (8.6). Jacobian in the new speeds:
-            // 𝒜_p/dt − ∂(Σ U·F^aero)/∂q̇_p (3.28) + the spin entry of K_P (4.1).
-            let fill_jw = |wr: &[f64; MAX_ROTORS]| {
-                let mut jw = [[0.0; MAX_ROTORS]; 4];
+            // 3. Rotor speeds: Newton on F_B0^(r) = 0 (8.6), all six rows, in the unknowns
+            // 𝒱̇_u and the new q̇_p^(r) (q̈_p^(r) = (q̇_p^(r) − q̇_p,prev^(r))/dt). ℬ is affine in
+            // q̇_p^(r) (slope ∂ℬ/∂q̇_p^(r) from the kernel) plus the rotors' aerodynamic wrench,
+            // which is quadratic and known: the iteration needs no kernel call.
+            let w0 = self.wr;
+            let aero_at = |w: &[f64; MAX_ROTORS]| {
+                let mut f = [0.0; 6];
                 for i in 0..m {
-                    let aero = aero_column(&rotor_const[i], wr[i]);
-                    let kspin = gains_k[6 * (n + 2 + i) + 5];
-                    let t = &rotor_const[i].t;
-                    for row in 0..4 {
-                        let ksp = if row == 0 { 0.0 } else { kspin * t[row - 1] };
-                        jw[row][i] = ap[row + 2][i] / dt - aero[row] + ksp;
+                    let a = aero_wrench(&rotor_const[i], w[i]);
+                    for r in 0..6 {
+                        f[r] += a[r];
                     }
                 }
-                jw
+                f
             };
-            let mut jw = fill_jw(&self.wr);
-            // Initial residual F = 𝒜·𝒱̇ − ℬ of the linear model.
-            let mut resid = [0.0; 6];
-            for row in 0..6 {
-                resid[row] =
-                    known[row] + au[row][0] * dvu[0] + au[row][1] * dvu[1] + rotor_term(row, &dwr)
-                        - b[row];
-            }
-            let params_rotors = true;
-            loop {
-                // δ𝒱̇_u from rows fx, fy, then the minimum-norm δq̇_p of the other four rows:
-                // δw = Jᵀ(JJᵀ)⁻¹·(−r − au·δ𝒱̇_u).
-                let d_dvu = dense::solve2([au[0], au[1]], [-resid[0], -resid[1]], 1e-12)
-                    .unwrap_or([0.0; 2]);
+            let aero0 = aero_at(&w0);
+            let bs = &work.b_speed;
+            let residual = |dvu: &[f64; 2], w: &[f64; MAX_ROTORS]| {
+                let aero = aero_at(w);
+                let mut f = [0.0; 6];
+                for r in 0..6 {
+                    let mut x = known[r] + au[r][0] * dvu[0] + au[r][1] * dvu[1]
+                        - b[r]
+                        - (aero[r] - aero0[r]);
+                    for i in 0..m {
+                        x += ap[r][i] * (w[i] - w_old[i]) / dt - bs[r * m + i] * (w[i] - w0[i]);
+                    }
+                    f[r] = x;
+                }
+                f
+            };
+            let scale = rotor_wrench_scale(rotor_const, &self.wr);
+            let au_inv = {
+                let c0 = dense::solve2([au[0], au[1]], [1.0, 0.0], 1e-12);
+                let c1 = dense::solve2([au[0], au[1]], [0.0, 1.0], 1e-12);
+                match (c0, c1) {
+                    (Some(c0), Some(c1)) => [[c0[0], c1[0]], [c0[1], c1[1]]],
+                    _ => {
+                        return Err(ControlError::Singular(
+                            "the constraint rows (8.12) are singular for the dependent pair",
+                        ))
+                    }
+                }
+            };
+            let mut w = self.wr;
+            let mut f = residual(&dvu, &w);
+            while iterations < NEWTON_MAX
+                && f.iter().fold(0.0f64, |s, x| s.max(x.abs())) > NEWTON_TOL * scale
+            {
+                // Jacobian columns of the speeds, 6 rows each.
+                let mut jw = [[0.0; MAX_ROTORS]; 6];
+                for i in 0..m {
+                    let da = aero_column(&rotor_const[i], w[i]);
+                    for r in 0..6 {
+                        jw[r][i] = ap[r][i] / dt - bs[r * m + i] - da[r];
+                    }
+                }
+                // Rows fx, fy give δ𝒱̇_u = au₀₁⁻¹·(−F₀₁ − Jw₀₁·δw); the other four rows then read
+                // (Jw − au·au₀₁⁻¹·Jw₀₁)·δw = −F + au·au₀₁⁻¹·F₀₁, solved with minimum norm.
+                let inv = |x: [f64; 2]| {
+                    [
+                        au_inv[0][0] * x[0] + au_inv[0][1] * x[1],
+                        au_inv[1][0] * x[0] + au_inv[1][1] * x[1],
+                    ]
+                };
+                let g = inv([f[0], f[1]]);
+                let mut red = [[0.0; MAX_ROTORS]; 4];
+                let mut h = [[0.0; 2]; MAX_ROTORS];
+                for i in 0..m {
+                    h[i] = inv([jw[0][i], jw[1][i]]);
+                    for r in 0..4 {
+                        red[r][i] = jw[r + 2][i] - au[r + 2][0] * h[i][0] - au[r + 2][1] * h[i][1];
+                    }
+                }
                 let mut rhs4 = [0.0; 4];
-                for row in 0..4 {
-                    rhs4[row] =
-                        -resid[row + 2] - au[row + 2][0] * d_dvu[0] - au[row + 2][1] * d_dvu[1];
+                for r in 0..4 {
+                    rhs4[r] = -f[r + 2] + au[r + 2][0] * g[0] + au[r + 2][1] * g[1];
                 }
                 let mut jj = [0.0; 16];
-                for i in 0..4 {
-                    for j in 0..4 {
-                        jj[i * 4 + j] = (0..m).map(|k| jw[i][k] * jw[j][k]).sum();
+                for a_ in 0..4 {
+                    for b_ in 0..4 {
+                        jj[a_ * 4 + b_] = (0..m).map(|k| red[a_][k] * red[b_][k]).sum();
                     }
                 }
                 dense::cholesky_damped(&mut jj, 4, 1e-14, 1e-9).ok_or(ControlError::Singular(
                     "the rotors cannot produce fz, mx, my, mz (rank < 4)",
                 ))?;
                 dense::cholesky_solve(&jj, 4, &mut rhs4);
+                let mut dw = [0.0; MAX_ROTORS];
                 for i in 0..m {
-                    let dw: f64 = (0..4).map(|row| jw[row][i] * rhs4[row]).sum();
-                    self.wr[i] += dw;
-                    dwr[i] = (self.wr[i] - w_old[i]) / dt;
-                    work.vr[nl + i] = self.wr[i];
+                    dw[i] = (0..4).map(|r| red[r][i] * rhs4[r]).sum();
+                    w[i] += dw[i];
                 }
-                dvu[0] += d_dvu[0];
-                dvu[1] += d_dvu[1];
-                set_dvr(work, &dvu, &dwr, params_rotors);
-                let p = Params {
-                    rotors: true,
-                    n_arm: n,
-                    theta: &self.theta,
-                    k: &self.k,
-                    wr: &self.wr[..m],
-                };
-                recursion(kern, &p, work, &euler)?;
+                let (mut c0, mut c1) = (-g[0], -g[1]);
+                for i in 0..m {
+                    c0 -= h[i][0] * dw[i];
+                    c1 -= h[i][1] * dw[i];
+                }
+                dvu[0] += c0;
+                dvu[1] += c1;
+                f = residual(&dvu, &w);
                 iterations += 1;
-                resid.copy_from_slice(&work.tau[..6]);
-                let scale = rotor_wrench_scale(rotor_const, &self.wr);
-                let worst = resid.iter().fold(0.0f64, |s, x| s.max(x.abs()));
-                if worst <= NEWTON_TOL * scale || iterations >= NEWTON_MAX {
-                    break;
-                }
-                jw = fill_jw(&self.wr);
             }
+            self.wr = w;
+            for i in 0..m {
+                dwr[i] = (w[i] - w_old[i]) / dt;
+                work.vr[nl + i] = w[i];
+            }
+            set_dvr(work, &dvu, &dwr, true);
+            let p = Params {
+                rotors: true,
+                n_arm: n,
+                theta: &self.theta,
+                k: &self.k,
+                wr: &self.wr[..m],
+            };
+            recursion(kern, &p, work, &euler)?;
             self.dwr[..m].copy_from_slice(&dwr[..m]);
         } else {
             set_dvr(work, &dvu, &dwr, false);
@@ -905,74 +971,66 @@ impl Split {
         }
         let nr = rows.rows;
         let (mut lv, mut lvd) = ([0.0; MAX_ROWS * MAX_COLS], [0.0; MAX_ROWS * MAX_COLS]);
-        let (mut lu, mut lud) = ([0.0; MAX_ROWS * 2], [0.0; MAX_ROWS * 2]);
+        let (mut lu, mut lud) = ([[0.0; MAX_ROWS]; 2], [[0.0; MAX_ROWS]; 2]);
         for i in 0..nr {
             for (k, &c) in ind[..ni].iter().enumerate() {
                 lv[i * ni + k] = rows.l[i * nl + c];
                 lvd[i * ni + k] = rows.l_dot[i * nl + c];
             }
             for k in 0..2 {
-                lu[i * 2 + k] = rows.l[i * nl + dep[k]];
-                lud[i * 2 + k] = rows.l_dot[i * nl + dep[k]];
+                lu[k][i] = rows.l[i * nl + dep[k]];
+                lud[k][i] = rows.l_dot[i * nl + dep[k]];
             }
         }
-        // S = L_v·L_vᵀ and S⁻¹ by Cholesky (damped when nearly singular).
+        // S = L_v·L_vᵀ by Cholesky (damped when nearly singular); P = L_vᵀ·S⁻¹ is never formed.
         let mut s = [0.0; MAX_ROWS * MAX_ROWS];
         dense::mul_bt(&lv, &lv, &mut s, nr, ni, nr);
         let lambda2 = dense::cholesky_damped(&mut s, nr, 1e-10, 1e-6)
             .ok_or(ControlError::Singular("L_v·L_vᵀ is not finite"))?;
-        let mut s_inv = [0.0; MAX_ROWS * MAX_ROWS];
-        for j in 0..nr {
-            let mut e = [0.0; MAX_ROWS];
-            e[j] = 1.0;
-            dense::cholesky_solve(&s, nr, &mut e[..nr]);
-            for i in 0..nr {
-                s_inv[i * nr + j] = e[i];
-            }
-        }
-        let (mut lvt, mut lvdt) = ([0.0; MAX_COLS * MAX_ROWS], [0.0; MAX_COLS * MAX_ROWS]);
-        for i in 0..nr {
+        let lvt_times = |x: &[f64], l: &[f64], out: &mut [f64; MAX_COLS]| {
             for k in 0..ni {
-                lvt[k * nr + i] = lv[i * ni + k];
-                lvdt[k * nr + i] = lvd[i * ni + k];
+                out[k] = (0..nr).map(|i| l[i * ni + k] * x[i]).sum();
             }
-        }
-        // P = L_vᵀ·S⁻¹; Ṗ = L̇_vᵀ·S⁻¹ − P·(L̇_v·L_vᵀ + L_v·L̇_vᵀ)·S⁻¹.
-        let mut p = [0.0; MAX_COLS * MAX_ROWS];
-        dense::mul(&lvt, &s_inv, &mut p, ni, nr, nr);
-        let mut sd = [0.0; MAX_ROWS * MAX_ROWS];
-        dense::mul_bt(&lvd, &lv, &mut sd, nr, ni, nr);
-        let mut sym = [0.0; MAX_ROWS * MAX_ROWS];
-        for i in 0..nr {
-            for j in 0..nr {
-                sym[i * nr + j] = sd[i * nr + j] + sd[j * nr + i];
-            }
-        }
-        let mut sym_sinv = [0.0; MAX_ROWS * MAX_ROWS];
-        dense::mul(&sym, &s_inv, &mut sym_sinv, nr, nr, nr);
-        let mut p_term = [0.0; MAX_COLS * MAX_ROWS];
-        dense::mul(&p, &sym_sinv, &mut p_term, ni, nr, nr);
-        let mut pd = [0.0; MAX_COLS * MAX_ROWS];
-        dense::mul(&lvdt, &s_inv, &mut pd, ni, nr, nr);
-        for i in 0..ni * nr {
-            pd[i] -= p_term[i];
-        }
+        };
+        // e = y − L_u·𝒱_u, c = ẏ − L̇_u·𝒱_u.
         let mut e = [0.0; MAX_ROWS];
         let mut c = [0.0; MAX_ROWS];
         for i in 0..nr {
-            e[i] = rows.y[i] - lu[2 * i] * vu[0] - lu[2 * i + 1] * vu[1];
-            c[i] = rows.y_dot[i] - lud[2 * i] * vu[0] - lud[2 * i + 1] * vu[1];
+            e[i] = rows.y[i] - lu[0][i] * vu[0] - lu[1][i] * vu[1];
+            c[i] = rows.y_dot[i] - lud[0][i] * vu[0] - lud[1][i] * vu[1];
         }
+        // 𝒱_v = L_vᵀ·a with a = S⁻¹·e.
+        let mut a = e;
+        dense::cholesky_solve(&s, nr, &mut a[..nr]);
         let mut vv = [0.0; MAX_COLS];
-        dense::mul_vec(&p, &e, &mut vv, ni, nr);
-        let (mut wv, mut t1) = ([0.0; MAX_COLS], [0.0; MAX_COLS]);
-        dense::mul_vec(&pd, &e, &mut wv, ni, nr);
-        dense::mul_vec(&p, &c, &mut t1, ni, nr);
-        for i in 0..ni {
-            wv[i] += t1[i];
+        lvt_times(&a, &lv, &mut vv);
+        // w = Ṗ·e + P·c = u₂ + L_vᵀ·S⁻¹·(c − L̇_v·u₁ − L_v·u₂), u₁ = 𝒱_v, u₂ = L̇_vᵀ·a.
+        let mut u2 = [0.0; MAX_COLS];
+        lvt_times(&a, &lvd, &mut u2);
+        let mut z = [0.0; MAX_ROWS];
+        for i in 0..nr {
+            z[i] = c[i]
+                - (0..ni)
+                    .map(|k| lvd[i * ni + k] * vv[k] + lv[i * ni + k] * u2[k])
+                    .sum::<f64>();
         }
+        dense::cholesky_solve(&s, nr, &mut z[..nr]);
+        let mut wv = [0.0; MAX_COLS];
+        lvt_times(&z, &lv, &mut wv);
+        for k in 0..ni {
+            wv[k] += u2[k];
+        }
+        // M = P·L_u, column by column.
         let mut m = [0.0; MAX_COLS * 2];
-        dense::mul(&p, &lu, &mut m, ni, nr, 2);
+        for (col, l) in lu.iter().enumerate() {
+            let mut x = *l;
+            dense::cholesky_solve(&s, nr, &mut x[..nr]);
+            let mut out = [0.0; MAX_COLS];
+            lvt_times(&x, &lv, &mut out);
+            for k in 0..ni {
+                m[2 * k + col] = out[k];
+            }
+        }
         Ok(Split {
             ni,
             ind,
