@@ -112,8 +112,10 @@ fn controller_steps_do_not_allocate() {
         let info = aerovdc::robots::robot(module).unwrap();
         let model = info.model().unwrap();
         let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
-        let mut x = Measured::default();
-        x.euler = [0.05, -0.05, 0.3];
+        let mut x = Measured {
+            euler: [0.05, -0.05, 0.3],
+            ..Default::default()
+        };
         for (i, r) in model.rotors.iter().enumerate() {
             x.velocity[6 + model.n_arm() + i] = r.direction.sign() * hover;
         }
