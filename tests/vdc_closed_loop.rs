@@ -140,15 +140,15 @@ fn diagnostics_of<K: aerovdc::runtime::vdc::VdcKernels>(
     )
 }
 
-/// I and III in both forms track to within a fraction of a millimetre (the zero-order hold at
-/// 1 kHz is the only model error); the unactuated required wrench and the Lemma 2 sum stay at
-/// rounding level. II and IV: see `end_effector_scenarios_are_ill_conditioned`.
+/// I, III and IV in both forms track to within a fraction of a millimetre (the zero-order hold
+/// at 1 kHz is the only model error); the unactuated required wrench and the Lemma 2 sum stay at
+/// rounding level. II: see `end_effector_scenarios_are_ill_conditioned`.
 #[test]
 fn perfect_plant_tracks_and_constraints_hold() {
     let info = robot("thesis_sim_octo_arm2").unwrap();
     let model = info.model().unwrap();
     for rotors in [false, true] {
-        for sc in [Scenario::I, Scenario::III] {
+        for sc in [Scenario::I, Scenario::III, Scenario::IV] {
             let mut c = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
             let amp = 1.0;
             let mut worst = (0.0f64, 0.0f64);
@@ -159,7 +159,12 @@ fn perfect_plant_tracks_and_constraints_hold() {
             let mut error = 0.0f64;
             for k in 0..2000 {
                 let t = k as f64 * DT;
-                let d = desired(t, amp, p_ee0);
+                let mut d = desired(t, amp, p_ee0);
+                if sc == Scenario::IV {
+                    // The arm (0.2 + 0.2 m, 1.25 cm short of stretched at Q0) cannot follow a
+                    // 30 cm climb with the end-effector held: keep the altitude.
+                    d.base_position = Default::default();
+                }
                 let cmd = c.step(t, DT, &plant.measured(), &d).unwrap();
                 let (u, v) = diagnostics_of(&c);
                 worst = (worst.0.max(u), worst.1.max(v));
@@ -168,7 +173,9 @@ fn perfect_plant_tracks_and_constraints_hold() {
                     error = error.max((plant.position[2] - d.base_position.value[2]).abs());
                 } else {
                     let ee = end_effector(info, &plant);
-                    error = error.max((ee[2] - d.ee_position.value[2]).abs());
+                    error = error
+                        .max((ee[0] - d.ee_position.value[0]).abs())
+                        .max((ee[2] - d.ee_position.value[2]).abs());
                 }
             }
             println!(
@@ -259,10 +266,10 @@ fn generated_and_reference_controllers_agree() {
     }
 }
 
-/// Finding (reported in the issue notes): on thesis_sim_octo_arm2, the end-effector scenarios
-/// II and IV as formulated in (7.5)–(7.14) hover exactly at rest (IV) but the dependent-motion
-/// solve is ill-conditioned: the 2 × 2 system (7.13) couples the dependent pair to the arm through
-/// L_v†·L_u, and rounding differences grow until the run diverges. This test documents the
+/// Finding (reported in the issue notes, docs/controllers.md): on thesis_sim_octo_arm2, Scenario
+/// II as formulated in (7.5)–(7.14) is ill-conditioned: the arm's joints cancel a base pitch rate
+/// (L_v†·L_u), so ω̇_y barely moves fx and the 2 × 2 system (7.13) is nearly singular; rounding
+/// differences grow until the hover diverges. This test documents the
 /// behaviour so that a fix shows up as a failure to update.
 #[test]
 #[ignore = "documents a known instability of Scenario II on the 2-link arm"]
