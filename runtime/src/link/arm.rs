@@ -1,0 +1,157 @@
+//! Framing of the arm-MCU link: the serial line between the ground PC and the manipulator's
+//! microcontroller (a SAM3X8E in the thesis, §10.2.3), which carries joint commands out and
+//! encoder counts back at 200 Hz (§10.3.2). The thesis calls it "its own custom protocol" and
+//! does not give it; this is this project's design, kept in the style of MSP.
+//!
+//! ```text
+//! offset  0     1     2     3       4 .. 4+len     4+len   5+len
+//!         0xA5  0x5A  type  len u8  payload[len]   crc lo  crc hi
+//! ```
+//!
+//! - Two sync bytes, `A5 5A` (alternating bit patterns, unlikely in idle lines and in small
+//!   integers).
+//! - `type` selects the message ([`super::arm_messages`]); the framing does not interpret it.
+//! - `crc` is CRC-16/CCITT-FALSE ([`crc16_ccitt_false`]) over `type`, `len` and the payload,
+//!   sent little-endian. It catches every burst of up to 16 bits, where MSP v1's XOR misses
+//!   two flips in one bit column.
+//! - All multi-byte fields are little-endian (both ends are little-endian MCUs and PCs).
+//!
+//! [`ArmParser`] is a [`StreamParser`] over [`ArmFraming`]: it resynchronises, bounds the
+//! payload and counts rejects exactly as the MSP parser does.
+
+use super::crc::crc16_ccitt_false;
+use super::stream::{Framing, RejectKind, Scan, StreamParser};
+
+/// The two sync bytes.
+pub const SYNC: [u8; 2] = [0xA5, 0x5A];
+/// Sync, type and length.
+const HEADER: usize = 4;
+/// The CRC.
+const TRAILER: usize = 2;
+
+/// One arm-link frame: a message type and its payload.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct ArmFrame {
+    pub msg_type: u8,
+    pub payload: Vec<u8>,
+}
+
+impl ArmFrame {
+    /// The frame's wire bytes.
+    pub fn encode(&self) -> Result<Vec<u8>, ArmError> {
+        let mut out = Vec::with_capacity(HEADER + self.payload.len() + TRAILER);
+        encode_into(self, &mut out)?;
+        Ok(out)
+    }
+}
+
+/// Errors of arm-link framing.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ArmError {
+    #[error("arm link: sync byte 0x{byte:02x} after 0xa5, expected 0x5a")]
+    BadSync { byte: u8 },
+    #[error("arm link: message type {msg_type} declares {len} payload bytes; the limit is {max}")]
+    Oversize {
+        msg_type: u8,
+        len: usize,
+        max: usize,
+    },
+    #[error("arm link: message type {msg_type}: CRC 0x{received:04x}, computed 0x{computed:04x}")]
+    Checksum {
+        msg_type: u8,
+        received: u16,
+        computed: u16,
+    },
+    #[error("arm link: a payload of {len} bytes does not fit the 8-bit length field")]
+    PayloadTooLarge { len: usize },
+}
+
+/// The arm link as a [`Framing`], with its payload limit (at most 255, the length field's range).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ArmFraming {
+    pub max_payload: usize,
+}
+
+impl Default for ArmFraming {
+    fn default() -> Self {
+        ArmFraming {
+            max_payload: usize::from(u8::MAX),
+        }
+    }
+}
+
+impl ArmFraming {
+    pub fn new(max_payload: usize) -> Self {
+        ArmFraming { max_payload }
+    }
+}
+
+/// The arm-link stream parser.
+pub type ArmParser = StreamParser<ArmFraming>;
+
+impl Framing for ArmFraming {
+    type Frame = ArmFrame;
+    type Error = ArmError;
+
+    fn scan(&self, b: &[u8]) -> Scan<ArmFrame, ArmError> {
+        if b[0] != SYNC[0] {
+            return Scan::Garbage;
+        }
+        if b.len() < 2 {
+            return Scan::NeedMore(2);
+        }
+        if b[1] != SYNC[1] {
+            return Scan::Reject(ArmError::BadSync { byte: b[1] }, RejectKind::BadHeader);
+        }
+        if b.len() < HEADER {
+            return Scan::NeedMore(HEADER);
+        }
+        let msg_type = b[2];
+        let len = usize::from(b[3]);
+        if len > self.max_payload {
+            let error = ArmError::Oversize {
+                msg_type,
+                len,
+                max: self.max_payload,
+            };
+            return Scan::Reject(error, RejectKind::Oversize);
+        }
+        let total = HEADER + len + TRAILER;
+        if b.len() < total {
+            return Scan::NeedMore(total);
+        }
+        let computed = crc16_ccitt_false(&b[2..HEADER + len]);
+        let received = u16::from_le_bytes([b[total - 2], b[total - 1]]);
+        if computed != received {
+            let error = ArmError::Checksum {
+                msg_type,
+                received,
+                computed,
+            };
+            return Scan::Reject(error, RejectKind::Checksum);
+        }
+        let frame = ArmFrame {
+            msg_type,
+            payload: b[HEADER..HEADER + len].to_vec(),
+        };
+        Scan::Frame(frame, total)
+    }
+
+    fn encode(&self, frame: &ArmFrame, out: &mut Vec<u8>) -> Result<(), ArmError> {
+        encode_into(frame, out)
+    }
+}
+
+/// Appends the wire bytes of `frame` to `out`; fails, writing nothing, above 255 payload bytes.
+pub fn encode_into(frame: &ArmFrame, out: &mut Vec<u8>) -> Result<(), ArmError> {
+    let len = u8::try_from(frame.payload.len()).map_err(|_| ArmError::PayloadTooLarge {
+        len: frame.payload.len(),
+    })?;
+    let start = out.len();
+    out.extend_from_slice(&SYNC);
+    out.extend_from_slice(&[frame.msg_type, len]);
+    out.extend_from_slice(&frame.payload);
+    let crc = crc16_ccitt_false(&out[start + 2..]);
+    out.extend_from_slice(&crc.to_le_bytes());
+    Ok(())
+}

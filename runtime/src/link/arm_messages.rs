@@ -1,0 +1,316 @@
+//! Typed messages of the arm-MCU link (thesis §10.2.3, §10.3.2), carried in [`ArmFrame`]s.
+//!
+//! | type | message | direction | payload (little-endian) | length |
+//! |---|---|---|---|---|
+//! | 0x01 | [`JointCommand`] | PC → MCU | `u16 seq, u8 n, f32 value[n], u8 mode` | 4 + 4n |
+//! | 0x02 | [`EncoderCounts`] | MCU → PC | `u16 seq, u32 timestamp_us, u8 n, i32 counts[n]` | 7 + 4n |
+//! | 0x03 | [`Heartbeat`] | both | `u16 seq, u8 flags` | 3 |
+//! | 0x04 | [`ArmFault`] | MCU → PC | `u8 code, u16 detail` | 3 |
+//!
+//! - `n` ≤ [`MAX_JOINTS`]; the length must match `n` exactly (it is this project's protocol, so
+//!   decoders are strict).
+//! - `mode` ([`JointMode`]): 0 disabled (drivers off), 1 torque in N·m at the joint, 2 position
+//!   in rad. The thesis' VDC sends joint torques (§10.3.2: "joint actuation commands"); the MCU
+//!   turns them into the Pololu drivers' commands (§10.2.3).
+//! - `seq` counts up by one per message of that type and wraps, so the receiver can count drops.
+//! - `timestamp_us` is the MCU's microsecond clock when the counts were latched (wraps after
+//!   71.6 min); it lets the PC differentiate encoder counts with the MCU's own dt (§10.3.2).
+//! - Heartbeat `flags`: bit 0 drivers enabled, bit 1 the MCU's command timeout has tripped.
+//! - Command values must be finite: encoding and decoding refuse NaN and ±∞.
+//!
+//! Command timeout: the MCU firmware should disable the motor drivers when no valid
+//! `JointCommand` arrives for 100 ms (20 periods at 200 Hz), as the flight controller cuts the
+//! motors in §10.4, and report [`FaultCode::CommandTimeout`].
+
+use super::arm::ArmFrame;
+use super::wire::Reader;
+
+pub const TYPE_JOINT_COMMAND: u8 = 0x01;
+pub const TYPE_ENCODER_COUNTS: u8 = 0x02;
+pub const TYPE_HEARTBEAT: u8 = 0x03;
+pub const TYPE_FAULT: u8 = 0x04;
+
+/// Most joints one message carries (the thesis arm has 3).
+pub const MAX_JOINTS: usize = 16;
+
+/// Heartbeat flag: motor drivers enabled.
+pub const HEARTBEAT_DRIVERS_ENABLED: u8 = 0x01;
+/// Heartbeat flag: the MCU's command timeout has tripped.
+pub const HEARTBEAT_TIMEOUT_TRIPPED: u8 = 0x02;
+
+/// Errors of typed arm-message encoding and decoding.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ArmMessageError {
+    #[error("arm message type 0x{msg_type:02x} is unknown")]
+    UnknownType { msg_type: u8 },
+    #[error("arm message type 0x{msg_type:02x}: payload of {got} bytes, the layout needs {need}")]
+    BadLength {
+        msg_type: u8,
+        need: usize,
+        got: usize,
+    },
+    #[error("arm message carries {n} joints; at most {MAX_JOINTS} are allowed")]
+    TooManyJoints { n: usize },
+    #[error("arm joint command mode {mode} is unknown (0 disabled, 1 torque, 2 position)")]
+    UnknownMode { mode: u8 },
+    #[error("arm joint command value {index} is not finite")]
+    NonFinite { index: usize },
+}
+
+/// What a [`JointCommand`]'s values mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum JointMode {
+    /// Drivers off; values ignored.
+    Disabled,
+    /// Joint torque, N·m.
+    Torque,
+    /// Joint position, rad.
+    Position,
+}
+
+impl JointMode {
+    pub fn byte(self) -> u8 {
+        match self {
+            JointMode::Disabled => 0,
+            JointMode::Torque => 1,
+            JointMode::Position => 2,
+        }
+    }
+
+    pub fn from_byte(mode: u8) -> Result<Self, ArmMessageError> {
+        match mode {
+            0 => Ok(JointMode::Disabled),
+            1 => Ok(JointMode::Torque),
+            2 => Ok(JointMode::Position),
+            _ => Err(ArmMessageError::UnknownMode { mode }),
+        }
+    }
+}
+
+/// PC → MCU: one command per joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointCommand {
+    pub seq: u16,
+    pub mode: JointMode,
+    pub values: Vec<f32>,
+}
+
+/// MCU → PC: the encoder counts of every joint, latched at `timestamp_us`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EncoderCounts {
+    pub seq: u16,
+    pub timestamp_us: u32,
+    pub counts: Vec<i32>,
+}
+
+/// Either way: liveness and status flags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Heartbeat {
+    pub seq: u16,
+    pub flags: u8,
+}
+
+/// What went wrong on the MCU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FaultCode {
+    /// No valid command for the timeout; drivers disabled.
+    CommandTimeout,
+    /// The MCU received a frame with a bad CRC (detail: how many so far).
+    BadFrame,
+    /// A motor driver reported a fault (detail: joint index).
+    DriverFault,
+    /// An encoder fault, e.g. an impossible quadrature transition (detail: joint index).
+    EncoderFault,
+    /// A code this side does not know.
+    Other(u8),
+}
+
+impl FaultCode {
+    pub fn byte(self) -> u8 {
+        match self {
+            FaultCode::CommandTimeout => 1,
+            FaultCode::BadFrame => 2,
+            FaultCode::DriverFault => 3,
+            FaultCode::EncoderFault => 4,
+            FaultCode::Other(code) => code,
+        }
+    }
+
+    pub fn from_byte(code: u8) -> Self {
+        match code {
+            1 => FaultCode::CommandTimeout,
+            2 => FaultCode::BadFrame,
+            3 => FaultCode::DriverFault,
+            4 => FaultCode::EncoderFault,
+            other => FaultCode::Other(other),
+        }
+    }
+}
+
+/// MCU → PC: a fault report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ArmFault {
+    pub code: FaultCode,
+    pub detail: u16,
+}
+
+/// Any arm-link message.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ArmMessage {
+    JointCommand(JointCommand),
+    EncoderCounts(EncoderCounts),
+    Heartbeat(Heartbeat),
+    Fault(ArmFault),
+}
+
+impl ArmMessage {
+    /// The message type byte.
+    pub fn msg_type(&self) -> u8 {
+        match self {
+            ArmMessage::JointCommand(_) => TYPE_JOINT_COMMAND,
+            ArmMessage::EncoderCounts(_) => TYPE_ENCODER_COUNTS,
+            ArmMessage::Heartbeat(_) => TYPE_HEARTBEAT,
+            ArmMessage::Fault(_) => TYPE_FAULT,
+        }
+    }
+
+    /// The message as a frame.
+    pub fn to_frame(&self) -> Result<ArmFrame, ArmMessageError> {
+        let mut payload = Vec::new();
+        match self {
+            ArmMessage::JointCommand(c) => {
+                let n = joint_count(c.values.len())?;
+                if let Some(index) = c.values.iter().position(|v| !v.is_finite()) {
+                    return Err(ArmMessageError::NonFinite { index });
+                }
+                payload.extend_from_slice(&c.seq.to_le_bytes());
+                payload.push(n);
+                for v in &c.values {
+                    payload.extend_from_slice(&v.to_le_bytes());
+                }
+                payload.push(c.mode.byte());
+            }
+            ArmMessage::EncoderCounts(e) => {
+                let n = joint_count(e.counts.len())?;
+                payload.extend_from_slice(&e.seq.to_le_bytes());
+                payload.extend_from_slice(&e.timestamp_us.to_le_bytes());
+                payload.push(n);
+                for c in &e.counts {
+                    payload.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            ArmMessage::Heartbeat(h) => {
+                payload.extend_from_slice(&h.seq.to_le_bytes());
+                payload.push(h.flags);
+            }
+            ArmMessage::Fault(f) => {
+                payload.push(f.code.byte());
+                payload.extend_from_slice(&f.detail.to_le_bytes());
+            }
+        }
+        Ok(ArmFrame {
+            msg_type: self.msg_type(),
+            payload,
+        })
+    }
+
+    /// Decodes a frame. The payload length must match the layout exactly.
+    pub fn from_frame(frame: &ArmFrame) -> Result<Self, ArmMessageError> {
+        let p = &frame.payload;
+        let t = frame.msg_type;
+        let mut r = Reader::new(p);
+        let message = match t {
+            TYPE_JOINT_COMMAND => {
+                let n = joints_at(t, p, 2, 4)?;
+                let need = 4 + 4 * n;
+                check_length(t, need, p.len())?;
+                let mut read = || {
+                    let seq = r.u16()?;
+                    r.u8()?;
+                    let values: Option<Vec<f32>> = (0..n).map(|_| r.f32()).collect();
+                    Some((seq, values?, r.u8()?))
+                };
+                let (seq, values, mode) = read().ok_or(bad_length(t, need, p.len()))?;
+                if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                    return Err(ArmMessageError::NonFinite { index });
+                }
+                let mode = JointMode::from_byte(mode)?;
+                ArmMessage::JointCommand(JointCommand { seq, mode, values })
+            }
+            TYPE_ENCODER_COUNTS => {
+                let n = joints_at(t, p, 6, 7)?;
+                let need = 7 + 4 * n;
+                check_length(t, need, p.len())?;
+                let mut read = || {
+                    let seq = r.u16()?;
+                    let timestamp_us = r.u32()?;
+                    r.u8()?;
+                    let counts: Option<Vec<i32>> = (0..n).map(|_| r.i32()).collect();
+                    Some((seq, timestamp_us, counts?))
+                };
+                let (seq, timestamp_us, counts) = read().ok_or(bad_length(t, need, p.len()))?;
+                ArmMessage::EncoderCounts(EncoderCounts {
+                    seq,
+                    timestamp_us,
+                    counts,
+                })
+            }
+            TYPE_HEARTBEAT => {
+                check_length(t, 3, p.len())?;
+                let mut read = || Some((r.u16()?, r.u8()?));
+                let (seq, flags) = read().ok_or(bad_length(t, 3, p.len()))?;
+                ArmMessage::Heartbeat(Heartbeat { seq, flags })
+            }
+            TYPE_FAULT => {
+                check_length(t, 3, p.len())?;
+                let mut read = || Some((r.u8()?, r.u16()?));
+                let (code, detail) = read().ok_or(bad_length(t, 3, p.len()))?;
+                let code = FaultCode::from_byte(code);
+                ArmMessage::Fault(ArmFault { code, detail })
+            }
+            _ => return Err(ArmMessageError::UnknownType { msg_type: t }),
+        };
+        Ok(message)
+    }
+}
+
+/// The joint count `n` at `offset` of a payload whose fixed part is `fixed` bytes long.
+fn joints_at(
+    msg_type: u8,
+    p: &[u8],
+    offset: usize,
+    fixed: usize,
+) -> Result<usize, ArmMessageError> {
+    let n = usize::from(*p.get(offset).ok_or(bad_length(msg_type, fixed, p.len()))?);
+    check_joints(n)?;
+    Ok(n)
+}
+
+fn bad_length(msg_type: u8, need: usize, got: usize) -> ArmMessageError {
+    ArmMessageError::BadLength {
+        msg_type,
+        need,
+        got,
+    }
+}
+
+fn check_length(msg_type: u8, need: usize, got: usize) -> Result<(), ArmMessageError> {
+    if need == got {
+        Ok(())
+    } else {
+        Err(bad_length(msg_type, need, got))
+    }
+}
+
+fn check_joints(n: usize) -> Result<(), ArmMessageError> {
+    if n <= MAX_JOINTS {
+        Ok(())
+    } else {
+        Err(ArmMessageError::TooManyJoints { n })
+    }
+}
+
+fn joint_count(n: usize) -> Result<u8, ArmMessageError> {
+    check_joints(n)?;
+    Ok(n as u8)
+}
