@@ -1,6 +1,7 @@
 //! aerovdc runtime: the interpreted reference dynamics (and, later, the VDC controllers, the
 //! plant simulator and the flight loop).
 
+pub mod actuation;
 pub mod control;
 pub mod link;
 pub mod reference;

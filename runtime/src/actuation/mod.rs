@@ -1,0 +1,30 @@
+//! From the controller's base wrench to ESC pulses (thesis §11.2).
+//!
+//! - [`allocation`]: the required base wrench F_B0 = [0, 0, F_z, M_x, M_y, M_z] of (6.19) to
+//!   rotor thrusts, with thrust limits, PX4-style sequential desaturation and coupled rotor
+//!   groups (§11.2: "a pair of propellers are coupled together treating the UAV as a standard
+//!   quad-copter").
+//! - [`mod@rotor_speed`]: thrust ↔ rotor speed, `F = kT·q̇²` (3.28), (A.5).
+//! - [`thrust_pwm`]: the thrust → PWM map (11.1)/(A.13), its inverse, the ESC range and the
+//!   battery-voltage compensation suggested in §11.2.2.
+//! - [`thrust_fit`]: least-squares identification of (11.1) from thrust/PWM samples and the CSV
+//!   reader behind `aerovdc identify-thrust`.
+//!
+//! Everything called per control cycle is allocation-free: matrices are precomputed at
+//! construction into fixed-capacity arrays of [`MAX_ROTORS`] entries.
+
+pub mod allocation;
+pub mod rotor_speed;
+pub mod thrust_fit;
+pub mod thrust_pwm;
+
+pub use crate::control::MAX_ROTORS;
+pub use allocation::{
+    Allocation, AllocationError, Allocator, AllocatorConfig, Saturation, ThrustLimits,
+};
+pub use rotor_speed::{rotor_speed, rotor_speeds, rotor_thrust, RotorSpeedError};
+pub use thrust_fit::{
+    fit_thrust_pwm, identify_from_csv, parse_thrust_csv, read_thrust_csv, residuals, FitError,
+    IdentifyError, ThrustIdentification,
+};
+pub use thrust_pwm::{BatteryCompensation, EscRange, PwmClamp, PwmCommand, PwmMapError, ThrustPwm};
