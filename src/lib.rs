@@ -15,5 +15,8 @@ pub mod check;
 pub mod controllers;
 pub mod eval;
 pub mod generate;
+pub mod plot;
+#[macro_use]
 pub mod robots;
+pub mod sim;
 pub mod twins;

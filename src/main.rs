@@ -58,6 +58,33 @@ enum Command {
         #[arg(long, requires = "kernel")]
         calls: Option<u64>,
     },
+    /// Fly a built-in mission on the simulated plant (thesis §11.1): CSV log, PNG plots,
+    /// summary.json and a table of maximum errors beside the thesis' numbers.
+    Sim {
+        /// A compiled-in robot (robots/NAME.urdf).
+        #[arg(long, default_value = "thesis_sim_octo_arm2")]
+        robot: String,
+        /// thesis-11.1, thesis-11.2-I or thesis-11.2-IV (default: thesis-11.1 for a 2-joint
+        /// arm, thesis-11.2-I otherwise).
+        #[arg(long)]
+        mission: Option<String>,
+        /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// VDC with the rotors as bodies (Ch. 8) (default: rotor_dynamics of robots/NAME.toml).
+        #[arg(long, conflicts_with = "lumped")]
+        rotor_dynamics: bool,
+        /// VDC with the rotors lumped into the base (Ch. 6–7).
+        #[arg(long)]
+        lumped: bool,
+        /// Sensors with noise and latency and the velocity estimator (Ch. 10) instead of the
+        /// true state.
+        #[arg(long)]
+        noise: bool,
+        /// Output directory.
+        #[arg(long, default_value = "sim-out")]
+        out: PathBuf,
+    },
     /// Print the Rust the compiler generates for a URDF (stdout) and its op counts (stderr).
     Gen {
         /// The URDF file.
@@ -70,6 +97,43 @@ enum Command {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Sim {
+            robot,
+            mission,
+            scenario,
+            rotor_dynamics,
+            lumped,
+            noise,
+            out,
+        } => {
+            let info = find_robot(&robot)?;
+            let controller = scenario
+                .map(|s| {
+                    aerovdc::sim::ControllerChoice::parse(&s).ok_or_else(|| {
+                        anyhow::anyhow!("--scenario {s}: expected I, II, III, IV or pid")
+                    })
+                })
+                .transpose()?;
+            let opts = aerovdc::sim::SimOptions {
+                robot,
+                mission,
+                controller,
+                rotor_dynamics: match (rotor_dynamics, lumped) {
+                    (true, _) => Some(true),
+                    (_, true) => Some(false),
+                    _ => None,
+                },
+                noise,
+                out: out.clone(),
+                progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+            };
+            let summary = aerovdc::sim::run(info, &opts)?;
+            print!("{}", aerovdc::sim::table(&summary));
+            println!("wrote {}/{{log.csv, summary.json, *.png}}", out.display());
+            if summary.diverged {
+                anyhow::bail!("the run diverged");
+            }
+        }
         Command::Check { urdf } => {
             let model = load_model(&urdf)?;
             print!("{}", aerovdc::check::summary(&model));

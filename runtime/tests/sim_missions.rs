@@ -206,7 +206,7 @@ fn thesis_11_2_iv_locks_joint_1_and_regulates_ee_x() {
     }
     let rise = z_max - z_min;
     println!("11.2-IV: ee Z from {z_min:.3} to {z_max:.3} m");
-    assert!((rise - (1.0 + 0.6 * (1.0 - 0.6f64.cos()))).abs() < 1e-9);
+    assert!((rise - (1.0 + 0.6 * (0.3f64.cos() - 0.6f64.cos()))).abs() < 1e-9);
 }
 
 #[test]

@@ -505,7 +505,24 @@ pub fn emit_index(names: &[&str]) -> String {
              urdf: include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/robots/{name}.urdf\")),\n    }},"
         );
     }
-    s.push_str("];\n");
+    s.push_str("];\n\n");
+    s.push_str(
+        "/// Calls the generic function `$f::<NAME::Robot, {NAME::N_JOINTS}, {NAME::N_DOF}>(args)`\n\
+         /// for the generated robot whose module is `$module` (a `&str`): `Some(result)`, or `None`\n\
+         /// for an unknown module. Code that needs a robot's const sizes picks it at run time so\n\
+         /// (crate-internal: `#[macro_use] mod robots` in lib.rs).\n\
+         macro_rules! with_robot {\n    \
+         ($module:expr, $f:ident $(, $arg:expr)* $(,)?) => {\n        \
+         match $module {\n",
+    );
+    for name in names {
+        let _ = writeln!(
+            s,
+            "            {name:?} => Some($f::<$crate::robots::{name}::Robot, \
+             {{ $crate::robots::{name}::N_JOINTS }}, {{ $crate::robots::{name}::N_DOF }}>($($arg),*)),"
+        );
+    }
+    s.push_str("            _ => None,\n        }\n    };\n}\n");
     s
 }
 

@@ -34,11 +34,12 @@
 //!   roll/pitch from the lateral PD.
 //! - Joint 1 is locked by its reference: q1^(d) ≡ 0 with zero rate and acceleration
 //!   ([`Mission::locked_joint`]).
-//! - The arm folds symmetrically, q2 = a(t), q3 = −2·a(t), a: 0 → 0.6 rad in 0–5 s, held,
-//!   back to 0 in 15–20 s. With the equal 0.30 m links of `thesis_octo_arm3` the tip stays on
+//! - The arm folds symmetrically, q2 = a(t), q3 = −2·a(t), a: 0.3 → 0.6 rad in 0–5 s, held,
+//!   back to 0.3 in 15–20 s (it starts folded: the stretched arm is a singular pose of the
+//!   end-effector Z row Scenario IV controls). With the equal 0.30 m links of `thesis_octo_arm3` the tip stays on
 //!   the vertical through joint 2, i.e. on the base z axis: the end-effector X reference is the
 //!   start x (0 by default) throughout ("regulates its X coordinate at zero"), and its Z
-//!   follows the climb plus 0.6·(1 − cos a) = 0.105 m of folding.
+//!   follows the climb plus 0.6·(cos 0.3 − cos a) = 0.078 m of folding.
 
 use super::ee_reference::end_effector_reference;
 use super::error::SimError;
@@ -179,11 +180,18 @@ impl Mission {
                         .map(|&q| sched(&[(0.0, 0.0), (5.0, 0.0), (10.0, q), (15.0, 0.0)]))
                         .collect::<Result<Vec<_>, _>>()?
                 } else {
-                    let a = 0.6;
+                    // Start and end folded at a0: the stretched arm (a = 0) is a singular pose
+                    // of the end-effector Z row that Scenario IV controls.
+                    let (a0, a) = (0.3, 0.6);
                     vec![
                         Schedule::constant(0.0)?,
-                        sched(&[(0.0, 0.0), (5.0, a), (15.0, a), (20.0, 0.0)])?,
-                        sched(&[(0.0, 0.0), (5.0, -2.0 * a), (15.0, -2.0 * a), (20.0, 0.0)])?,
+                        sched(&[(0.0, a0), (5.0, a), (15.0, a), (20.0, a0)])?,
+                        sched(&[
+                            (0.0, -2.0 * a0),
+                            (5.0, -2.0 * a),
+                            (15.0, -2.0 * a),
+                            (20.0, -2.0 * a0),
+                        ])?,
                     ]
                 };
                 Mission {

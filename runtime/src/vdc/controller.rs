@@ -105,6 +105,8 @@ pub struct Diagnostics {
 /// Relative tolerance of the rotor-speed Newton iterations on the unactuated wrench.
 const NEWTON_TOL: f64 = 1e-13;
 const NEWTON_MAX: u32 = 8;
+/// Time constant (s) of the pull of redundant rotor speeds towards the minimum speed norm.
+const NULL_SPACE_TIME: f64 = 0.2;
 
 struct RotorConst {
     /// Thrust axis t in B0, rotor position p in B0, axis in the rotor frame.
@@ -592,14 +594,18 @@ impl<K: VdcKernels> Controller for Vdc<K> {
                     .map(|c| work.jac[i * nl + c] * measured.velocity[c])
                     .sum();
             }
-            e_ee = euler_zyx(&r_ee);
-            if e_ee[1].cos().abs() < MIN_COS_PITCH {
-                return Err(ControlError::Singular(
-                    "end-effector pitch at ±90°: G(E) of (7.2) is singular",
-                ));
+            // The Euler angles of B(n+1) and G of (7.2) only when an orientation is controlled
+            // (an arm hanging down has the end-effector at pitch ±90°).
+            if self.ee_mask[3..6].iter().any(|&b| b) {
+                e_ee = euler_zyx(&r_ee);
+                if e_ee[1].cos().abs() < MIN_COS_PITCH {
+                    return Err(ControlError::Singular(
+                        "end-effector pitch at ±90°: G(E) of (7.2) is singular",
+                    ));
+                }
+                let we: [f64; 3] = ee_twist[3..6].try_into().expect("3");
+                (ge, ge_inv, ge_dot) = euler_matrices(kern, &e_ee, &we)?;
             }
-            let we: [f64; 3] = ee_twist[3..6].try_into().expect("3");
-            (ge, ge_inv, ge_dot) = euler_matrices(kern, &e_ee, &we)?;
         }
 
         // 1. The rows L·𝒱^(r) = y of the scenario.
@@ -777,8 +783,9 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             };
             let mut w = self.wr;
             let mut f = residual(&dvu, &w);
-            while iterations < NEWTON_MAX
-                && f.iter().fold(0.0f64, |s, x| s.max(x.abs())) > NEWTON_TOL * scale
+            while iterations == 0
+                || (iterations < NEWTON_MAX
+                    && f.iter().fold(0.0f64, |s, x| s.max(x.abs())) > NEWTON_TOL * scale)
             {
                 // Jacobian columns of the speeds, 6 rows each.
                 let mut jw = [[0.0; MAX_ROTORS]; 6];
@@ -818,10 +825,30 @@ impl<K: VdcKernels> Controller for Vdc<K> {
                 dense::cholesky_damped(&mut jj, 4, 1e-14, 1e-9).ok_or(ControlError::Singular(
                     "the rotors cannot produce fz, mx, my, mz (rank < 4)",
                 ))?;
+                // With more than four rotors the speeds have a null space that the constraint
+                // does not fix. The first step also descends, at the rate 1/NULL_SPACE_TIME,
+                // the sum of squared thrusts Σ(kT·q̇²)² (the "minimum actuation-norm" of §8.1.2;
+                // Σq̇² itself is the total thrust, fixed by the fz row), so the speeds do not
+                // wander in it: δw = y + J†·(rhs − J·y), y = −α·q̇³/mean(q̇²), α = dt/τ.
+                let alpha = if iterations == 0 {
+                    (dt / NULL_SPACE_TIME).min(0.5)
+                } else {
+                    0.0
+                };
+                let mean_sq = (0..m).map(|i| w[i] * w[i]).sum::<f64>() / m as f64;
+                let mut y = [0.0; MAX_ROTORS];
+                if mean_sq > 0.0 {
+                    for i in 0..m {
+                        y[i] = -alpha * w[i] * w[i] * w[i] / mean_sq;
+                    }
+                }
+                for r in 0..4 {
+                    rhs4[r] -= (0..m).map(|i| red[r][i] * y[i]).sum::<f64>();
+                }
                 dense::cholesky_solve(&jj, 4, &mut rhs4);
                 let mut dw = [0.0; MAX_ROTORS];
                 for i in 0..m {
-                    dw[i] = (0..4).map(|r| red[r][i] * rhs4[r]).sum();
+                    dw[i] = y[i] + (0..4).map(|r| red[r][i] * rhs4[r]).sum::<f64>();
                     w[i] += dw[i];
                 }
                 let (mut c0, mut c1) = (-g[0], -g[1]);

@@ -1,0 +1,787 @@
+//! `aerovdc sim`: a built-in mission flown by a controller on the simulated plant (thesis §11.1),
+//! with a CSV log, PNG plots mirroring the thesis figures, `summary.json` and a table of the
+//! maximum errors beside the thesis' numbers.
+//!
+//! The plant is [`aerovdc_runtime::sim`] on the generated dynamics of the robot: rotors as
+//! spinning bodies, dc motors behind ESCs on a sagging battery, RK4 at ≥ 2 kHz behind the
+//! controller's zero-order hold. The actuation stage is the flight runtime's:
+//!
+//! - a base-wrench controller (VDC without rotor dynamics, PID) → thrusts by the allocator of
+//!   [`aerovdc_runtime::actuation`] → rotor speeds → a speed-controlled ESC (the drag torque of
+//!   the target speed plus a 10 ms speed loop, through the motor model (A.8)–(A.10) at the
+//!   measured battery voltage). With the open-loop steady-state map (A.12)–(A.13) instead, the
+//!   rotors' ≈ 75 ms spin-up lag (rotor inertia against the motor's back-EMF damping) is left to
+//!   controllers that assume the thrust is applied at once;
+//! - a rotor-torque controller (VDC, Ch. 8) → PWM from the motor model (A.8)–(A.10) at the
+//!   measured rotor speed.
+
+use crate::plot::{self, Figure, Panel, Series};
+use crate::robots::RobotInfo;
+use aerovdc_codegen::Model;
+use aerovdc_runtime::actuation::{Allocator, AllocatorConfig, ThrustLimits};
+use aerovdc_runtime::control::{Actuation, Command, Controller, Measured};
+use aerovdc_runtime::sim::{
+    ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Mission, PidController, PidLoopGains, Plant,
+    PlantConfig, PlantInput, SensorConfig, SimError, Simulator,
+};
+use aerovdc_runtime::vdc::config::Scenario;
+use aerovdc_runtime::Robot;
+use anyhow::{anyhow, bail, Context, Result};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Which controller flies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerChoice {
+    Vdc(Scenario),
+    /// The decoupled per-DOF PID of §11.1.2.
+    Pid,
+}
+
+impl ControllerChoice {
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "I" => ControllerChoice::Vdc(Scenario::I),
+            "II" => ControllerChoice::Vdc(Scenario::II),
+            "III" => ControllerChoice::Vdc(Scenario::III),
+            "IV" => ControllerChoice::Vdc(Scenario::IV),
+            "pid" | "PID" => ControllerChoice::Pid,
+            _ => return None,
+        })
+    }
+}
+
+/// What to simulate.
+#[derive(Clone, Debug)]
+pub struct SimOptions {
+    pub robot: String,
+    /// Default: `thesis-11.1` for a 2-joint arm, `thesis-11.2-I` otherwise.
+    pub mission: Option<String>,
+    /// Default: the scenario of `robots/NAME.toml`.
+    pub controller: Option<ControllerChoice>,
+    /// Default: `rotor_dynamics` of `robots/NAME.toml`.
+    pub rotor_dynamics: Option<bool>,
+    /// Sensors with the noise and latency of Ch. 10 and the velocity estimator, instead of the
+    /// true state.
+    pub noise: bool,
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+/// Maximum absolute errors over a time window (`summary.json`).
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Errors {
+    pub altitude_m: f64,
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+    pub joints_rad: Vec<f64>,
+    /// |ᴵP_ee − ᴵP_ee^(d)|, the end-effector reference being the forward kinematics of the
+    /// desired base and joint motion.
+    pub ee_position_m: f64,
+    /// |(x, y) − (x, y)^(d)| of the base.
+    pub base_xy_drift_m: f64,
+}
+
+impl Errors {
+    fn update(&mut self, e: &Errors) {
+        let max = |a: &mut f64, b: f64| *a = a.max(b);
+        max(&mut self.altitude_m, e.altitude_m);
+        max(&mut self.roll_rad, e.roll_rad);
+        max(&mut self.pitch_rad, e.pitch_rad);
+        max(&mut self.yaw_rad, e.yaw_rad);
+        max(&mut self.ee_position_m, e.ee_position_m);
+        max(&mut self.base_xy_drift_m, e.base_xy_drift_m);
+        if self.joints_rad.len() < e.joints_rad.len() {
+            self.joints_rad.resize(e.joints_rad.len(), 0.0);
+        }
+        for (a, b) in self.joints_rad.iter_mut().zip(&e.joints_rad) {
+            max(a, *b);
+        }
+    }
+}
+
+/// One mission phase of `summary.json`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Phase {
+    pub name: String,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub max_abs_error: Errors,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    pub robot: String,
+    pub mission: String,
+    pub controller: String,
+    pub rotor_dynamics: bool,
+    pub noise: bool,
+    pub control_rate_hz: f64,
+    pub duration_s: f64,
+    /// Simulated time actually flown (less than `duration_s` when the run diverged).
+    pub flown_s: f64,
+    pub diverged: bool,
+    /// Why the run stopped early, when it did.
+    pub failure: Option<String>,
+    pub max_abs_error: Errors,
+    pub phases: Vec<Phase>,
+}
+
+/// The phases of a built-in mission (their §11 stages).
+fn phases_of(mission: &str, duration: f64) -> Vec<(String, f64, f64)> {
+    let cuts: &[f64] = if mission == "thesis-11.1" {
+        &[0.0, 4.0, 6.0, 8.0, 10.0]
+    } else {
+        &[0.0, 5.0, 10.0, 15.0, 20.0]
+    };
+    cuts.windows(2)
+        .filter(|w| w[0] < duration)
+        .map(|w| (format!("{}-{} s", w[0], w[1]), w[0], w[1].min(duration)))
+        .collect()
+}
+
+/// Everything logged per control cycle, for the CSV and the plots.
+#[derive(Clone, Debug, Default)]
+struct Trace {
+    t: Vec<f64>,
+    /// [z, roll, pitch, yaw] actual and desired.
+    base: Vec<[f64; 4]>,
+    base_d: Vec<[f64; 4]>,
+    xy: Vec<[f64; 2]>,
+    xy_d: Vec<[f64; 2]>,
+    joints: Vec<Vec<f64>>,
+    joints_d: Vec<Vec<f64>>,
+    ee: Vec<[f64; 3]>,
+    ee_d: Vec<[f64; 3]>,
+    joint_torques: Vec<Vec<f64>>,
+    rotor_torques: Vec<Vec<f64>>,
+    rotor_speeds: Vec<Vec<f64>>,
+    thrust_cmd: Vec<f64>,
+    battery_v: Vec<f64>,
+    errors: Vec<Errors>,
+}
+
+fn wrap(x: f64) -> f64 {
+    aerovdc_runtime::vdc::task::wrap(x)
+}
+
+/// End-effector position of a measurement through the generated `end_effector` kernel.
+fn ee_position(info: &RobotInfo, m: &Measured) -> Result<[f64; 3]> {
+    let nl = 6 + info.n_arm;
+    let nj = info.n_arm + info.n_rotors;
+    let f = (info.kernel_fn)("end_effector").ok_or_else(|| anyhow!("no end_effector kernel"))?;
+    let (mut p, mut r) = ([0.0; 3], [0.0; 9]);
+    let (mut j, mut jd) = (vec![0.0; 6 * nl], vec![0.0; 6 * nl]);
+    if !f(
+        &[&m.position, &m.euler, &m.joints[..nj], &m.velocity[..nl]],
+        &mut [&mut p, &mut r, &mut j, &mut jd],
+    ) {
+        bail!("end_effector refused its inputs");
+    }
+    Ok(p)
+}
+
+/// Runs the simulation and writes the outputs into `opts.out`.
+pub fn run(info: &'static RobotInfo, opts: &SimOptions) -> Result<Summary> {
+    with_robot!(info.module, run_robot, info, opts)
+        .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?
+}
+
+fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    info: &'static RobotInfo,
+    opts: &SimOptions,
+) -> Result<Summary> {
+    let model = info.model()?;
+    let mission_name = opts.mission.clone().unwrap_or_else(|| {
+        if model.n_arm() == 2 {
+            "thesis-11.1".into()
+        } else {
+            "thesis-11.2-I".into()
+        }
+    });
+    let mission = Mission::from_name(&mission_name, &model, [0.0; 3])
+        .map_err(|e| anyhow!("mission {mission_name} on {}: {e}", info.module))?;
+    let config = crate::controllers::config(info, &model, None, opts.rotor_dynamics)?;
+    let choice = opts
+        .controller
+        .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
+    let rate = config.config.control_rate_hz;
+    let mut controller: Box<dyn Controller> = match choice {
+        ControllerChoice::Vdc(sc) => Box::new(crate::controllers::generated(
+            info,
+            &model,
+            Some(sc),
+            opts.rotor_dynamics,
+        )?),
+        ControllerChoice::Pid => {
+            let gains = if opts.noise {
+                PidLoopGains::for_estimated_feedback(&model)
+            } else {
+                PidLoopGains::from_model(&model)
+            };
+            Box::new(PidController::new(&model, gains).map_err(|e| anyhow!("PID: {e}"))?)
+        }
+    };
+    let rotor_dynamics = controller.actuation() == Actuation::RotorTorques;
+    let controller_name = controller.name().to_string();
+
+    let plant_cfg = PlantConfig::default();
+    let plant =
+        Plant::new(R::default(), model.clone(), plant_cfg).map_err(|e| anyhow!("plant: {e}"))?;
+    let mut s0 = plant.hover_state([0.0; 3]);
+    // The arm starts where the mission's references start.
+    let d0 = mission
+        .desired(0.0)
+        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+    s0.joints[..model.n_arm()].copy_from_slice(&d0.joints[..model.n_arm()]);
+    let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
+    let mut feedback = if opts.noise {
+        Feedback::estimated(
+            SensorConfig::thesis_noisy(),
+            EstimatorConfig::default(),
+            model.n_arm(),
+            model.n_rotors(),
+            &s0,
+        )
+        .map_err(|e| anyhow!("sensors: {e}"))?
+    } else {
+        Feedback::Perfect
+    };
+    let mut actuate = actuation(&model, plant_cfg)?;
+    let closed = ClosedLoop {
+        control_rate_hz: rate,
+        duration: mission.duration(),
+    };
+    let steps = (closed.duration * rate).round() as u64;
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(steps).with_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} {msg} [{bar:30}] {pos}/{len} cycles ({eta})",
+            )
+            .expect("a valid template"),
+        )
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_message(format!("{mission_name} · {controller_name}"));
+
+    let mut trace = Trace::default();
+    let mut log_error: Option<anyhow::Error> = None;
+    let n = model.n_arm();
+    let m = model.n_rotors();
+    let mut record = |r: &LoopRecord| {
+        if log_error.is_some() {
+            return;
+        }
+        if let Err(e) = push(&mut trace, info, r, n, m) {
+            log_error = Some(e);
+        }
+        bar.inc(1);
+    };
+    let result = closed.run(
+        &mut sim,
+        controller.as_mut(),
+        &mission,
+        &mut feedback,
+        |cmd, meas, v| actuate(cmd, meas, v),
+        &mut record,
+    );
+    bar.finish_and_clear();
+    if let Some(e) = log_error {
+        return Err(e);
+    }
+    let failure = match &result {
+        Ok(()) => None,
+        Err(e) => Some(e.to_string()),
+    };
+    let flown = trace.t.last().copied().unwrap_or(0.0);
+    // Diverged: the run stopped, or the controlled attitude or altitude was lost (an
+    // uncontrolled base drift of Scenario I or the PID is a result, not a divergence).
+    let diverged = failure.is_some()
+        || trace.errors.iter().any(|e| {
+            !(e.altitude_m < 1.0
+                && e.roll_rad.max(e.pitch_rad) < 1.0
+                && e.ee_position_m.is_finite())
+        });
+
+    let mut total = Errors {
+        joints_rad: vec![0.0; n],
+        ..Default::default()
+    };
+    let mut phases: Vec<Phase> = phases_of(&mission_name, closed.duration)
+        .into_iter()
+        .map(|(name, a, b)| Phase {
+            name,
+            start_s: a,
+            end_s: b,
+            max_abs_error: Errors {
+                joints_rad: vec![0.0; n],
+                ..Default::default()
+            },
+        })
+        .collect();
+    for (t, e) in trace.t.iter().zip(&trace.errors) {
+        total.update(e);
+        for p in phases.iter_mut() {
+            if *t >= p.start_s && *t <= p.end_s {
+                p.max_abs_error.update(e);
+            }
+        }
+    }
+    let summary = Summary {
+        robot: info.module.to_string(),
+        mission: mission_name.clone(),
+        controller: controller_name,
+        rotor_dynamics,
+        noise: opts.noise,
+        control_rate_hz: rate,
+        duration_s: closed.duration,
+        flown_s: flown,
+        diverged,
+        failure,
+        max_abs_error: total,
+        phases,
+    };
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("creating {}", opts.out.display()))?;
+    write_csv(&trace, n, m, &opts.out.join("log.csv"))?;
+    write_plots(&trace, &summary, n, m, &opts.out)?;
+    let json = serde_json::to_string_pretty(&summary)?;
+    std::fs::write(opts.out.join("summary.json"), json + "\n")
+        .with_context(|| format!("writing {}", opts.out.join("summary.json").display()))?;
+    Ok(summary)
+}
+
+/// Time constant of the rotor speed loop of the ESC for base-wrench controllers (s).
+const SPEED_LOOP_TIME: f64 = 0.01;
+
+/// The actuation stage (module doc): command → plant input.
+fn actuation(
+    model: &Model,
+    cfg: PlantConfig,
+) -> Result<impl FnMut(&Command, &Measured, f64) -> Result<PlantInput, SimError>> {
+    let limits = ThrustLimits::from_model(model)
+        .ok_or_else(|| anyhow!("the robot's rotors have no max_speed: no thrust limits"))?;
+    let allocator = Allocator::new(model, &AllocatorConfig::new(limits))
+        .map_err(|e| anyhow!("allocator: {e}"))?;
+    let rotors = model.rotors.clone();
+    let spin_inertia: Vec<f64> = rotors
+        .iter()
+        .map(|r| {
+            let a = r.joint.axis;
+            (a.transpose() * r.body.inertia.inertia_com * a)[(0, 0)]
+        })
+        .collect();
+    let n = model.n_arm();
+    Ok(
+        move |cmd: &Command, meas: &Measured, v_batt: f64| -> Result<PlantInput, SimError> {
+            let m = rotors.len();
+            let mut pwm = [0.0; aerovdc_runtime::control::MAX_ROTORS];
+            match cmd.actuation {
+                Actuation::BaseWrench => {
+                    let a = allocator
+                        .allocate(&cmd.base_wrench)
+                        .map_err(|_| SimError::NonFinite("allocation of the base wrench"))?;
+                    for (j, r) in rotors.iter().enumerate() {
+                        // A speed-controlled ESC: the speed for the thrust, reached with the
+                        // time constant SPEED_LOOP_TIME on top of the drag torque it needs.
+                        let s = r.direction.sign();
+                        let target = (a.thrusts()[j].max(0.0) / r.k_thrust).sqrt();
+                        let omega = s * meas.velocity[6 + n + j];
+                        let tau = r.k_drag * target * target
+                            + spin_inertia[j] * (target - omega) / SPEED_LOOP_TIME;
+                        pwm[j] = cfg.esc.pwm_for_torque(&cfg.motor, tau, omega, v_batt)?;
+                    }
+                }
+                Actuation::RotorTorques => {
+                    for (j, r) in rotors.iter().enumerate() {
+                        // The ESC drives the motor in its spin sense: torque and speed in it.
+                        let s = r.direction.sign();
+                        let omega = s * meas.velocity[6 + n + j];
+                        pwm[j] = cfg.esc.pwm_for_torque(
+                            &cfg.motor,
+                            s * cmd.rotor_torques[j],
+                            omega,
+                            v_batt,
+                        )?;
+                    }
+                }
+            }
+            Ok(PlantInput::pwm(&pwm[..m], &cmd.joint_torques[..n]))
+        },
+    )
+}
+
+fn push(trace: &mut Trace, info: &RobotInfo, r: &LoopRecord, n: usize, m: usize) -> Result<()> {
+    let x = &r.truth;
+    let d = &r.desired;
+    let ee = ee_position(info, x)?;
+    let ee_d = d.ee_position.value;
+    let e = Errors {
+        altitude_m: (x.position[2] - d.base_position.value[2]).abs(),
+        roll_rad: wrap(x.euler[0] - d.base_euler.value[0]).abs(),
+        pitch_rad: wrap(x.euler[1] - d.base_euler.value[1]).abs(),
+        yaw_rad: wrap(x.euler[2] - d.base_euler.value[2]).abs(),
+        joints_rad: (0..n).map(|j| (x.joints[j] - d.joints[j]).abs()).collect(),
+        ee_position_m: ((0..3).map(|i| (ee[i] - ee_d[i]).powi(2)).sum::<f64>()).sqrt(),
+        base_xy_drift_m: ((x.position[0] - d.base_position.value[0]).powi(2)
+            + (x.position[1] - d.base_position.value[1]).powi(2))
+        .sqrt(),
+    };
+    trace.t.push(r.t);
+    trace
+        .base
+        .push([x.position[2], x.euler[0], x.euler[1], x.euler[2]]);
+    trace.base_d.push([
+        d.base_position.value[2],
+        d.base_euler.value[0],
+        d.base_euler.value[1],
+        d.base_euler.value[2],
+    ]);
+    trace.xy.push([x.position[0], x.position[1]]);
+    trace
+        .xy_d
+        .push([d.base_position.value[0], d.base_position.value[1]]);
+    trace.joints.push(x.joints[..n].to_vec());
+    trace.joints_d.push(d.joints[..n].to_vec());
+    trace.ee.push(ee);
+    trace.ee_d.push(ee_d);
+    trace
+        .joint_torques
+        .push(r.command.joint_torques[..n].to_vec());
+    trace
+        .rotor_torques
+        .push(r.electrical.rotor_torques[..m].to_vec());
+    trace
+        .rotor_speeds
+        .push(x.velocity[6 + n..6 + n + m].to_vec());
+    trace.thrust_cmd.push(r.command.base_wrench[2]);
+    trace.battery_v.push(r.electrical.battery_voltage);
+    trace.errors.push(e);
+    Ok(())
+}
+
+fn write_csv(trace: &Trace, n: usize, m: usize, path: &Path) -> Result<()> {
+    use std::fmt::Write;
+    let mut s = String::from("t,z,z_d,roll,roll_d,pitch,pitch_d,yaw,yaw_d,x,x_d,y,y_d");
+    for j in 0..n {
+        let _ = write!(s, ",q{0},q{0}_d,tau_m{0}", j + 1);
+    }
+    s.push_str(",ee_x,ee_y,ee_z,ee_x_d,ee_y_d,ee_z_d");
+    for i in 0..m {
+        let _ = write!(s, ",rotor{0}_speed,rotor{0}_torque", i + 1);
+    }
+    s.push_str(",battery_v\n");
+    for k in 0..trace.t.len() {
+        let _ = write!(s, "{}", trace.t[k]);
+        for i in 0..4 {
+            let _ = write!(s, ",{},{}", trace.base[k][i], trace.base_d[k][i]);
+        }
+        for i in 0..2 {
+            let _ = write!(s, ",{},{}", trace.xy[k][i], trace.xy_d[k][i]);
+        }
+        for j in 0..n {
+            let _ = write!(
+                s,
+                ",{},{},{}",
+                trace.joints[k][j], trace.joints_d[k][j], trace.joint_torques[k][j]
+            );
+        }
+        for i in 0..3 {
+            let _ = write!(s, ",{}", trace.ee[k][i]);
+        }
+        for i in 0..3 {
+            let _ = write!(s, ",{}", trace.ee_d[k][i]);
+        }
+        for i in 0..m {
+            let _ = write!(
+                s,
+                ",{},{}",
+                trace.rotor_speeds[k][i], trace.rotor_torques[k][i]
+            );
+        }
+        let _ = writeln!(s, ",{}", trace.battery_v[k]);
+    }
+    std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
+}
+
+fn series(name: &str, t: &[f64], y: impl Iterator<Item = f64>) -> Series {
+    Series {
+        name: name.to_string(),
+        t: t.to_vec(),
+        y: y.collect(),
+    }
+}
+
+/// The thesis-style figures: 11.3 (tracking errors), 11.4 (actuation), 11.5 (rotor speeds),
+/// 11.6 (base position / XY drift), 11.7 (end-effector error).
+fn write_plots(trace: &Trace, s: &Summary, n: usize, m: usize, dir: &Path) -> Result<()> {
+    let t = &trace.t;
+    let markers: Vec<(f64, String)> = s
+        .phases
+        .iter()
+        .skip(1)
+        .map(|p| (p.start_s, String::new()))
+        .collect();
+    let title = |what: &str| format!("{what} — {} · {} · {}", s.robot, s.mission, s.controller);
+    let e = &trace.errors;
+    let mut joints_panel = Panel {
+        y_label: "joint error (rad)".into(),
+        series: vec![],
+        bands: vec![0.02, -0.02],
+    };
+    for j in 0..n {
+        joints_panel.series.push(series(
+            &format!("q{}", j + 1),
+            t,
+            (0..t.len()).map(|k| trace.joints[k][j] - trace.joints_d[k][j]),
+        ));
+    }
+    let figures = vec![
+        Figure {
+            file_name: "tracking_errors.png".into(),
+            title: title("Tracking errors (cf. Fig. 11.3)"),
+            x_label: "t (s)".into(),
+            panels: vec![
+                Panel {
+                    y_label: "altitude error (m)".into(),
+                    series: vec![series(
+                        "z",
+                        t,
+                        (0..t.len()).map(|k| trace.base[k][0] - trace.base_d[k][0]),
+                    )],
+                    bands: vec![0.015, -0.015],
+                },
+                Panel {
+                    y_label: "attitude error (rad)".into(),
+                    series: ["roll", "pitch", "yaw"]
+                        .iter()
+                        .enumerate()
+                        .map(|(i, name)| {
+                            series(
+                                name,
+                                t,
+                                (0..t.len())
+                                    .map(|k| wrap(trace.base[k][i + 1] - trace.base_d[k][i + 1])),
+                            )
+                        })
+                        .collect(),
+                    bands: vec![0.015, -0.015],
+                },
+                joints_panel,
+            ],
+            markers: markers.clone(),
+        },
+        Figure {
+            file_name: "actuation.png".into(),
+            title: title("Actuation torques (cf. Fig. 11.4)"),
+            x_label: "t (s)".into(),
+            panels: vec![
+                Panel {
+                    y_label: "rotor motor torque (N·m)".into(),
+                    series: (0..m)
+                        .map(|i| {
+                            series(
+                                &format!("P{}", i + 1),
+                                t,
+                                trace.rotor_torques.iter().map(|r| r[i]),
+                            )
+                        })
+                        .collect(),
+                    bands: vec![],
+                },
+                Panel {
+                    y_label: "joint torque (N·m)".into(),
+                    series: (0..n)
+                        .map(|j| {
+                            series(
+                                &format!("τ{}", j + 1),
+                                t,
+                                trace.joint_torques.iter().map(|r| r[j]),
+                            )
+                        })
+                        .collect(),
+                    bands: vec![],
+                },
+            ],
+            markers: markers.clone(),
+        },
+        Figure {
+            file_name: "rotor_speeds.png".into(),
+            title: title("Rotor speeds (cf. Fig. 11.5)"),
+            x_label: "t (s)".into(),
+            panels: vec![Panel {
+                y_label: "rotor speed (rad/s)".into(),
+                series: (0..m)
+                    .map(|i| {
+                        series(
+                            &format!("P{}", i + 1),
+                            t,
+                            trace.rotor_speeds.iter().map(|r| r[i]),
+                        )
+                    })
+                    .collect(),
+                bands: vec![],
+            }],
+            markers: markers.clone(),
+        },
+        Figure {
+            file_name: "base_position.png".into(),
+            title: title("Base position (cf. Fig. 11.6)"),
+            x_label: "t (s)".into(),
+            panels: vec![
+                Panel {
+                    y_label: "x, y (m)".into(),
+                    series: vec![
+                        series("x", t, trace.xy.iter().map(|p| p[0])),
+                        series("y", t, trace.xy.iter().map(|p| p[1])),
+                    ],
+                    bands: vec![],
+                },
+                Panel {
+                    y_label: "XY drift (m)".into(),
+                    series: vec![series(
+                        "|xy − xy_d|",
+                        t,
+                        e.iter().map(|e| e.base_xy_drift_m),
+                    )],
+                    bands: vec![0.01],
+                },
+            ],
+            markers: markers.clone(),
+        },
+        Figure {
+            file_name: "end_effector_error.png".into(),
+            title: title("End-effector position error (cf. Fig. 11.7)"),
+            x_label: "t (s)".into(),
+            panels: vec![Panel {
+                y_label: "ee error (m)".into(),
+                series: ["X", "Y", "Z"]
+                    .iter()
+                    .enumerate()
+                    .map(|(i, name)| {
+                        series(
+                            name,
+                            t,
+                            (0..t.len()).map(|k| trace.ee[k][i] - trace.ee_d[k][i]),
+                        )
+                    })
+                    .collect(),
+                bands: vec![0.01, -0.01],
+            }],
+            markers,
+        },
+    ];
+    for f in &figures {
+        plot::write_png(f, dir).map_err(|e| anyhow!("plot {}: {e}", f.file_name))?;
+    }
+    plot::write_xy_png(
+        "base_xy.png",
+        &title("Base XY track"),
+        "x (m)",
+        "y (m)",
+        &[(
+            "base".to_string(),
+            trace.xy.iter().map(|p| p[0]).collect(),
+            trace.xy.iter().map(|p| p[1]).collect(),
+        )],
+        dir,
+    )
+    .map_err(|e| anyhow!("plot base_xy.png: {e}"))?;
+    Ok(())
+}
+
+/// The thesis' own numbers for the table: (what, value, source).
+fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
+    let pid = s.controller == "pid";
+    let mut v = vec![
+        (
+            "altitude (m)",
+            "< 0.015".to_string(),
+            "§11.1.1, Fig. 11.3 (VDC I)",
+        ),
+        ("roll (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
+        ("pitch (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
+        ("yaw (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
+        ("joints (rad)", "< 0.02".into(), "§11.1.1, Fig. 11.3"),
+    ];
+    v.push((
+        "base XY drift 4–8 s (m)",
+        if s.controller == "vdc-II" || s.controller == "vdc-II-rotors" {
+            "≈ 0 (\"perfectly remains in its place\")".into()
+        } else {
+            "≈ 0.04 (VDC I and PID)".into()
+        },
+        "§11.1.2, Fig. 11.6",
+    ));
+    v.push((
+        "ee position 6–8 s (m)",
+        if pid {
+            "> 0.10 in Y, 0.03 in Z".into()
+        } else {
+            "≈ 0 (both VDC)".into()
+        },
+        "§11.1.2, Fig. 11.7",
+    ));
+    v
+}
+
+/// The table printed after a run: maximum errors beside the thesis' numbers.
+pub fn table(s: &Summary) -> String {
+    use std::fmt::Write;
+    let e = &s.max_abs_error;
+    let phase = |from: f64, to: f64, f: &dyn Fn(&Errors) -> f64| {
+        s.phases
+            .iter()
+            .filter(|p| p.start_s >= from - 1e-9 && p.end_s <= to + 1e-9)
+            .map(|p| f(&p.max_abs_error))
+            .fold(0.0f64, f64::max)
+    };
+    let ours = [
+        format!("{:.4}", e.altitude_m),
+        format!("{:.4}", e.roll_rad),
+        format!("{:.4}", e.pitch_rad),
+        format!("{:.4}", e.yaw_rad),
+        e.joints_rad
+            .iter()
+            .map(|x| format!("{x:.4}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        format!("{:.4}", phase(4.0, 8.0, &|e| e.base_xy_drift_m)),
+        format!("{:.4}", phase(6.0, 8.0, &|e| e.ee_position_m)),
+    ];
+    let mut out = format!(
+        "{} · {} · {}{} · {:.0} Hz{}\n",
+        s.robot,
+        s.mission,
+        s.controller,
+        if s.rotor_dynamics {
+            " (rotor dynamics)"
+        } else {
+            ""
+        },
+        s.control_rate_hz,
+        if s.noise { " · sensor noise on" } else { "" }
+    );
+    if s.diverged {
+        let _ = writeln!(
+            out,
+            "DIVERGED after {:.3} s: {}",
+            s.flown_s,
+            s.failure
+                .as_deref()
+                .unwrap_or("altitude error above 1 m or attitude error above 1 rad")
+        );
+    }
+    let _ = writeln!(
+        out,
+        "{:<26} {:>22}   {:<36} source",
+        "max |error|", "this run", "thesis"
+    );
+    for ((what, thesis, source), ours) in thesis_numbers(s).into_iter().zip(ours) {
+        let _ = writeln!(out, "{what:<26} {ours:>22}   {thesis:<36} {source}");
+    }
+    out
+}

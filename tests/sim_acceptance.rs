@@ -1,0 +1,138 @@
+//! Acceptance of the simulated thesis missions (issue 5), on `summary.json` values, noise off.
+//! Each run flies the whole mission through the plant of `aerovdc_runtime::sim` (rotors as
+//! spinning bodies, dc motors behind ESCs, a sagging battery, the 0.5 kg ball grasped at 6 s).
+
+use aerovdc::robots::robot;
+use aerovdc::runtime::vdc::config::Scenario;
+use aerovdc::sim::{run, ControllerChoice, SimOptions, Summary};
+
+fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool>) -> Summary {
+    let out = std::env::temp_dir().join(format!(
+        "aerovdc-acceptance-{}-{robot_name}-{mission}-{c:?}-{rotors:?}",
+        std::process::id()
+    ));
+    let opts = SimOptions {
+        robot: robot_name.into(),
+        mission: Some(mission.into()),
+        controller: Some(c),
+        rotor_dynamics: rotors,
+        noise: false,
+        out: out.clone(),
+        progress: false,
+    };
+    let s = run(robot(robot_name).unwrap(), &opts).unwrap();
+    for f in [
+        "summary.json",
+        "log.csv",
+        "tracking_errors.png",
+        "end_effector_error.png",
+    ] {
+        assert!(out.join(f).exists(), "{f} written");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+    s
+}
+
+fn phase_max(s: &Summary, from: f64, to: f64, f: impl Fn(&aerovdc::sim::Errors) -> f64) -> f64 {
+    s.phases
+        .iter()
+        .filter(|p| p.start_s >= from && p.end_s <= to)
+        .map(|p| f(&p.max_abs_error))
+        .fold(0.0, f64::max)
+}
+
+/// §11.1.1 (Fig. 11.3): VDC Scenario I, rotor dynamics in the control (Table 11.2's setting):
+/// altitude < 1.5 cm, attitude < 0.015 rad, joints < 0.02 rad over the whole mission, grasp
+/// transient included. Also without rotor dynamics.
+#[test]
+fn thesis_11_1_scenario_i_tracks_as_in_the_thesis() {
+    for rotors in [true, false] {
+        let s = fly(
+            "thesis_sim_octo_arm2",
+            "thesis-11.1",
+            ControllerChoice::Vdc(Scenario::I),
+            Some(rotors),
+        );
+        let e = &s.max_abs_error;
+        println!("rotors={rotors}: {e:?}");
+        assert!(!s.diverged, "{:?}", s.failure);
+        assert!(e.altitude_m < 0.015, "altitude {}", e.altitude_m);
+        for (what, x) in [
+            ("roll", e.roll_rad),
+            ("pitch", e.pitch_rad),
+            ("yaw", e.yaw_rad),
+        ] {
+            assert!(x < 0.015, "{what} {x}");
+        }
+        for (j, x) in e.joints_rad.iter().enumerate() {
+            assert!(*x < 0.02, "joint {} {x}", j + 1);
+        }
+        // The base x, y are not controlled in Scenario I: it drifts while the arm reaches
+        // (§11.1.2, Fig. 11.6: about 4 cm).
+        let drift = phase_max(&s, 4.0, 8.0, |e| e.base_xy_drift_m);
+        assert!(drift > 0.01, "Scenario I drift {drift}");
+    }
+}
+
+/// §11.1.2 (Fig. 11.7): the PID baseline's end-effector error exceeds 5 cm while the ball is
+/// held (6–8 s).
+#[test]
+fn pid_baseline_loses_the_end_effector() {
+    let s = fly(
+        "thesis_sim_octo_arm2",
+        "thesis-11.1",
+        ControllerChoice::Pid,
+        None,
+    );
+    let ee = phase_max(&s, 6.0, 8.0, |e| e.ee_position_m);
+    println!("PID: ee 6–8 s {ee}, {:?}", s.max_abs_error);
+    assert!(ee > 0.05, "PID ee error {ee}");
+}
+
+/// Scenario II holds the base and the end-effector: on the 3-DOF arm (thesis_octo_arm3,
+/// §11.2.3's mission) the base stays within 1 cm of its reference and the end-effector within
+/// 1 cm, with rotor dynamics. (On the 2-link arm of §11.1 it does not: docs/controllers.md.)
+#[test]
+fn scenario_ii_holds_base_and_end_effector_on_the_3_dof_arm() {
+    let s = fly(
+        "thesis_octo_arm3",
+        "thesis-11.2-IV",
+        ControllerChoice::Vdc(Scenario::II),
+        Some(true),
+    );
+    println!("II: {:?}", s.max_abs_error);
+    assert!(!s.diverged, "{:?}", s.failure);
+    assert!(s.max_abs_error.base_xy_drift_m < 0.01);
+    assert!(s.max_abs_error.ee_position_m < 0.01);
+}
+
+/// The VDC variants that fly their mission without divergence: I and III on thesis-11.1, IV on
+/// thesis-11.2-IV, both forms each; I on thesis-11.2-I. (II: the test above and the finding.)
+#[test]
+fn vdc_variants_fly_their_missions() {
+    let cases = [
+        ("thesis_sim_octo_arm2", "thesis-11.1", Scenario::III),
+        ("thesis_octo_arm3", "thesis-11.2-IV", Scenario::IV),
+        ("thesis_octo_arm3", "thesis-11.2-I", Scenario::I),
+    ];
+    for (robot_name, mission, sc) in cases {
+        for rotors in [false, true] {
+            let s = fly(robot_name, mission, ControllerChoice::Vdc(sc), Some(rotors));
+            println!(
+                "{robot_name} {mission} {sc:?} rotors={rotors}: {:?}",
+                s.max_abs_error
+            );
+            assert!(!s.diverged, "{sc:?} rotors={rotors}: {:?}", s.failure);
+            assert!(s.max_abs_error.altitude_m < 0.05);
+            if sc != Scenario::I {
+                // III holds the base position, IV the end-effector.
+                let held = if sc == Scenario::III {
+                    s.max_abs_error.base_xy_drift_m
+                } else {
+                    s.max_abs_error.ee_position_m
+                };
+                assert!(held < 0.01, "{sc:?} rotors={rotors}: {held}");
+            }
+        }
+    }
+}
