@@ -1,6 +1,7 @@
 //! Criterion benchmarks: every generated kernel beside its interpreted twin, per robot, in one
 //! run (`cargo bench --bench kernels`; `-- inverse_dynamics` to filter). The same measurement
-//! is available to users as `aerovdc bench`.
+//! is available to users as `aerovdc bench`. `controllers` times whole VDC steps
+//! (`-- vdc_step_II_rotors`).
 
 use aerovdc::robots::ROBOTS;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -43,12 +44,45 @@ fn kernels(c: &mut Criterion) {
     }
 }
 
+/// A whole controller step (`reset` from a hover measurement, then `step`) of every scenario and
+/// form, generated beside reference, on the two thesis robots (`vdc_step_<scenario>[_rotors]`).
+fn controllers(c: &mut Criterion) {
+    use aerovdc::runtime::control::{Controller, Desired};
+    for module in ["thesis_sim_octo_arm2", "thesis_octo_arm3"] {
+        let info = aerovdc::robots::robot(module).expect("built in");
+        let model = info.model().expect("valid URDF");
+        let states = aerovdc::bench::hover_measurements(&model, 64);
+        let desired = Desired::default();
+        for name in aerovdc::bench::controller_step_names() {
+            let (sc, rotors) = aerovdc::bench::parse_controller_step(&name).expect("a step name");
+            let mut generated =
+                aerovdc::controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let mut reference =
+                aerovdc::controllers::reference(info, &model, Some(sc), Some(rotors)).unwrap();
+            let mut group = c.benchmark_group(format!("{module}/{name}"));
+            let mut i = 0usize;
+            let mut run = |ctl: &mut dyn Controller| {
+                i = (i + 1) % states.len();
+                ctl.reset(&states[i]);
+                black_box(ctl.step(0.0, 1e-3, black_box(&states[i]), &desired)).is_ok()
+            };
+            group.bench_function(BenchmarkId::new("generated", &name), |b| {
+                b.iter(|| run(&mut generated))
+            });
+            group.bench_function(BenchmarkId::new("reference", &name), |b| {
+                b.iter(|| run(&mut reference))
+            });
+            group.finish();
+        }
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .warm_up_time(std::time::Duration::from_millis(300))
         .measurement_time(std::time::Duration::from_secs(1))
         .sample_size(30);
-    targets = kernels
+    targets = kernels, controllers
 }
 criterion_main!(benches);

@@ -232,7 +232,7 @@ pub fn controller_step_names() -> Vec<String> {
 }
 
 /// Measurements near hover: small attitude, arm within ±0.5 rad, rotors at hover speed ±10 %.
-fn hover_measurements(model: &Model, sets: usize) -> Vec<Measured> {
+pub fn hover_measurements(model: &Model, sets: usize) -> Vec<Measured> {
     use rand::Rng;
     let mut rng = rand::rngs::StdRng::seed_from_u64(0x57e9);
     let (n, m) = (model.n_arm(), model.n_rotors());
