@@ -14,9 +14,11 @@ pub mod bench;
 pub mod check;
 pub mod controllers;
 pub mod eval;
+pub mod flight;
 pub mod generate;
 pub mod plot;
 #[macro_use]
 pub mod robots;
+pub mod hil;
 pub mod sim;
 pub mod twins;

@@ -57,6 +57,32 @@ enum Command {
         /// Instead of timing, call the generated kernel this many times (for callgrind).
         #[arg(long, requires = "kernel")]
         calls: Option<u64>,
+        /// Measure the fixed-rate loop instead (§10.3.3): lateness percentiles of empty cycles.
+        #[arg(long = "loop")]
+        loop_mode: bool,
+        /// --loop: the rate (Hz).
+        #[arg(long, default_value_t = 340.0)]
+        rate: f64,
+        /// --loop: cycles to run.
+        #[arg(long, default_value_t = 3400)]
+        cycles: usize,
+        /// --loop: busy-wait this long before each deadline (µs).
+        #[arg(long, default_value_t = aerovdc::runtime::rt::DEFAULT_SPIN_MARGIN_US)]
+        spin_us: f64,
+        /// --loop: ask for SCHED_FIFO and mlockall first (refusals are reported, not fatal).
+        #[arg(long)]
+        realtime: bool,
+    },
+    /// The flight runtime (thesis Ch. 10): fly a mission over the serial links of a real
+    /// aircraft or of `aerovdc hil` (docs/flight.md).
+    Fly(Box<FlyArgs>),
+    /// Emulate the flight controller, the arm MCU and the mocap over ptys and UDP, backed by
+    /// the simulated plant in real time (docs/flight.md).
+    Hil(Box<HilArgs>),
+    /// Fit the thrust → PWM map (11.1) to a CSV of (pwm_us, thrust_n) samples.
+    IdentifyThrust {
+        /// The CSV file.
+        csv: PathBuf,
     },
     /// Fly a built-in mission on the simulated plant (thesis §11.1): CSV log, PNG plots,
     /// summary.json and a table of maximum errors beside the thesis' numbers.
@@ -95,8 +121,34 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
+        Command::Bench {
+            loop_mode: true,
+            rate,
+            cycles,
+            spin_us,
+            realtime,
+            ..
+        } => {
+            if realtime {
+                let request = aerovdc::runtime::rt::RealtimeRequest::flight(80);
+                println!("{}", aerovdc::runtime::rt::apply_realtime(&request));
+            }
+            let report = aerovdc::runtime::rt::measure_loop(rate, cycles, spin_us)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            println!("{report}");
+        }
+        Command::Fly(args) => return fly(*args),
+        Command::Hil(args) => {
+            let info = find_robot(&args.robot)?;
+            aerovdc::hil::run(info, &args.options())?;
+        }
+        Command::IdentifyThrust { csv } => {
+            let id = aerovdc::runtime::actuation::identify_from_csv(&csv)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            println!("{id}");
+        }
         Command::Sim {
             robot,
             mission,
@@ -174,6 +226,7 @@ fn run(cli: Cli) -> Result<()> {
             json,
             budget_ms,
             calls: None,
+            ..
         } => run_bench(&robot, kernel.as_deref(), json, budget_ms)?,
         Command::Gen { urdf, kernel } => {
             let generated = aerovdc::generate::generate(&urdf, kernel.as_deref())?;
@@ -181,7 +234,7 @@ fn run(cli: Cli) -> Result<()> {
             eprint!("{}", generated.table);
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 fn find_robot(robot: &str) -> Result<&'static aerovdc::robots::RobotInfo> {
@@ -247,9 +300,241 @@ fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> R
     Ok(())
 }
 
+/// `aerovdc fly` (docs/flight.md).
+#[derive(clap::Args)]
+struct FlyArgs {
+    /// A compiled-in robot (robots/NAME.urdf).
+    #[arg(long, default_value = "thesis_octo_arm3")]
+    robot: String,
+    /// thesis-11.1, thesis-11.2-I or thesis-11.2-IV (default as for `sim`).
+    #[arg(long)]
+    mission: Option<String>,
+    /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml).
+    #[arg(long)]
+    scenario: Option<String>,
+    /// VDC with the rotors as bodies (Ch. 8).
+    #[arg(long, conflicts_with = "lumped")]
+    rotor_dynamics: bool,
+    /// VDC with the rotors lumped into the base (Ch. 6–7).
+    #[arg(long)]
+    lumped: bool,
+    /// The JSON file `aerovdc hil --ports` wrote (instead of --fc, --arm, --mocap-port).
+    #[arg(long)]
+    ports: Option<PathBuf>,
+    /// Serial port of the flight controller.
+    #[arg(long, required_unless_present = "ports")]
+    fc: Option<String>,
+    /// Serial port of the arm MCU.
+    #[arg(long, required_unless_present = "ports")]
+    arm: Option<String>,
+    /// UDP port the mocap poses arrive on.
+    #[arg(long, default_value_t = 1511)]
+    mocap_port: u16,
+    /// avp1 or natnet (NatNet 3.0, rigid body 1).
+    #[arg(long, default_value = "avp1")]
+    mocap: String,
+    #[arg(long, default_value_t = 115200)]
+    baud: u32,
+    /// Main loop rate (Hz): the IMU rate, up to 1000.
+    #[arg(long, default_value_t = 340.0)]
+    rate: f64,
+    /// Busy-wait before each deadline (µs).
+    #[arg(long, default_value_t = 100.0)]
+    spin_us: f64,
+    /// Fly only the first S seconds of the mission.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Staleness limit of every sensor stream (ms).
+    #[arg(long, default_value_t = 100.0)]
+    timeout_ms: f64,
+    /// How long to wait for every stream before arming (s).
+    #[arg(long, default_value_t = 5.0)]
+    startup_timeout: f64,
+    /// Fail-safe when |position − desired| exceeds this (m).
+    #[arg(long, default_value_t = 0.5)]
+    max_position_error: f64,
+    /// Fail-safe when an attitude error exceeds this (rad).
+    #[arg(long, default_value_t = 0.5)]
+    max_attitude_error: f64,
+    /// Fail-safe when a joint error exceeds this (rad).
+    #[arg(long, default_value_t = 1.0)]
+    max_joint_error: f64,
+    /// descent (controlled descent, then stop) or stop.
+    #[arg(long, default_value = "descent")]
+    failsafe: String,
+    /// Length of the controlled descent (s).
+    #[arg(long, default_value_t = 2.0)]
+    descent_s: f64,
+    /// Thrust of the controlled descent, as a fraction of hover.
+    #[arg(long, default_value_t = 0.9)]
+    descent_fraction: f64,
+    /// Motor stop is sent this long before exiting (s).
+    #[arg(long, default_value_t = 0.1)]
+    stop_hold: f64,
+    /// SCHED_FIFO and mlockall (refusals are reported, not fatal).
+    #[arg(long)]
+    realtime: bool,
+    /// E-stop as soon as this file exists.
+    #[arg(long)]
+    estop_file: Option<PathBuf>,
+    /// MSP_RAW_IMU gyro scale (LSB per °/s).
+    #[arg(long, default_value_t = 16.4)]
+    gyro_lsb_per_dps: f64,
+    /// Encoder counts per joint revolution.
+    #[arg(long, default_value_t = 5000.0)]
+    encoder_counts: f64,
+    /// Output directory: log.csv, summary.json, cycle_latency.csv, wake_lateness.csv.
+    #[arg(long, default_value = "fly-out")]
+    out: PathBuf,
+}
+
+/// `aerovdc hil` (docs/flight.md).
+#[derive(clap::Args)]
+struct HilArgs {
+    /// A compiled-in robot (robots/NAME.urdf).
+    #[arg(long, default_value = "thesis_octo_arm3")]
+    robot: String,
+    /// Where to send the mocap datagrams.
+    #[arg(long, default_value = "127.0.0.1:1511")]
+    mocap_to: std::net::SocketAddr,
+    /// Stream NatNet 3.0 instead of AVP1.
+    #[arg(long)]
+    natnet: bool,
+    /// Write {"fc", "arm", "mocap_port"} here as JSON.
+    #[arg(long)]
+    ports: Option<PathBuf>,
+    /// Exit after S seconds.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Corrupt each serial read/write and each datagram with this probability.
+    #[arg(long, default_value_t = 0.0)]
+    corrupt_rate: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Stop the mocap stream after S seconds.
+    #[arg(long)]
+    stop_mocap_after: Option<f64>,
+    /// Close the flight controller's pty after S seconds.
+    #[arg(long)]
+    close_fc_after: Option<f64>,
+    /// MSP_RAW_IMU gyro scale (LSB per °/s).
+    #[arg(long, default_value_t = 16.4)]
+    gyro_lsb_per_dps: f64,
+    /// Encoder counts per joint revolution.
+    #[arg(long, default_value_t = 5000.0)]
+    encoder_counts: f64,
+}
+
+impl HilArgs {
+    fn options(&self) -> aerovdc::hil::HilOptions {
+        aerovdc::hil::HilOptions {
+            robot: self.robot.clone(),
+            mocap_to: self.mocap_to,
+            natnet: self.natnet,
+            ports_file: self.ports.clone(),
+            duration: self.duration,
+            corrupt_rate: self.corrupt_rate,
+            seed: self.seed,
+            stop_mocap_after: self.stop_mocap_after,
+            close_fc_after: self.close_fc_after,
+            gyro_lsb_per_dps: self.gyro_lsb_per_dps,
+            encoder_counts_per_rev: self.encoder_counts,
+        }
+    }
+}
+
+/// Exit code of a flight ended by a fail-safe or E-stop.
+const EXIT_FAILSAFE: u8 = 2;
+
+fn fly(a: FlyArgs) -> Result<ExitCode> {
+    use aerovdc::flight::failsafe::FailAction;
+    let info = find_robot(&a.robot)?;
+    let ports = match &a.ports {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a ports file", path.display()))?
+        }
+        None => aerovdc::flight::Ports {
+            fc: a.fc.clone().unwrap_or_default(),
+            arm: a.arm.clone().unwrap_or_default(),
+            mocap_port: a.mocap_port,
+        },
+    };
+    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1000.0) {
+        anyhow::bail!("--rate {}: must be in (0, 1000] Hz", a.rate);
+    }
+    let opts = aerovdc::flight::FlyOptions {
+        robot: a.robot.clone(),
+        mission: a.mission,
+        controller: a.scenario,
+        rotor_dynamics: match (a.rotor_dynamics, a.lumped) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        },
+        ports,
+        baud: a.baud,
+        mocap_format: match a.mocap.as_str() {
+            "avp1" => aerovdc::flight::mocap::MocapFormat::Avp1,
+            "natnet" => aerovdc::flight::mocap::MocapFormat::NatNet { rigid_body: 1 },
+            other => anyhow::bail!("--mocap {other}: expected avp1 or natnet"),
+        },
+        rate_hz: a.rate,
+        spin_us: a.spin_us,
+        duration: a.duration,
+        timeout_s: a.timeout_ms * 1e-3,
+        startup_timeout_s: a.startup_timeout,
+        max_position_error: a.max_position_error,
+        max_attitude_error: a.max_attitude_error,
+        max_joint_error: a.max_joint_error,
+        fail_action: match a.failsafe.as_str() {
+            "descent" => FailAction::Descent,
+            "stop" => FailAction::Stop,
+            other => anyhow::bail!("--failsafe {other}: expected descent or stop"),
+        },
+        descent_s: a.descent_s,
+        descent_fraction: a.descent_fraction,
+        stop_hold_s: a.stop_hold,
+        out: a.out,
+        realtime: a.realtime,
+        estop_file: a.estop_file,
+        gyro_lsb_per_dps: a.gyro_lsb_per_dps,
+        encoder_counts_per_rev: a.encoder_counts,
+    };
+    let s = aerovdc::flight::run(info, &opts)?;
+    println!(
+        "{} · {} · {} · {} cycles at {} Hz, {} deadline misses · {}",
+        s.robot, s.mission, s.controller, s.cycles, s.rate_hz, s.deadline_misses, s.outcome
+    );
+    println!(
+        "cycle compute: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+        s.cycle_compute.p50_us, s.cycle_compute.p99_us, s.cycle_compute.max_us
+    );
+    println!(
+        "links: fc {} frames, {} rejected; arm {} frames, {} rejected; mocap {} poses, {} rejected",
+        s.fc.stream.frames,
+        s.fc.stream.rejected,
+        s.arm.stream.frames,
+        s.arm.stream.rejected,
+        s.mocap.poses,
+        s.mocap.rejected
+    );
+    println!(
+        "wrote {}/{{log.csv, summary.json, cycle_latency.csv, wake_lateness.csv}}",
+        opts.out.display()
+    );
+    Ok(if s.failsafe.is_some() {
+        ExitCode::from(EXIT_FAILSAFE)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -1,0 +1,27 @@
+//! The flight runtime on the ground PC (thesis Ch. 10, §10.3–10.4): `aerovdc fly`.
+//!
+//! | file | what |
+//! |---|---|
+//! | [`run`] | the main thread at the IMU rate: telemetry, estimate, mission, controller, ESC pulses, log |
+//! | [`fc`] | the MSP link to the flight controller (§10.3.3) |
+//! | [`arm`] | the arm thread at 200 Hz (§10.3.2) |
+//! | [`mocap`] | the motion-capture thread, AVP1 or NatNet over UDP (§10.3.1) |
+//! | [`estimate`] | differentiation and low-pass filtering into a `Measured` (§10.3.1–10.3.2) |
+//! | [`actuate`] | command → thrusts → ESC pulses, saturation counts, the non-finite guard |
+//! | [`failsafe`] | the fail-safe states (§10.4) |
+//! | [`log`] | the CSV flight log, flushed every cycle |
+//! | [`signals`] | SIGINT/SIGTERM as the E-stop |
+//!
+//! `docs/flight.md` describes the states, the timeouts and how to run it against `aerovdc hil`.
+
+pub mod actuate;
+pub mod arm;
+pub mod estimate;
+pub mod failsafe;
+pub mod fc;
+pub mod log;
+pub mod mocap;
+pub mod run;
+pub mod signals;
+
+pub use run::{run, FlyOptions, FlySummary, Ports};

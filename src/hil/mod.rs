@@ -1,0 +1,31 @@
+//! `aerovdc hil`: hardware in the loop without the hardware (thesis Ch. 10). The simulated plant
+//! of `runtime::sim` steps in real time behind emulations of the three links `aerovdc fly`
+//! talks to: the flight controller (MSP on a pty, [`fc`]), the arm MCU (its protocol on a pty,
+//! [`arm`]) and the motion-capture stream (AVP1 or NatNet over loopback UDP, [`mocap`]), with
+//! fault injection ([`corrupt`]) for the tests.
+//!
+//! | file | what |
+//! |---|---|
+//! | [`run`] | the real-time loop: plant, links, streams, fault options |
+//! | [`pty`] | raw pty pairs (`openpty`) |
+//! | [`fc`] | the MSP responder with the 100 ms motor cut of §10.4 |
+//! | [`arm`] | joint torques in, encoder counts out at 200 Hz |
+//! | [`mocap`] | the pose stream at 120 Hz |
+//! | [`corrupt`] | bit flips and garbage bytes on every link |
+
+pub mod arm;
+pub mod corrupt;
+pub mod fc;
+pub mod mocap;
+pub mod pty;
+pub mod run;
+
+pub use run::{run, HilOptions};
+
+/// Prints one event line on stdout and flushes (the tests read them as they come).
+pub fn say(line: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{line}");
+    let _ = out.flush();
+}

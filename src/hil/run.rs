@@ -1,0 +1,218 @@
+//! The emulator's real-time loop: a 1 kHz [`RateTimer`] drives everything in one thread.
+//! Each tick services the flight-controller and arm links, steps the plant by the real time
+//! elapsed (RK4 substeps of `sim::Simulator`), streams encoder counts every 5 ms and mocap
+//! poses every 1/120 s. The plant holds its initial hover until the first MSP_SET_MOTOR with a
+//! pulse above the ESC threshold ("armed").
+//!
+//! Events are printed as lines (`HIL_PORTS`, `ARMED`, `MOTOR_CUT`, `MOCAP_STOPPED`,
+//! `FC_CLOSED`), and the counters as one `HIL_STATS {json}` line at exit (SIGINT, SIGTERM or
+//! `--duration`).
+
+use super::arm::{ArmEmuStats, ArmEmulator};
+use super::corrupt::{CorruptIo, Corrupter, Injected};
+use super::fc::{FcEmuStats, FcEmulator, FcView};
+use super::mocap::{MocapEmuStats, MocapSender};
+use super::pty::open_pty;
+use super::say;
+use crate::flight::{signals, Ports};
+use crate::robots::RobotInfo;
+use aerovdc_runtime::control::MAX_ARM;
+use aerovdc_runtime::link::JointEncoder;
+use aerovdc_runtime::rt::clock::now_ns;
+use aerovdc_runtime::rt::RateTimer;
+use aerovdc_runtime::sim::{Plant, PlantConfig, PlantInput, Simulator};
+use aerovdc_runtime::Robot;
+use anyhow::{anyhow, Context, Result};
+use serde::Serialize;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// What `aerovdc hil` is told.
+#[derive(Clone, Debug)]
+pub struct HilOptions {
+    pub robot: String,
+    /// Where the mocap datagrams go (`fly --mocap-port`).
+    pub mocap_to: SocketAddr,
+    pub natnet: bool,
+    /// Write the port paths here as JSON ([`Ports`]).
+    pub ports_file: Option<PathBuf>,
+    pub duration: Option<f64>,
+    pub corrupt_rate: f64,
+    pub seed: u64,
+    pub stop_mocap_after: Option<f64>,
+    pub close_fc_after: Option<f64>,
+    pub gyro_lsb_per_dps: f64,
+    pub encoder_counts_per_rev: f64,
+}
+
+#[derive(Serialize)]
+struct HilStats {
+    sim_time_s: f64,
+    armed: bool,
+    plant_error: Option<String>,
+    final_position: [f64; 3],
+    final_euler: [f64; 3],
+    fc: FcEmuStats,
+    fc_injected: Injected,
+    arm: ArmEmuStats,
+    arm_injected: Injected,
+    mocap: MocapEmuStats,
+    timer_misses: u64,
+}
+
+/// Runs until SIGINT/SIGTERM or `duration`.
+pub fn run(info: &'static RobotInfo, opts: &HilOptions) -> Result<()> {
+    with_robot!(info.module, run_robot, info, opts)
+        .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?
+}
+
+fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    info: &'static RobotInfo,
+    opts: &HilOptions,
+) -> Result<()> {
+    let model = info.model()?;
+    let (n, m) = (model.n_arm(), model.n_rotors());
+    let cfg = PlantConfig::default();
+    let plant = Plant::new(R::default(), model.clone(), cfg).map_err(|e| anyhow!("plant: {e}"))?;
+    let s0 = plant.hover_state([0.0; 3]);
+    let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
+    signals::install().context("installing the signal handler")?;
+
+    let fc_pty = open_pty().context("openpty for the flight controller")?;
+    let arm_pty = open_pty().context("openpty for the arm MCU")?;
+    let ports = Ports {
+        fc: fc_pty.slave_path.clone(),
+        arm: arm_pty.slave_path.clone(),
+        mocap_port: opts.mocap_to.port(),
+    };
+    let corrupter = |k: u64| Corrupter::new(opts.corrupt_rate, opts.seed.wrapping_add(k));
+    let mut fc = Some(FcEmulator::new(
+        CorruptIo {
+            inner: fc_pty.master,
+            corrupter: corrupter(1),
+        },
+        opts.gyro_lsb_per_dps,
+        1000.0,
+    ));
+    let _fc_slave = fc_pty.slave;
+    let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
+        .map_err(|e| anyhow!("encoder: {e}"))?;
+    let mut arm = ArmEmulator::new(
+        CorruptIo {
+            inner: arm_pty.master,
+            corrupter: corrupter(2),
+        },
+        n,
+        encoder,
+    );
+    let _arm_slave = arm_pty.slave;
+    let mut mocap = MocapSender::new(opts.mocap_to, opts.natnet, corrupter(3))?;
+    if let Some(path) = &opts.ports_file {
+        std::fs::write(path, serde_json::to_string(&ports)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    say(&format!(
+        "HIL_PORTS fc={} arm={} mocap={}",
+        ports.fc, ports.arm, opts.mocap_to
+    ));
+
+    let dt = 1e-3;
+    let mut timer = RateTimer::new(1000.0).map_err(|e| anyhow!("{e}"))?;
+    let start = now_ns();
+    let mut armed = false;
+    let mut plant_error: Option<String> = None;
+    let mut next_mocap = 0.0;
+    let mut next_encoder = 0.0;
+    let mut fc_stats: Option<(FcEmuStats, Injected)> = None;
+    let mut mocap_stopped = false;
+    loop {
+        let tick = timer.wait();
+        let now = tick.start_ns;
+        let wall = (now - start) as f64 * 1e-9;
+        if signals::stop_requested() || opts.duration.is_some_and(|d| wall >= d) {
+            break;
+        }
+        let s = *sim.state();
+        let electrical_v = |pwm: &[f64]| {
+            sim.plant()
+                .electrical(sim.state(), &PlantInput::pwm(pwm, &[]))
+                .map(|e| e.battery_voltage)
+                .unwrap_or(f64::NAN)
+        };
+        if let Some(f) = fc.as_mut() {
+            let view = FcView {
+                euler: s.euler,
+                gyro: [s.velocity[3], s.velocity[4], s.velocity[5]],
+                vbat: electrical_v(&f.pwm[..m]),
+            };
+            f.service(now, &view);
+            if !armed && f.armed(cfg.esc.threshold_us) {
+                armed = true;
+                say(&format!("ARMED mono_ns={now}"));
+            }
+        }
+        if let (Some(after), Some(f)) = (opts.close_fc_after, fc.as_ref()) {
+            if wall >= after {
+                fc_stats = Some((f.final_stats(), f.injected()));
+                fc = None;
+                say(&format!("FC_CLOSED mono_ns={}", now_ns()));
+            }
+        }
+        arm.service(now);
+        let pwm = match (&fc, &fc_stats) {
+            (Some(f), _) => f.pwm,
+            _ => [1000.0; 8],
+        };
+        if armed && plant_error.is_none() {
+            let mut torques = [0.0; MAX_ARM];
+            torques[..n].copy_from_slice(&arm.torques[..n]);
+            let input = PlantInput::pwm(&pwm[..m], &torques[..n]);
+            let span = (dt * (1 + tick.skipped) as f64).min(0.02);
+            if let Err(e) = sim.advance(&input, span, |_, _| {}) {
+                say(&format!("PLANT_ERROR {e}"));
+                plant_error = Some(e.to_string());
+            }
+        }
+        let s = *sim.state();
+        if wall >= next_encoder {
+            next_encoder += 0.005;
+            if next_encoder < wall {
+                next_encoder = wall + 0.005;
+            }
+            arm.send_encoders(&s.joints[..n], (wall * 1e6) as u64);
+        }
+        let mocap_on = opts.stop_mocap_after.is_none_or(|a| wall < a);
+        if !mocap_on && !mocap_stopped {
+            mocap_stopped = true;
+            say(&format!("MOCAP_STOPPED mono_ns={now}"));
+        }
+        if mocap_on && wall >= next_mocap {
+            next_mocap += 1.0 / 120.0;
+            if next_mocap < wall {
+                next_mocap = wall + 1.0 / 120.0;
+            }
+            mocap.send(wall, s.position, s.euler);
+        }
+    }
+    let (fc_final, fc_injected) = match (fc.as_ref(), fc_stats) {
+        (Some(f), _) => (f.final_stats(), f.injected()),
+        (None, Some(s)) => s,
+        (None, None) => (FcEmuStats::default(), Injected::default()),
+    };
+    let s = sim.state();
+    let stats = HilStats {
+        sim_time_s: sim.time(),
+        armed,
+        plant_error,
+        final_position: s.position,
+        final_euler: s.euler,
+        fc: fc_final,
+        fc_injected,
+        arm: arm.final_stats(),
+        arm_injected: arm.injected(),
+        mocap: mocap.stats,
+        timer_misses: timer.misses(),
+    };
+    say(&format!("HIL_STATS {}", serde_json::to_string(&stats)?));
+    Ok(())
+}

@@ -1,0 +1,361 @@
+//! `aerovdc fly` against `aerovdc hil` over real ptys and loopback UDP (thesis Ch. 10): the
+//! serial stack end to end, the flight controller's 100 ms motor cut (§10.4), the fly-side
+//! timeouts and fail-safes, corrupt bytes on every link, and the flight log after a fail-safe
+//! or a signal. The runs are serialised (one real-time pair at a time on a small machine).
+
+use serde_json::Value;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{channel, Receiver};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_aerovdc");
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// A running process whose stdout lines arrive on a channel.
+struct Proc {
+    child: Child,
+    lines: Receiver<String>,
+    seen: Vec<String>,
+}
+
+impl Proc {
+    fn spawn(args: &[&str]) -> Proc {
+        let mut child = Command::new(BIN)
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("start aerovdc");
+        let out = child.stdout.take().expect("stdout");
+        let (tx, rx) = channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(out).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Proc {
+            child,
+            lines: rx,
+            seen: Vec::new(),
+        }
+    }
+
+    /// Waits for a line starting with `prefix`.
+    fn wait_for(&mut self, prefix: &str, timeout: Duration) -> String {
+        let end = Instant::now() + timeout;
+        if let Some(l) = self.seen.iter().find(|l| l.starts_with(prefix)) {
+            return l.clone();
+        }
+        while let Some(left) = end.checked_duration_since(Instant::now()) {
+            match self.lines.recv_timeout(left) {
+                Ok(l) => {
+                    self.seen.push(l.clone());
+                    if l.starts_with(prefix) {
+                        return l;
+                    }
+                }
+                Err(_) => break,
+            }
+        }
+        panic!("no line {prefix:?} within {timeout:?}; saw {:?}", self.seen);
+    }
+
+    fn signal(&self, sig: i32) {
+        // SAFETY: kill(2) on our own child's pid.
+        unsafe {
+            libc::kill(self.child.id() as i32, sig);
+        }
+    }
+
+    /// Waits for the exit (killing after `timeout`) and returns the code and the lines.
+    fn finish(mut self, timeout: Duration) -> (Option<i32>, Vec<String>) {
+        let end = Instant::now() + timeout;
+        let status = loop {
+            if let Some(s) = self.child.try_wait().expect("wait") {
+                break s;
+            }
+            if Instant::now() > end {
+                let _ = self.child.kill();
+                break self.child.wait().expect("wait");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        std::thread::sleep(Duration::from_millis(50));
+        while let Ok(l) = self.lines.try_recv() {
+            self.seen.push(l);
+        }
+        (status.code(), self.seen)
+    }
+}
+
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .expect("a free port")
+        .port()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aerovdc-hil-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// Starts the emulator with `extra` options; returns it and the ports file.
+fn start_hil(dir: &Path, extra: &[&str]) -> (Proc, PathBuf) {
+    let ports = dir.join("ports.json");
+    let to = format!("127.0.0.1:{}", free_udp_port());
+    let mut args = vec![
+        "hil",
+        "--robot",
+        "thesis_octo_arm3",
+        "--ports",
+        ports.to_str().unwrap(),
+        "--mocap-to",
+        &to,
+        "--duration",
+        "40",
+    ];
+    args.extend_from_slice(extra);
+    let mut hil = Proc::spawn(&args);
+    hil.wait_for("HIL_PORTS", Duration::from_secs(20));
+    (hil, ports)
+}
+
+fn start_fly(dir: &Path, ports: &Path, extra: &[&str]) -> Proc {
+    let out = dir.join("fly");
+    let mut args = vec![
+        "fly",
+        "--robot",
+        "thesis_octo_arm3",
+        "--ports",
+        ports.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--scenario",
+        "pid",
+    ];
+    args.extend_from_slice(extra);
+    Proc::spawn(&args)
+}
+
+fn hil_stats(lines: &[String]) -> Value {
+    let l = lines
+        .iter()
+        .find_map(|l| l.strip_prefix("HIL_STATS "))
+        .expect("HIL_STATS line");
+    serde_json::from_str(l).expect("HIL_STATS json")
+}
+
+fn summary(dir: &Path) -> Value {
+    let text = std::fs::read_to_string(dir.join("fly/summary.json")).expect("summary.json");
+    serde_json::from_str(&text).expect("summary json")
+}
+
+/// The value of `key=` in an event line.
+fn field(line: &str, key: &str) -> f64 {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(&format!("{key}=")))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no {key}= in {line}"))
+}
+
+/// The log has a header and one complete row per cycle, numbered without gaps, as many as the
+/// summary says, the last in the given state.
+fn check_log(dir: &Path, last_state: &str) {
+    let s = summary(dir);
+    let text = std::fs::read_to_string(dir.join("fly/log.csv")).expect("log.csv");
+    let mut lines = text.lines();
+    let columns = lines.next().expect("header").split(',').count();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(!rows.is_empty());
+    assert!(text.ends_with('\n'), "the last row is complete");
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), columns, "row {k} has every column");
+        if k > 0 {
+            let (a, b): (u64, u64) = (rows[k - 1][0].parse().unwrap(), r[0].parse().unwrap());
+            assert_eq!(b, a + 1, "cycles without gaps");
+        }
+    }
+    assert_eq!(rows.len() as u64, s["log_rows"].as_u64().unwrap());
+    assert_eq!(rows.len() as u64, s["cycles"].as_u64().unwrap());
+    assert_eq!(rows.last().unwrap()[2], last_state, "state of the last row");
+}
+
+/// Simulation only (`aerovdc sim --robot thesis_octo_arm3 --mission thesis-11.2-I --scenario
+/// pid`, perfect feedback), maximum errors over 0–4 s, measured once: altitude 0.0148 m, yaw
+/// 0.0113 rad, joints 4.7e-5 rad. Over the serial stack the bound is twice that, with a floor
+/// of two encoder counts (2·2π/5000) on the joints, which the links quantise.
+#[test]
+fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("track");
+    let (hil, ports) = start_hil(&dir, &[]);
+    let fly = start_fly(&dir, &ports, &["--duration", "4"]);
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(0), "fly: {lines:?}");
+    let s = summary(&dir);
+    let e = &s["max_abs_error"];
+    let alt = e["altitude_m"].as_f64().unwrap();
+    let yaw = e["yaw_rad"].as_f64().unwrap();
+    let joints: Vec<f64> = e["joints_rad"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    println!("serial stack: altitude {alt:.5} m, yaw {yaw:.5} rad, joints {joints:?}");
+    assert!(alt <= 2.0 * 0.0148, "altitude {alt}");
+    assert!(yaw <= 2.0 * 0.0113, "yaw {yaw}");
+    let floor = 2.0 * std::f64::consts::TAU / 5000.0;
+    assert!(
+        joints.iter().all(|&q| q <= floor.max(2.0 * 4.7e-5)),
+        "{joints:?}"
+    );
+    let h = hil_stats(&hl);
+    assert_eq!(h["fc"]["stream"]["rejected"], 0);
+    assert!(h["fc"]["set_motor_applied"].as_u64().unwrap() > 1000);
+    check_log(&dir, "2");
+}
+
+#[test]
+fn the_flight_controller_cuts_the_motors_100_ms_after_fly_is_killed() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("kill");
+    let (mut hil, ports) = start_hil(&dir, &[]);
+    let mut fly = start_fly(&dir, &ports, &["--duration", "20"]);
+    fly.wait_for("ARMED", Duration::from_secs(20));
+    std::thread::sleep(Duration::from_millis(1000));
+    fly.signal(libc::SIGKILL);
+    let cut = hil.wait_for("MOTOR_CUT", Duration::from_secs(5));
+    let _ = fly.finish(Duration::from_secs(2));
+    hil.signal(libc::SIGTERM);
+    let _ = hil.finish(Duration::from_secs(5));
+    let after = field(&cut, "after_last_ms");
+    println!("motors cut {after:.2} ms after the last MSP_SET_MOTOR");
+    assert!((100.0..=130.0).contains(&after), "{cut}");
+}
+
+#[test]
+fn fly_notices_a_closed_flight_controller_link_and_stops() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("fcclose");
+    let (hil, ports) = start_hil(&dir, &["--close-fc-after", "2.0"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "20"]);
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(2), "{lines:?}");
+    let closed = hl
+        .iter()
+        .find(|l| l.starts_with("FC_CLOSED"))
+        .expect("FC_CLOSED");
+    let fs = lines
+        .iter()
+        .find(|l| l.starts_with("FAILSAFE"))
+        .expect("FAILSAFE");
+    let delay_ms = (field(fs, "mono_ns") - field(closed, "mono_ns")) * 1e-6;
+    println!("fc link loss noticed after {delay_ms:.1} ms: {fs}");
+    assert!(fs.contains("trigger=fc_link_lost") || fs.contains("trigger=stale_imu"));
+    assert!((0.0..=150.0).contains(&delay_ms), "{delay_ms} ms");
+    check_log(&dir, "2");
+}
+
+#[test]
+fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("mocap");
+    let (hil, ports) = start_hil(&dir, &["--stop-mocap-after", "2.0"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "20", "--descent-s", "0.5"]);
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(2), "{lines:?}");
+    let stopped = hl
+        .iter()
+        .find(|l| l.starts_with("MOCAP_STOPPED"))
+        .expect("stopped");
+    let fs = lines
+        .iter()
+        .find(|l| l.starts_with("FAILSAFE"))
+        .expect("FAILSAFE");
+    let delay_ms = (field(fs, "mono_ns") - field(stopped, "mono_ns")) * 1e-6;
+    println!("mocap loss noticed {delay_ms:.1} ms after the stream stopped: {fs}");
+    assert!(fs.contains("trigger=stale_mocap"), "{fs}");
+    assert!(fs.contains("ControlledDescent"), "{fs}");
+    // The last pose was sent ≤ 8.3 ms before the stop; the timeout is 100 ms.
+    assert!((90.0..=150.0).contains(&delay_ms), "{delay_ms} ms");
+    let s = summary(&dir);
+    assert_eq!(s["failsafe"]["trigger"], "stale_mocap");
+    check_log(&dir, "2");
+}
+
+#[test]
+fn corrupt_bytes_on_every_link_are_rejected_and_counted() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("corrupt");
+    let (hil, ports) = start_hil(&dir, &["--corrupt-rate", "0.02", "--seed", "7"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "3"]);
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(0), "the flight survives: {lines:?}");
+    let s = summary(&dir);
+    let h = hil_stats(&hl);
+    let fly_rejected = s["fc"]["stream"]["rejected"].as_u64().unwrap()
+        + s["fc"]["wrong_direction"].as_u64().unwrap()
+        + s["arm"]["stream"]["rejected"].as_u64().unwrap()
+        + s["mocap"]["rejected"].as_u64().unwrap();
+    let hil_rejected = h["fc"]["stream"]["rejected"].as_u64().unwrap()
+        + h["fc"]["wrong_direction"].as_u64().unwrap()
+        + h["arm"]["stream"]["rejected"].as_u64().unwrap();
+    let injected_in = h["fc_injected"]["bits_flipped_in"].as_u64().unwrap()
+        + h["arm_injected"]["bits_flipped_in"].as_u64().unwrap();
+    println!(
+        "fly rejected {fly_rejected}, hil rejected {hil_rejected} (hil flipped {injected_in} incoming bits); \
+         fly fc {} arm {} mocap {}; hil fc {} arm {}",
+        s["fc"], s["arm"]["stream"], s["mocap"], h["fc"]["stream"], h["arm"]["stream"]
+    );
+    assert!(fly_rejected > 0 && hil_rejected > 0);
+    assert!(s["mocap"]["rejected"].as_u64().unwrap() > 0);
+    for st in [&s["fc"]["stream"], &s["arm"]["stream"], &h["fc"]["stream"]] {
+        let r = st["bytes_received"].as_u64().unwrap();
+        let accounted =
+            st["bytes_in_frames"].as_u64().unwrap() + st["bytes_discarded"].as_u64().unwrap();
+        assert!(
+            r >= accounted && r - accounted <= 265,
+            "every byte accounted for: {st}"
+        );
+    }
+    // A flipped bit never reached the plant: no out-of-range pulse was applied.
+    assert_eq!(h["fc"]["set_motor_refused"], 0);
+    assert!(s["failsafe"].is_null());
+}
+
+#[test]
+fn the_log_is_complete_after_sigterm_and_sigint() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for (name, sig) in [("term", libc::SIGTERM), ("int", libc::SIGINT)] {
+        let dir = tmp(name);
+        let (hil, ports) = start_hil(&dir, &[]);
+        let mut fly = start_fly(&dir, &ports, &["--duration", "20"]);
+        fly.wait_for("ARMED", Duration::from_secs(20));
+        std::thread::sleep(Duration::from_millis(1000));
+        fly.signal(sig);
+        let (code, lines) = fly.finish(Duration::from_secs(10));
+        hil.signal(libc::SIGTERM);
+        let _ = hil.finish(Duration::from_secs(5));
+        assert_eq!(code, Some(2), "{lines:?}");
+        let s = summary(&dir);
+        assert_eq!(s["failsafe"]["trigger"], "e_stop");
+        check_log(&dir, "2");
+    }
+}
