@@ -90,19 +90,8 @@ enum Command {
         /// A compiled-in robot (robots/NAME.urdf).
         #[arg(long, default_value = "thesis_sim_octo_arm2")]
         robot: String,
-        /// thesis-11.1, thesis-11.2-I or thesis-11.2-IV (default: thesis-11.1 for a 2-joint
-        /// arm, thesis-11.2-I otherwise).
-        #[arg(long)]
-        mission: Option<String>,
-        /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml).
-        #[arg(long)]
-        scenario: Option<String>,
-        /// VDC with the rotors as bodies (Ch. 8) (default: rotor_dynamics of robots/NAME.toml).
-        #[arg(long, conflicts_with = "lumped")]
-        rotor_dynamics: bool,
-        /// VDC with the rotors lumped into the base (Ch. 6–7).
-        #[arg(long)]
-        lumped: bool,
+        #[command(flatten)]
+        flight: MissionArgs,
         /// Sensors with noise and latency and the velocity estimator (Ch. 10) instead of the
         /// true state.
         #[arg(long)]
@@ -151,30 +140,25 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Sim {
             robot,
-            mission,
-            scenario,
-            rotor_dynamics,
-            lumped,
+            flight,
             noise,
             out,
         } => {
             let info = find_robot(&robot)?;
-            let controller = scenario
+            let controller = flight
+                .scenario
+                .as_deref()
                 .map(|s| {
-                    aerovdc::sim::ControllerChoice::parse(&s).ok_or_else(|| {
+                    aerovdc::sim::ControllerChoice::parse(s).ok_or_else(|| {
                         anyhow::anyhow!("--scenario {s}: expected I, II, III, IV or pid")
                     })
                 })
                 .transpose()?;
             let opts = aerovdc::sim::SimOptions {
                 robot,
-                mission,
+                mission: flight.mission.clone(),
                 controller,
-                rotor_dynamics: match (rotor_dynamics, lumped) {
-                    (true, _) => Some(true),
-                    (_, true) => Some(false),
-                    _ => None,
-                },
+                rotor_dynamics: flight.rotor_form(),
                 noise,
                 out: out.clone(),
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
@@ -300,24 +284,43 @@ fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> R
     Ok(())
 }
 
+/// The mission and controller of `sim` and `fly`.
+#[derive(clap::Args)]
+struct MissionArgs {
+    /// thesis-11.1, thesis-11.2-I or thesis-11.2-IV (default: thesis-11.1 for a 2-joint arm,
+    /// thesis-11.2-I otherwise).
+    #[arg(long)]
+    mission: Option<String>,
+    /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml).
+    #[arg(long)]
+    scenario: Option<String>,
+    /// VDC with the rotors as bodies (Ch. 8) (default: rotor_dynamics of robots/NAME.toml).
+    #[arg(long, conflicts_with = "lumped")]
+    rotor_dynamics: bool,
+    /// VDC with the rotors lumped into the base (Ch. 6–7).
+    #[arg(long)]
+    lumped: bool,
+}
+
+impl MissionArgs {
+    /// `Some(true)` for --rotor-dynamics, `Some(false)` for --lumped, else the TOML's.
+    fn rotor_form(&self) -> Option<bool> {
+        match (self.rotor_dynamics, self.lumped) {
+            (true, _) => Some(true),
+            (_, true) => Some(false),
+            _ => None,
+        }
+    }
+}
+
 /// `aerovdc fly` (docs/flight.md).
 #[derive(clap::Args)]
 struct FlyArgs {
     /// A compiled-in robot (robots/NAME.urdf).
     #[arg(long, default_value = "thesis_octo_arm3")]
     robot: String,
-    /// thesis-11.1, thesis-11.2-I or thesis-11.2-IV (default as for `sim`).
-    #[arg(long)]
-    mission: Option<String>,
-    /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml).
-    #[arg(long)]
-    scenario: Option<String>,
-    /// VDC with the rotors as bodies (Ch. 8).
-    #[arg(long, conflicts_with = "lumped")]
-    rotor_dynamics: bool,
-    /// VDC with the rotors lumped into the base (Ch. 6–7).
-    #[arg(long)]
-    lumped: bool,
+    #[command(flatten)]
+    flight: MissionArgs,
     /// The JSON file `aerovdc hil --ports` wrote (instead of --fc, --arm, --mocap-port).
     #[arg(long)]
     ports: Option<PathBuf>,
@@ -467,13 +470,9 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
     }
     let opts = aerovdc::flight::FlyOptions {
         robot: a.robot.clone(),
-        mission: a.mission,
-        controller: a.scenario,
-        rotor_dynamics: match (a.rotor_dynamics, a.lumped) {
-            (true, _) => Some(true),
-            (_, true) => Some(false),
-            _ => None,
-        },
+        rotor_dynamics: a.flight.rotor_form(),
+        mission: a.flight.mission,
+        controller: a.flight.scenario,
         ports,
         baud: a.baud,
         mocap_format: match a.mocap.as_str() {
