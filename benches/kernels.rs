@@ -47,12 +47,11 @@ fn kernels(c: &mut Criterion) {
 /// A whole controller step (`reset` from a hover measurement, then `step`) of every scenario and
 /// form, generated beside reference, on the two thesis robots (`vdc_step_<scenario>[_rotors]`).
 fn controllers(c: &mut Criterion) {
-    use aerovdc::runtime::control::{Controller, Desired};
+    use aerovdc::runtime::control::Controller;
     for module in ["thesis_sim_octo_arm2", "thesis_octo_arm3"] {
         let info = aerovdc::robots::robot(module).expect("built in");
         let model = info.model().expect("valid URDF");
-        let states = aerovdc::bench::hover_measurements(&model, 64);
-        let desired = Desired::default();
+        let cycles = aerovdc::bench::hover_cycles(info, &model, 64);
         for name in aerovdc::bench::controller_step_names() {
             let (sc, rotors) = aerovdc::bench::parse_controller_step(&name).expect("a step name");
             let mut generated =
@@ -62,15 +61,23 @@ fn controllers(c: &mut Criterion) {
             let mut group = c.benchmark_group(format!("{module}/{name}"));
             let mut i = 0usize;
             let mut run = |ctl: &mut dyn Controller| {
-                i = (i + 1) % states.len();
-                ctl.reset(&states[i]);
-                black_box(ctl.step(0.0, 1e-3, black_box(&states[i]), &desired)).is_ok()
+                i = (i + 1) % cycles.len();
+                let (x, d) = &cycles[i];
+                ctl.reset(x);
+                black_box(ctl.step(0.0, 1e-3, black_box(x), d)).is_ok()
             };
             group.bench_function(BenchmarkId::new("generated", &name), |b| {
                 b.iter(|| run(&mut generated))
             });
             group.bench_function(BenchmarkId::new("reference", &name), |b| {
                 b.iter(|| run(&mut reference))
+            });
+            // Steady state: consecutive cycles on one state, the integrators and the rotor-speed
+            // guess warm (what every cycle after the first costs in flight).
+            let (x, d) = &cycles[0];
+            generated.reset(x);
+            group.bench_function(BenchmarkId::new("generated-steady", &name), |b| {
+                b.iter(|| black_box(generated.step(0.0, 1e-3, black_box(x), d)).is_ok())
             });
             group.finish();
         }

@@ -231,31 +231,53 @@ pub fn controller_step_names() -> Vec<String> {
         .collect()
 }
 
-/// Measurements near hover: small attitude, arm within ±0.5 rad, rotors at hover speed ±10 %.
-pub fn hover_measurements(model: &Model, sets: usize) -> Vec<Measured> {
+/// Control cycles near hover, as a flying controller sees them: measurements with position within
+/// ±2 cm, attitude within ±0.05 rad, small rates, arm within ±0.5 rad, rotors at hover speed
+/// ±2 %, and references a few millimetres and milliradians away (the end-effector's from its
+/// forward kinematics). (References far from the state time the first cycles of a recovery
+/// instead.)
+pub fn hover_cycles(robot: &RobotInfo, model: &Model, sets: usize) -> Vec<(Measured, Desired)> {
     use rand::Rng;
     let mut rng = rand::rngs::StdRng::seed_from_u64(0x57e9);
-    let (n, m) = (model.n_arm(), model.n_rotors());
+    let n = model.n_arm();
     let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
+    let ee = (robot.kernel_fn)("end_effector").expect("every robot has end_effector");
     (0..sets.max(1))
         .map(|_| {
             let mut x = Measured::default();
+            let mut d = Desired::default();
             for i in 0..3 {
-                x.position[i] = rng.random_range(-1.0..1.0);
-                x.euler[i] = rng.random_range(-0.2..0.2);
-                x.velocity[i] = rng.random_range(-0.3..0.3);
-                x.velocity[3 + i] = rng.random_range(-0.3..0.3);
+                x.position[i] = rng.random_range(-0.02..0.02);
+                x.euler[i] = rng.random_range(-0.05..0.05);
+                x.velocity[i] = rng.random_range(-0.05..0.05);
+                x.velocity[3 + i] = rng.random_range(-0.05..0.05);
+                d.base_position.value[i] = x.position[i] + rng.random_range(-0.005..0.005);
+                d.base_euler.value[i] = x.euler[i] + rng.random_range(-0.005..0.005);
             }
             for j in 0..n {
                 x.joints[j] = rng.random_range(-0.5..0.5);
-                x.velocity[6 + j] = rng.random_range(-0.3..0.3);
+                x.velocity[6 + j] = rng.random_range(-0.05..0.05);
+                d.joints[j] = x.joints[j] + rng.random_range(-0.005..0.005);
             }
             for (i, r) in model.rotors.iter().enumerate() {
                 x.joints[n + i] = rng.random_range(-3.0..3.0);
-                x.velocity[6 + n + i] = r.direction.sign() * hover * rng.random_range(0.9..1.1);
+                x.velocity[6 + n + i] = r.direction.sign() * hover * rng.random_range(0.98..1.02);
             }
-            let _ = m;
-            x
+            let (mut r, mut j, mut jd) = ([0.0; 9], vec![0.0; 6 * (6 + n)], vec![0.0; 6 * (6 + n)]);
+            let ok = ee(
+                &[
+                    &x.position,
+                    &x.euler,
+                    &x.joints[..n + model.n_rotors()],
+                    &x.velocity[..6 + n],
+                ],
+                &mut [&mut d.ee_position.value, &mut r, &mut j, &mut jd],
+            );
+            debug_assert!(ok);
+            for i in 0..3 {
+                d.ee_position.value[i] += rng.random_range(-0.005..0.005);
+            }
+            (x, d)
         })
         .collect()
 }
@@ -274,15 +296,12 @@ pub fn time_controller(
         crate::controllers::generated(robot, model, Some(scenario), Some(rotors)).map_err(err)?;
     let mut reference =
         crate::controllers::reference(robot, model, Some(scenario), Some(rotors)).map_err(err)?;
-    let states = hover_measurements(model, options.inputs);
-    let desired = Desired::default();
+    let cycles = hover_cycles(robot, model, options.inputs);
     let mut failures = 0usize;
     let mut run = |c: &mut dyn Controller, i: usize| {
-        let x = &states[i % states.len()];
+        let (x, desired) = &cycles[i % cycles.len()];
         c.reset(x);
-        if c.step(0.0, 1e-3, black_box(x), black_box(&desired))
-            .is_err()
-        {
+        if c.step(0.0, 1e-3, black_box(x), black_box(desired)).is_err() {
             failures += 1;
         }
     };

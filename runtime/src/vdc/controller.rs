@@ -103,7 +103,7 @@ pub struct Diagnostics {
 }
 
 /// Relative tolerance of the rotor-speed Newton iterations on the unactuated wrench.
-const NEWTON_TOL: f64 = 1e-13;
+const NEWTON_TOL: f64 = 1e-11;
 const NEWTON_MAX: u32 = 8;
 /// Time constant (s) of the pull of redundant rotor speeds towards the minimum speed norm.
 const NULL_SPACE_TIME: f64 = 0.2;

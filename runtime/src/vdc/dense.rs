@@ -44,7 +44,8 @@ pub fn mul_vec(a: &[f64], x: &[f64], out: &mut [f64], m: usize, n: usize) {
     }
 }
 
-/// In-place Cholesky `S = L·Lᵀ` of the n×n SPD matrix `s` (lower triangle overwritten with L).
+/// In-place Cholesky `S = L·Lᵀ` of the n×n (n ≤ 16) symmetric positive definite `s`, both
+/// triangles given (the lower one and the diagonal are overwritten with L).
 /// If a pivot falls below `tol·max|diag|`, `damping·max|diag|` is added to the diagonal of the
 /// original matrix and the factorisation repeated (once); the return value is the λ² used (0 when
 /// undamped), or `None` when S is not finite or still not factorisable.
@@ -53,15 +54,21 @@ pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Optio
     if !scale.is_finite() || scale == 0.0 {
         return None;
     }
-    let mut copy = [0.0; 16 * 16];
-    copy[..n * n].copy_from_slice(&s[..n * n]);
+    // `factor` overwrites the lower triangle and the diagonal only: S is restored from its upper
+    // triangle and the saved diagonal.
+    let mut diag = [0.0; 16];
+    for i in 0..n {
+        diag[i] = s[i * n + i];
+    }
     if factor(s, n, tol * scale) {
         return Some(0.0);
     }
     let lambda2 = damping * scale;
-    s[..n * n].copy_from_slice(&copy[..n * n]);
     for i in 0..n {
-        s[i * n + i] += lambda2;
+        for j in 0..i {
+            s[i * n + j] = s[j * n + i];
+        }
+        s[i * n + i] = diag[i] + lambda2;
     }
     factor(s, n, 0.0).then_some(lambda2)
 }
