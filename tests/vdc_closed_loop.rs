@@ -140,9 +140,10 @@ fn diagnostics_of<K: aerovdc::runtime::vdc::VdcKernels>(
     )
 }
 
-/// I, III and IV in both forms track to within a fraction of a millimetre (the zero-order hold
-/// at 1 kHz is the only model error); the unactuated required wrench and the Lemma 2 sum stay at
-/// rounding level. II: see `end_effector_scenarios_are_ill_conditioned`.
+/// I, III and IV in both forms track to within 1e-5 (m, rad; the zero-order hold at 1 kHz is the
+/// only model error, see `tracking_error_is_the_zero_order_hold_only`); the unactuated required
+/// wrench and the Lemma 2 sum stay at rounding level. II: see
+/// `end_effector_scenarios_are_ill_conditioned`.
 #[test]
 fn perfect_plant_tracks_and_constraints_hold() {
     let info = robot("thesis_sim_octo_arm2").unwrap();
@@ -169,6 +170,11 @@ fn perfect_plant_tracks_and_constraints_hold() {
                 let (u, v) = diagnostics_of(&c);
                 worst = (worst.0.max(u), worst.1.max(v));
                 plant.step(&cmd, DT);
+                // Compare with the references at the time the plant has reached.
+                let mut d = desired(t + DT, amp, p_ee0);
+                if sc == Scenario::IV {
+                    d.base_position = Default::default();
+                }
                 if sc != Scenario::IV {
                     error = error.max((plant.position[2] - d.base_position.value[2]).abs());
                 } else {
@@ -353,5 +359,50 @@ fn singular_and_bad_inputs() {
                 assert!(!c.diagnostics().damped, "{sc:?} rotors={rotors}");
             }
         }
+    }
+}
+
+/// The perfect-plant tracking error is the sampling error of the zero-order hold only: halving
+/// the control period halves it (first order), so the controllers track the continuous-time
+/// references exactly in the limit. Scenario I and IV, lumped, 1 s of the combined motion.
+#[test]
+fn tracking_error_is_the_zero_order_hold_only() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    let model = info.model().unwrap();
+    for sc in [Scenario::I, Scenario::IV] {
+        let error_at = |dt: f64| {
+            let mut c = controllers::generated(info, &model, Some(sc), Some(false)).unwrap();
+            let mut plant = initial_plant(info, &mut c);
+            let mut c = controllers::generated(info, &model, Some(sc), Some(false)).unwrap();
+            c.reset(&plant.measured());
+            let p_ee0 = end_effector(info, &plant);
+            let mut error = 0.0f64;
+            let steps = (1.0 / dt).round() as usize;
+            for k in 0..steps {
+                let t = k as f64 * dt;
+                let mut d = desired(t, 1.0, p_ee0);
+                if sc == Scenario::IV {
+                    d.base_position = Default::default();
+                }
+                let cmd = c.step(t, dt, &plant.measured(), &d).unwrap();
+                plant.step(&cmd, dt);
+                let d = desired(t + dt, 1.0, p_ee0);
+                error = error.max(if sc == Scenario::I {
+                    (plant.position[2] - d.base_position.value[2]).abs()
+                } else {
+                    (end_effector(info, &plant)[2] - d.ee_position.value[2]).abs()
+                });
+            }
+            error
+        };
+        let (e1, e2) = (error_at(1e-3), error_at(5e-4));
+        println!(
+            "{sc:?}: error {e1:.3e} at 1 ms, {e2:.3e} at 0.5 ms, ratio {:.2}",
+            e1 / e2
+        );
+        assert!(
+            (1.8..2.2).contains(&(e1 / e2)),
+            "{sc:?}: not first order: {e1} {e2}"
+        );
     }
 }
