@@ -35,6 +35,7 @@
 //!
 //! [end_effector]            # Scenarios II/IV: which ee directions are controlled
 //! select = ["x", "z"]       # of x y z roll pitch yaw; default all six
+//! lock = ["joint_1"]        # arm joints held at their reference by (6.8) (§11.2.3)
 //! ```
 //!
 //! Gains a scenario does not use may be given (they are checked) or left out. Every error names
@@ -183,6 +184,10 @@ impl EeDirection {
 pub struct EndEffectorConfig {
     /// Controlled directions; `None` means all six.
     pub select: Option<Vec<EeDirection>>,
+    /// Arm joints held at their reference by (6.8) instead of taking part in the redundancy
+    /// resolution (7.12) (§11.2.3: "the first joint locked"), by URDF joint name.
+    #[serde(default)]
+    pub lock: Vec<String>,
 }
 
 /// The file as written (see the module doc).
@@ -240,6 +245,8 @@ pub struct Controller {
     pub bodies: Vec<BodyControl>,
     /// Controlled end-effector directions (x y z roll pitch yaw); all false outside II/IV.
     pub ee_mask: [bool; 6],
+    /// Arm joints held by (6.8) in II/IV (`end_effector.lock`); all false otherwise.
+    pub locked: Vec<bool>,
 }
 
 impl ControllerConfig {
@@ -371,6 +378,62 @@ impl ControllerConfig {
                     if self.end_effector.select.is_none() { " (all six by default)" } else { "" }
                 ),
             ));
+        }
+        // Locked joints (II/IV): known arm joints, each once, rows within the arm's freedom, a
+        // positive Λ_qm entry.
+        let arm_names: Vec<&str> = model.joint_names().take(n).collect();
+        let mut locked = vec![false; n];
+        for (i, name) in self.end_effector.lock.iter().enumerate() {
+            let key = format!("end_effector.lock[{i}]");
+            let Some(j) = arm_names.iter().position(|a| a == name) else {
+                return Err(err(
+                    &key,
+                    format!(
+                        "no arm joint '{name}' (arm joints: {})",
+                        arm_names.join(", ")
+                    ),
+                ));
+            };
+            if locked[j] {
+                return Err(err(&key, format!("'{name}' listed twice")));
+            }
+            locked[j] = true;
+        }
+        if !sc.controls_ee() {
+            locked = vec![false; n];
+        }
+        let n_locked = locked.iter().filter(|&&b| b).count();
+        if n_ee + n_locked > n {
+            return Err(err(
+                "end_effector.lock",
+                format!(
+                    "{n_ee} end-effector directions and {n_locked} locked joints need more than \
+                     the arm's {n} joints"
+                ),
+            ));
+        }
+        if n_locked > 0 {
+            match &g.lambda_qm {
+                Some(v) if v.len() == n => {
+                    if let Some(j) =
+                        (0..n).find(|&j| locked[j] && !(v[j].is_finite() && v[j] > 0.0))
+                    {
+                        return Err(err(
+                            "gains.lambda_qm",
+                            format!(
+                                "entry {j} must be positive: joint '{}' is locked",
+                                arm_names[j]
+                            ),
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(err(
+                        "gains.lambda_qm",
+                        format!("required by end_effector.lock ({n} entries, one per arm joint)"),
+                    ))
+                }
+            }
         }
         // ee gains: entries of selected directions must be positive, others ≥ 0 (ignored).
         let ee_gain = |key: &str, v: &Option<Vec<f64>>, offset: usize, what: &str| {
@@ -599,6 +662,7 @@ impl ControllerConfig {
             config: self,
             bodies,
             ee_mask,
+            locked,
         })
     }
 }
@@ -824,6 +888,28 @@ object = 0.0
             ),
             "gains.lambda_p_ee",
             "entry 1 must be positive",
+        );
+        // Locked joints (§11.2.3): known names, once each, within the arm's freedom.
+        let one = format!("{s2}[end_effector]\nselect = [\"z\"]\nlock = [\"joint_1\"]\n");
+        let c = ControllerConfig::parse(&one, "x")
+            .unwrap()
+            .validate(&m, "x")
+            .unwrap();
+        assert_eq!(c.locked, vec![true, false]);
+        check(
+            &one.replace("lock = [\"joint_1\"]", "lock = [\"elbow\"]"),
+            "end_effector.lock[0]",
+            "no arm joint 'elbow'",
+        );
+        check(
+            &one.replace("lock = [\"joint_1\"]", "lock = [\"joint_1\", \"joint_1\"]"),
+            "end_effector.lock[1]",
+            "listed twice",
+        );
+        check(
+            &one.replace("select = [\"z\"]", "select = [\"x\", \"z\"]"),
+            "end_effector.lock",
+            "need more than the arm's 2 joints",
         );
     }
 }

@@ -146,6 +146,7 @@ pub struct Vdc<K: VdcKernels> {
     scenario: Scenario,
     rotors: bool,
     ee_mask: [bool; 6],
+    locked: [bool; MAX_ARM],
     gains: TaskGains,
     /// Per body: K_α diagonal and the adaptation law; θ̂ flat, 13 per body.
     k: Vec<f64>,
@@ -287,6 +288,7 @@ impl<K: VdcKernels> Vdc<K> {
             scenario: config.config.scenario,
             rotors,
             ee_mask: config.ee_mask,
+            locked: core::array::from_fn(|j| config.locked.get(j).copied().unwrap_or(false)),
             gains,
             k: config.bodies.iter().flat_map(|b| b.k).collect(),
             adaptation: config.bodies.iter().map(|b| b.adaptation).collect(),
@@ -612,6 +614,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         let rows = task::task_rows(
             self.scenario,
             &self.ee_mask,
+            &self.locked,
             &self.gains,
             &TaskInputs {
                 n_arm: n,

@@ -9,6 +9,8 @@
 //! | III (§6.4 remark) | `R·v` (3); `e₃ᵀG⁻¹·ω`; `q̇_m` (n) | (7.7); (7.8); (6.8) |
 //! | IV (§7.3 remark) | selected end-effector rows; altitude; `ω` (3) | (7.1)–(7.2); (6.10); (6.9) |
 //!
+//! In II and IV a locked joint (`end_effector.lock`, §11.2.3) adds its row `q̇_m,j` = (6.8).
+//!
 //! The end-effector rows: the position rows are taken in the inertial frame,
 //! `R_ee·𝒥_v·𝒱^(r) = ᴵṖ^(d) + Λ_P·(ᴵP^(d) − ᴵP)`, which is (7.1) multiplied by the invertible
 //! R_ee when all three are selected and lets §11.2.3 select the inertial X and Z; the orientation
@@ -168,10 +170,12 @@ impl Builder {
 }
 
 /// Build the rows of `scenario` (module table); `ee_mask` selects end-effector directions
-/// (x y z roll pitch yaw) for II and IV.
+/// (x y z roll pitch yaw) for II and IV, and `locked` arm joints get a joint row (6.8) there
+/// (§11.2.3).
 pub fn task_rows(
     scenario: Scenario,
     ee_mask: &[bool; 6],
+    locked: &[bool; MAX_ARM],
     k: &TaskGains,
     x: &TaskInputs,
     d: &Desired,
@@ -210,8 +214,11 @@ pub fn task_rows(
             b.row(&[(3 + i, 1.0)], &[], wr[i], wr_dot[i]);
         }
     };
-    let joints = |b: &mut Builder| {
+    let joints = |b: &mut Builder, only: Option<&[bool; MAX_ARM]>| {
         for j in 0..n {
+            if only.is_some_and(|l| !l[j]) {
+                continue;
+            }
             let y = d.joint_rates[j] + k.lambda_qm[j] * (d.joints[j] - x.q[j]);
             let yd = d.joint_accels[j] + k.lambda_qm[j] * (d.joint_rates[j] - x.v[6 + j]);
             b.row(&[(6 + j, 1.0)], &[], y, yd);
@@ -294,22 +301,24 @@ pub fn task_rows(
         Scenario::I => {
             altitude(&mut b);
             attitude(&mut b);
-            joints(&mut b);
+            joints(&mut b, None);
         }
         Scenario::II => {
             end_effector(&mut b);
             position(&mut b);
             yaw(&mut b);
+            joints(&mut b, Some(locked));
         }
         Scenario::III => {
             position(&mut b);
             yaw(&mut b);
-            joints(&mut b);
+            joints(&mut b, None);
         }
         Scenario::IV => {
             end_effector(&mut b);
             altitude(&mut b);
             attitude(&mut b);
+            joints(&mut b, Some(locked));
         }
     }
     b.t
