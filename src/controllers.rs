@@ -74,25 +74,47 @@ pub fn config(
     scenario: Option<Scenario>,
     rotor_dynamics: Option<bool>,
 ) -> Result<Config> {
-    let path = config_path(info);
-    let mut c = ControllerConfig::load(&path).map_err(|e| anyhow!("{e}"))?;
+    config_from(&config_path(info), model, scenario, rotor_dynamics)
+}
+
+/// A configuration file (`robots/NAME.toml` format) for `model`, optionally with another scenario
+/// or rotor form.
+pub fn config_from(
+    path: &Path,
+    model: &Model,
+    scenario: Option<Scenario>,
+    rotor_dynamics: Option<bool>,
+) -> Result<Config> {
+    let mut c = ControllerConfig::load(path).map_err(|e| anyhow!("{e}"))?;
     if let Some(s) = scenario {
         c.scenario = s;
     }
     if let Some(r) = rotor_dynamics {
         c.rotor_dynamics = r;
     }
-    c.validate(model, &path).map_err(|e| anyhow!("{e}"))
+    c.validate(model, path).map_err(|e| anyhow!("{e}"))
 }
 
-/// A VDC controller on the generated kernels of `info`.
+/// A VDC controller on the generated kernels of `info`, configured by `robots/NAME.toml`.
 pub fn generated(
     info: &RobotInfo,
     model: &Model,
     scenario: Option<Scenario>,
     rotor_dynamics: Option<bool>,
 ) -> Result<Vdc<GeneratedKernels>> {
-    let c = config(info, model, scenario, rotor_dynamics)?;
+    generated_with(info, model, None, scenario, rotor_dynamics)
+}
+
+/// The same with another configuration file (`None`: `robots/NAME.toml`).
+pub fn generated_with(
+    info: &RobotInfo,
+    model: &Model,
+    config_file: Option<&Path>,
+    scenario: Option<Scenario>,
+    rotor_dynamics: Option<bool>,
+) -> Result<Vdc<GeneratedKernels>> {
+    let path = config_file.map_or_else(|| config_path(info), Path::to_path_buf);
+    let c = config_from(&path, model, scenario, rotor_dynamics)?;
     Vdc::new(generated_kernels(info)?, model, &c).context("building the controller")
 }
 

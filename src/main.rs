@@ -159,6 +159,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 mission: flight.mission.clone(),
                 controller,
                 rotor_dynamics: flight.rotor_form(),
+                config: flight.config.clone(),
                 noise,
                 out: out.clone(),
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
@@ -300,6 +301,9 @@ struct MissionArgs {
     /// VDC with the rotors lumped into the base (Ch. 6–7).
     #[arg(long)]
     lumped: bool,
+    /// Controller configuration (format of robots/NAME.toml) instead of robots/NAME.toml.
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 impl MissionArgs {
@@ -471,6 +475,7 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
     let opts = aerovdc::flight::FlyOptions {
         robot: a.robot.clone(),
         rotor_dynamics: a.flight.rotor_form(),
+        config: a.flight.config.clone(),
         mission: a.flight.mission,
         controller: a.flight.scenario,
         ports,

@@ -61,6 +61,8 @@ pub struct SimOptions {
     pub controller: Option<ControllerChoice>,
     /// Default: `rotor_dynamics` of `robots/NAME.toml`.
     pub rotor_dynamics: Option<bool>,
+    /// A controller configuration instead of `robots/NAME.toml`.
+    pub config: Option<PathBuf>,
     /// Sensors with the noise and latency of Ch. 10 and the velocity estimator, instead of the
     /// true state.
     pub noise: bool,
@@ -203,15 +205,20 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     });
     let mission = Mission::from_name(&mission_name, &model, [0.0; 3])
         .map_err(|e| anyhow!("mission {mission_name} on {}: {e}", info.module))?;
-    let config = crate::controllers::config(info, &model, None, opts.rotor_dynamics)?;
+    let config_file = opts
+        .config
+        .clone()
+        .unwrap_or_else(|| crate::controllers::config_path(info));
+    let config = crate::controllers::config_from(&config_file, &model, None, opts.rotor_dynamics)?;
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
     let rate = config.config.control_rate_hz;
     let mut controller: Box<dyn Controller> = match choice {
-        ControllerChoice::Vdc(sc) => Box::new(crate::controllers::generated(
+        ControllerChoice::Vdc(sc) => Box::new(crate::controllers::generated_with(
             info,
             &model,
+            Some(&config_file),
             Some(sc),
             opts.rotor_dynamics,
         )?),
@@ -693,39 +700,71 @@ fn write_plots(trace: &Trace, s: &Summary, n: usize, m: usize, dir: &Path) -> Re
     Ok(())
 }
 
-/// The thesis' own numbers for the table: (what, value, source).
+/// The thesis' own numbers for the table: (what, value, source), per mission.
 fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
     let pid = s.controller == "pid";
-    let mut v = vec![
-        (
-            "altitude (m)",
-            "< 0.015".to_string(),
-            "§11.1.1, Fig. 11.3 (VDC I)",
-        ),
-        ("roll (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
-        ("pitch (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
-        ("yaw (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
-        ("joints (rad)", "< 0.02".into(), "§11.1.1, Fig. 11.3"),
-    ];
-    v.push((
-        "base XY drift 4–8 s (m)",
-        if s.controller == "vdc-II" || s.controller == "vdc-II-rotors" {
-            "≈ 0 (\"perfectly remains in its place\")".into()
-        } else {
-            "≈ 0.04 (VDC I and PID)".into()
-        },
-        "§11.1.2, Fig. 11.6",
-    ));
-    v.push((
-        "ee position 6–8 s (m)",
-        if pid {
-            "> 0.10 in Y, 0.03 in Z".into()
-        } else {
-            "≈ 0 (both VDC)".into()
-        },
-        "§11.1.2, Fig. 11.7",
-    ));
-    v
+    let ii = s.controller == "vdc-II" || s.controller == "vdc-II-rotors";
+    match s.mission.as_str() {
+        "thesis-11.1" => vec![
+            (
+                "altitude (m)",
+                "< 0.015".into(),
+                "§11.1.1, Fig. 11.3 (VDC I)",
+            ),
+            ("roll (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
+            ("pitch (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
+            ("yaw (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
+            ("joints (rad)", "< 0.02".into(), "§11.1.1, Fig. 11.3"),
+            (
+                "base XY drift 4–8 s (m)",
+                if ii {
+                    "≈ 0 (\"perfectly remains in its place\")".into()
+                } else {
+                    "≈ 0.04 (VDC I and PID)".into()
+                },
+                "§11.1.2, Fig. 11.6",
+            ),
+            (
+                "ee position 6–8 s (m)",
+                if pid {
+                    "> 0.10 in Y, 0.03 in Z".into()
+                } else {
+                    "≈ 0 (both VDC)".into()
+                },
+                "§11.1.2, Fig. 11.7",
+            ),
+        ],
+        "thesis-11.2-I" => vec![
+            (
+                "altitude (m)",
+                "< 0.035".into(),
+                "§11.2.2, Fig. 11.10 (experiment)",
+            ),
+            ("roll (rad)", "< 0.02".into(), "§11.2.2, Fig. 11.12"),
+            ("pitch (rad)", "< 0.02".into(), "§11.2.2, Fig. 11.13"),
+            ("yaw (rad)", "< 0.03".into(), "§11.2.2, Fig. 11.11"),
+            (
+                "joints (rad)",
+                "< 0.015, 0.015, 0.04".into(),
+                "§11.2.2, Figs. 11.14–11.16",
+            ),
+            ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
+            ("ee position 6–8 s (m)", "—".into(), ""),
+        ],
+        _ => vec![
+            (
+                "altitude (m)",
+                "—".into(),
+                "§11.2.3 (experiment, Figs. 11.20–11.26)",
+            ),
+            ("roll (rad)", "—".into(), ""),
+            ("pitch (rad)", "—".into(), ""),
+            ("yaw (rad)", "—".into(), ""),
+            ("joints (rad)", "joint 1 locked".into(), "§11.2.3"),
+            ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
+            ("ee position 6–8 s (m)", "X, Z regulated".into(), "§11.2.3"),
+        ],
+    }
 }
 
 /// The table printed after a run: maximum errors beside the thesis' numbers.

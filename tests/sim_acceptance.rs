@@ -16,6 +16,7 @@ fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool
         mission: Some(mission.into()),
         controller: Some(c),
         rotor_dynamics: rotors,
+        config: None,
         noise: false,
         out: out.clone(),
         progress: false,

@@ -47,6 +47,8 @@ pub struct FlyOptions {
     /// "I".."IV" or "pid"; default: the scenario of robots/NAME.toml.
     pub controller: Option<String>,
     pub rotor_dynamics: Option<bool>,
+    /// A controller configuration instead of `robots/NAME.toml`.
+    pub config: Option<PathBuf>,
     pub ports: Ports,
     pub baud: u32,
     pub mocap_format: MocapFormat,
@@ -150,9 +152,10 @@ fn controller_for(
         Some("IV") => Some(Scenario::IV),
         Some(s) => bail!("--scenario {s}: expected I, II, III, IV or pid"),
     };
-    Ok(Box::new(crate::controllers::generated(
+    Ok(Box::new(crate::controllers::generated_with(
         info,
         model,
+        opts.config.as_deref(),
         scenario,
         opts.rotor_dynamics,
     )?))
