@@ -3,6 +3,16 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// The Z-Y-X Euler angles `[roll, pitch, yaw]` of a rotation `R = Rz(Ψ)·Ry(Θ)·Rx(Φ)` (pitch in
+/// [−π/2, π/2]).
+pub fn euler_zyx(r: &Matrix3<f64>) -> [f64; 3] {
+    [
+        r[(2, 1)].atan2(r[(2, 2)]),
+        (-r[(2, 0)]).clamp(-1.0, 1.0).asin(),
+        r[(1, 0)].atan2(r[(0, 0)]),
+    ]
+}
+
 /// G(E) of (3.16): maps Euler-angle rates Ė to the body-frame angular velocity ω_B0.
 pub fn euler_rate_matrix(e: &Vector3<f64>) -> Matrix3<f64> {
     let (sr, cr) = e.x.sin_cos();

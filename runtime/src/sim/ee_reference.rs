@@ -21,27 +21,18 @@
 use super::error::SimError;
 use crate::control::{Ref3, MAX_ARM};
 use crate::reference::{
-    euler_rate_matrix, euler_rate_matrix_dot, euler_rate_matrix_inverse, generalized_jacobian,
-    generalized_jacobian_dot, object_index, poses_in_inertial,
+    euler::euler_zyx, euler_rate_matrix, euler_rate_matrix_dot, euler_rate_matrix_inverse,
+    generalized_jacobian, generalized_jacobian_dot, object_index, poses_in_inertial,
 };
 use crate::State;
 use aerovdc_codegen::model::{rotation_zyx, Model};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Vector3};
 
 /// Below this |cos pitch| the end-effector Euler rates are reported as zero.
 pub const EE_EULER_SINGULAR: f64 = 1e-6;
 
 fn v3(x: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(x[0], x[1], x[2])
-}
-
-/// Z-Y-X Euler angles `[roll, pitch, yaw]` of a rotation `Rz·Ry·Rx`.
-pub fn euler_zyx(r: &Matrix3<f64>) -> [f64; 3] {
-    [
-        r[(2, 1)].atan2(r[(2, 2)]),
-        (-r[(2, 0)]).clamp(-1.0, 1.0).asin(),
-        r[(1, 0)].atan2(r[(0, 0)]),
-    ]
 }
 
 /// The end-effector position and Euler references `(ee_position, ee_euler)` of the desired base

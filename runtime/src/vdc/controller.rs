@@ -165,30 +165,10 @@ pub struct Vdc<K: VdcKernels> {
     diagnostics: Diagnostics,
 }
 
-fn rotation_zyx(e: &[f64; 3]) -> [f64; 9] {
-    let (sr, cr) = e[0].sin_cos();
-    let (sp, cp) = e[1].sin_cos();
-    let (sy, cy) = e[2].sin_cos();
-    [
-        cy * cp,
-        cy * sp * sr - sy * cr,
-        cy * sp * cr + sy * sr,
-        sy * cp,
-        sy * sp * sr + cy * cr,
-        sy * sp * cr - cy * sr,
-        -sp,
-        cp * sr,
-        cp * cr,
-    ]
-}
-
-/// ZYX Euler angles [roll, pitch, yaw] of a row-major rotation.
-fn euler_zyx(r: &[f64; 9]) -> [f64; 3] {
-    [
-        r[7].atan2(r[8]),
-        (-r[6]).clamp(-1.0, 1.0).asin(),
-        r[3].atan2(r[0]),
-    ]
+/// R_I^B0 = Rz·Ry·Rx of Euler angles, row-major.
+fn rotation_row_major(e: &[f64; 3]) -> [f64; 9] {
+    let r = aerovdc_codegen::model::rotation_zyx(e[0], e[1], e[2]);
+    core::array::from_fn(|k| r[(k / 3, k % 3)])
 }
 
 /// Below this |cos(pitch)|, G⁻¹ (3.16) is treated as singular.
@@ -255,7 +235,6 @@ impl<K: VdcKernels> Vdc<K> {
                 }
             })
             .collect();
-        let nbl = n + 2;
         let work = Work {
             poses: vec![0.0; 12 * (n + 1 + m)],
             v_body: vec![0.0; 6 * nb],
@@ -275,7 +254,6 @@ impl<K: VdcKernels> Vdc<K> {
             v: vec![0.0; nd],
             q: vec![0.0; n + m],
         };
-        let _ = nbl;
         let theta: Vec<f64> = config.bodies.iter().flat_map(|b| b.theta0).collect();
         Ok(Vdc {
             kernels,
@@ -571,7 +549,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         // G, G⁻¹, Ġ of the base (3.16), Ė = G⁻¹·ω.
         let w_meas: [f64; 3] = measured.velocity[3..6].try_into().expect("3");
         let (g, g_inv, g_dot) = euler_matrices(kern, &euler, &w_meas)?;
-        let r = rotation_zyx(&euler);
+        let r = rotation_row_major(&euler);
 
         // End-effector pose, 𝒥 and 𝒥̇ (7.4) for II and IV.
         let uses_ee = matches!(self.scenario, Scenario::II | Scenario::IV);
@@ -599,7 +577,8 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             // The Euler angles of B(n+1) and G of (7.2) only when an orientation is controlled
             // (an arm hanging down has the end-effector at pitch ±90°).
             if self.ee_mask[3..6].iter().any(|&b| b) {
-                e_ee = euler_zyx(&r_ee);
+                e_ee =
+                    crate::reference::euler::euler_zyx(&nalgebra::Matrix3::from_row_slice(&r_ee));
                 if e_ee[1].cos().abs() < MIN_COS_PITCH {
                     return Err(ControlError::Singular(
                         "end-effector pitch at ±90°: G(E) of (7.2) is singular",
