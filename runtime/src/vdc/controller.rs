@@ -46,7 +46,8 @@ use super::adaptation::Adaptation;
 use super::config::{Controller as Config, Scenario};
 use super::dense;
 use super::kernels::{KernelId, VdcKernels};
-use super::task::{self, EeInputs, TaskGains, TaskInputs, MAX_COLS, MAX_ROWS};
+use super::split::{Split, SplitState};
+use super::task::{self, EeInputs, TaskGains, TaskInputs};
 use crate::control::{
     Actuation, Command, ControlError, Controller, Desired, Dims, Measured, MAX_ARM, MAX_ROTORS,
 };
@@ -92,8 +93,12 @@ pub struct Diagnostics {
     /// Lyapunov function (9.7): `Σ_α ½Ṽ_αᵀM_αṼ_α + ½θ̃_αᵀΓ_αθ̃_α` over adapting entries, with the
     /// true parameters if given ([`Vdc::set_true_parameters`]), else the URDF ones.
     pub lyapunov: f64,
-    /// The damped least-squares fallback of the pseudo-inverse was used this cycle.
+    /// The pseudo-inverse of (7.12) was damped this cycle (near a singular pose,
+    /// [`super::split`]).
     pub damped: bool,
+    /// λ_min(L_v·L_vᵀ) relative to its largest diagonal entry: how far the independent rows of
+    /// (7.12) are from singular (1 = well conditioned, 0 = singular).
+    pub conditioning: f64,
     /// Newton iterations of the rotor-speed solve (Ch. 8 forms; 0 otherwise).
     pub newton_iterations: u32,
     /// Parameter entries held at a bound by the projection this cycle.
@@ -157,6 +162,8 @@ pub struct Vdc<K: VdcKernels> {
     /// The dependent velocity integrator 𝒱_u and the last 𝒱̇_u.
     vu: [f64; 2],
     dvu: [f64; 2],
+    /// The eigenvector estimate of the singularity-robust inverse.
+    split_state: SplitState,
     /// Required rotor speeds q̇_p^(r) and the last q̈_p^(r).
     wr: [f64; MAX_ROTORS],
     dwr: [f64; MAX_ROTORS],
@@ -275,6 +282,7 @@ impl<K: VdcKernels> Vdc<K> {
             rotor_const,
             vu: [0.0; 2],
             dvu: [0.0; 2],
+            split_state: SplitState::default(),
             wr: [0.0; MAX_ROTORS],
             dwr: [0.0; MAX_ROTORS],
             initialised: false,
@@ -504,6 +512,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         let dep = self.dependent_columns();
         self.vu = [measured.velocity[dep[0]], measured.velocity[dep[1]]];
         self.dvu = [0.0; 2];
+        self.split_state = SplitState::default();
         let (n, m) = (self.dims.n_arm, self.dims.n_rotors);
         for i in 0..m {
             self.wr[i] = measured.velocity[6 + n + i];
@@ -621,7 +630,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         );
 
         // 2. 𝒱_v = L_v†·(y − L_u·𝒱_u) (7.12) and its derivative.
-        let split = Split::new(&rows, dep, &self.vu)?;
+        let split = Split::new(&rows, dep, &self.vu, &mut self.split_state)?;
         let ni = split.ni;
         let ind = split.ind;
 
@@ -916,7 +925,8 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             virtual_power: vp,
             virtual_power_scale: vp_scale,
             lyapunov,
-            damped: split.damped,
+            damped: split.mu2 > 0.0,
+            conditioning: split.conditioning,
             newton_iterations: iterations,
             projected,
             dependent: self.vu,
@@ -953,102 +963,6 @@ fn euler_matrices<K: VdcKernels>(
         &mut [&mut g, &mut g_inv, &mut g_dot],
     )?;
     Ok((g, g_inv, g_dot))
-}
-
-/// The split of the task rows into independent and dependent columns, (7.5)–(7.14):
-/// `𝒱_v = P·(y − L_u·𝒱_u)`, `𝒱̇_v = w − M·𝒱̇_u` with `P = L_v†`, `M = P·L_u`,
-/// `w = Ṗ·(y − L_u·𝒱_u) + P·(ẏ − L̇_u·𝒱_u)`.
-struct Split {
-    ni: usize,
-    ind: [usize; MAX_COLS],
-    vv: [f64; MAX_COLS],
-    wv: [f64; MAX_COLS],
-    m: [f64; MAX_COLS * 2],
-    damped: bool,
-}
-
-impl Split {
-    fn new(rows: &task::TaskRows, dep: [usize; 2], vu: &[f64; 2]) -> Result<Self, ControlError> {
-        let nl = rows.cols;
-        let mut ind = [0usize; MAX_COLS];
-        let mut ni = 0;
-        for c in 0..nl {
-            if c != dep[0] && c != dep[1] {
-                ind[ni] = c;
-                ni += 1;
-            }
-        }
-        let nr = rows.rows;
-        let (mut lv, mut lvd) = ([0.0; MAX_ROWS * MAX_COLS], [0.0; MAX_ROWS * MAX_COLS]);
-        let (mut lu, mut lud) = ([[0.0; MAX_ROWS]; 2], [[0.0; MAX_ROWS]; 2]);
-        for i in 0..nr {
-            for (k, &c) in ind[..ni].iter().enumerate() {
-                lv[i * ni + k] = rows.l[i * nl + c];
-                lvd[i * ni + k] = rows.l_dot[i * nl + c];
-            }
-            for k in 0..2 {
-                lu[k][i] = rows.l[i * nl + dep[k]];
-                lud[k][i] = rows.l_dot[i * nl + dep[k]];
-            }
-        }
-        // S = L_v·L_vᵀ by Cholesky (damped when nearly singular); P = L_vᵀ·S⁻¹ is never formed.
-        let mut s = [0.0; MAX_ROWS * MAX_ROWS];
-        dense::mul_bt(&lv, &lv, &mut s, nr, ni, nr);
-        let lambda2 = dense::cholesky_damped(&mut s, nr, 1e-10, 1e-6)
-            .ok_or(ControlError::Singular("L_v·L_vᵀ is not finite"))?;
-        let lvt_times = |x: &[f64], l: &[f64], out: &mut [f64; MAX_COLS]| {
-            for k in 0..ni {
-                out[k] = (0..nr).map(|i| l[i * ni + k] * x[i]).sum();
-            }
-        };
-        // e = y − L_u·𝒱_u, c = ẏ − L̇_u·𝒱_u.
-        let mut e = [0.0; MAX_ROWS];
-        let mut c = [0.0; MAX_ROWS];
-        for i in 0..nr {
-            e[i] = rows.y[i] - lu[0][i] * vu[0] - lu[1][i] * vu[1];
-            c[i] = rows.y_dot[i] - lud[0][i] * vu[0] - lud[1][i] * vu[1];
-        }
-        // 𝒱_v = L_vᵀ·a with a = S⁻¹·e.
-        let mut a = e;
-        dense::cholesky_solve(&s, nr, &mut a[..nr]);
-        let mut vv = [0.0; MAX_COLS];
-        lvt_times(&a, &lv, &mut vv);
-        // w = Ṗ·e + P·c = u₂ + L_vᵀ·S⁻¹·(c − L̇_v·u₁ − L_v·u₂), u₁ = 𝒱_v, u₂ = L̇_vᵀ·a.
-        let mut u2 = [0.0; MAX_COLS];
-        lvt_times(&a, &lvd, &mut u2);
-        let mut z = [0.0; MAX_ROWS];
-        for i in 0..nr {
-            z[i] = c[i]
-                - (0..ni)
-                    .map(|k| lvd[i * ni + k] * vv[k] + lv[i * ni + k] * u2[k])
-                    .sum::<f64>();
-        }
-        dense::cholesky_solve(&s, nr, &mut z[..nr]);
-        let mut wv = [0.0; MAX_COLS];
-        lvt_times(&z, &lv, &mut wv);
-        for k in 0..ni {
-            wv[k] += u2[k];
-        }
-        // M = P·L_u, column by column.
-        let mut m = [0.0; MAX_COLS * 2];
-        for (col, l) in lu.iter().enumerate() {
-            let mut x = *l;
-            dense::cholesky_solve(&s, nr, &mut x[..nr]);
-            let mut out = [0.0; MAX_COLS];
-            lvt_times(&x, &lv, &mut out);
-            for k in 0..ni {
-                m[2 * k + col] = out[k];
-            }
-        }
-        Ok(Split {
-            ni,
-            ind,
-            vv,
-            wv,
-            m,
-            damped: lambda2 > 0.0,
-        })
-    }
 }
 
 fn check_desired(d: &Desired, n: usize) -> Result<(), ControlError> {

@@ -73,6 +73,12 @@ pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Optio
     factor(s, n, 0.0).then_some(lambda2)
 }
 
+/// In-place Cholesky of the n×n symmetric `s` (lower triangle and diagonal read and
+/// overwritten with L); false when a pivot is not above `min_pivot` or not finite.
+pub fn cholesky(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
+    factor(s, n, min_pivot)
+}
+
 fn factor(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
     for j in 0..n {
         let mut d = s[j * n + j];

@@ -8,6 +8,7 @@ pub mod config;
 pub mod controller;
 pub mod dense;
 pub mod kernels;
+pub mod split;
 pub mod task;
 
 pub use controller::{Diagnostics, Vdc, VdcError};
