@@ -92,9 +92,16 @@ enum Command {
         robot: String,
         #[command(flatten)]
         flight: MissionArgs,
-        /// Sensors with noise and latency and the velocity estimator (Ch. 10) instead of the
-        /// true state.
-        #[arg(long)]
+        /// The controller's feedback: the true state, the sensors of Ch. 10 at their rates with
+        /// the velocity estimator, or those with noise and latency too.
+        #[arg(long, value_enum, default_value = "perfect")]
+        sensors: aerovdc::sim::Sensors,
+        /// The ESCs of a base-wrench controller: speed-controlled, or the open-loop thrust → PWM
+        /// map that `aerovdc fly` sends.
+        #[arg(long, value_enum, default_value = "speed-loop")]
+        esc: aerovdc::sim::EscMode,
+        /// Shorthand for --sensors noisy.
+        #[arg(long, conflicts_with = "sensors")]
         noise: bool,
         /// Output directory.
         #[arg(long, default_value = "sim-out")]
@@ -141,6 +148,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sim {
             robot,
             flight,
+            sensors,
+            esc,
             noise,
             out,
         } => {
@@ -160,7 +169,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 controller,
                 rotor_dynamics: flight.rotor_form(),
                 config: flight.config.clone(),
-                noise,
+                sensors: if noise {
+                    aerovdc::sim::Sensors::Noisy
+                } else {
+                    sensors
+                },
+                esc,
                 out: out.clone(),
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
             };

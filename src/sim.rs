@@ -18,7 +18,9 @@
 use crate::plot::{self, Figure, Panel, Series};
 use crate::robots::RobotInfo;
 use aerovdc_codegen::Model;
-use aerovdc_runtime::actuation::{Allocator, AllocatorConfig, ThrustLimits};
+use aerovdc_runtime::actuation::{
+    speed_loop_torque, spin_inertias, Allocator, AllocatorConfig, SpeedObserver, ThrustLimits,
+};
 use aerovdc_runtime::control::{Actuation, Command, Controller, Measured};
 use aerovdc_runtime::sim::{
     ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Mission, PidController, PidLoopGains, Plant,
@@ -63,11 +65,43 @@ pub struct SimOptions {
     pub rotor_dynamics: Option<bool>,
     /// A controller configuration instead of `robots/NAME.toml`.
     pub config: Option<PathBuf>,
-    /// Sensors with the noise and latency of Ch. 10 and the velocity estimator, instead of the
-    /// true state.
-    pub noise: bool,
+    /// What the controller is fed.
+    pub sensors: Sensors,
+    /// How the ESCs of a base-wrench controller turn thrusts into rotor speeds.
+    pub esc: EscMode,
     pub out: PathBuf,
     pub progress: bool,
+}
+
+/// The feedback of a simulated flight.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Sensors {
+    /// The true state, every control cycle.
+    #[default]
+    Perfect,
+    /// The sensors of Ch. 10 at their rates (mocap 120 Hz, IMU 340 Hz, 5000-count encoders at
+    /// 200 Hz) without noise or latency, and the velocity estimator: what `fly` gets from
+    /// `aerovdc hil`.
+    Sampled,
+    /// As `sampled`, with the noise and latency of Ch. 10.
+    Noisy,
+}
+
+/// The rotor drive (module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum EscMode {
+    /// The speed loop of `runtime::actuation::speed_loop` on the true rotor speeds (a
+    /// speed-controlled ESC).
+    #[default]
+    SpeedLoop,
+    /// As `aerovdc fly` drives an ESC over MSP, which returns no speed: the same loop on the
+    /// model-based speed estimate advanced with the pulses sent.
+    Observer,
+    /// The open-loop steady-state map (A.12)–(A.13) at the measured battery voltage: the rotors
+    /// follow with their ≈ 75 ms spin-up lag.
+    OpenLoop,
 }
 
 /// Maximum absolute errors over a time window (`summary.json`).
@@ -119,7 +153,8 @@ pub struct Summary {
     pub mission: String,
     pub controller: String,
     pub rotor_dynamics: bool,
-    pub noise: bool,
+    pub sensors: Sensors,
+    pub esc: EscMode,
     pub control_rate_hz: f64,
     pub duration_s: f64,
     /// Simulated time actually flown (less than `duration_s` when the run diverged).
@@ -223,7 +258,7 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
             opts.rotor_dynamics,
         )?),
         ControllerChoice::Pid => {
-            let gains = if opts.noise {
+            let gains = if opts.sensors != Sensors::Perfect {
                 PidLoopGains::for_estimated_feedback(&model)
             } else {
                 PidLoopGains::from_model(&model)
@@ -244,19 +279,23 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
     s0.joints[..model.n_arm()].copy_from_slice(&d0.joints[..model.n_arm()]);
     let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
-    let mut feedback = if opts.noise {
-        Feedback::estimated(
-            SensorConfig::thesis_noisy(),
+    let sensor_cfg = match opts.sensors {
+        Sensors::Perfect => None,
+        Sensors::Sampled => Some(SensorConfig::ideal()),
+        Sensors::Noisy => Some(SensorConfig::thesis_noisy()),
+    };
+    let mut feedback = match sensor_cfg {
+        Some(cfg) => Feedback::estimated(
+            cfg,
             EstimatorConfig::default(),
             model.n_arm(),
             model.n_rotors(),
             &s0,
         )
-        .map_err(|e| anyhow!("sensors: {e}"))?
-    } else {
-        Feedback::Perfect
+        .map_err(|e| anyhow!("sensors: {e}"))?,
+        None => Feedback::Perfect,
     };
-    let mut actuate = actuation(&model, plant_cfg)?;
+    let mut actuate = actuation(&model, plant_cfg, opts.esc, 1.0 / rate)?;
     let closed = ClosedLoop {
         control_rate_hz: rate,
         duration: mission.duration(),
@@ -342,7 +381,8 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
         mission: mission_name.clone(),
         controller: controller_name,
         rotor_dynamics,
-        noise: opts.noise,
+        sensors: opts.sensors,
+        esc: opts.esc,
         control_rate_hz: rate,
         duration_s: closed.duration,
         flown_s: flown,
@@ -361,26 +401,28 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     Ok(summary)
 }
 
-/// Time constant of the rotor speed loop of the ESC for base-wrench controllers (s).
-const SPEED_LOOP_TIME: f64 = 0.01;
-
 /// The actuation stage (module doc): command → plant input.
 fn actuation(
     model: &Model,
     cfg: PlantConfig,
+    esc: EscMode,
+    dt: f64,
 ) -> Result<impl FnMut(&Command, &Measured, f64) -> Result<PlantInput, SimError>> {
     let limits = ThrustLimits::from_model(model)
         .ok_or_else(|| anyhow!("the robot's rotors have no max_speed: no thrust limits"))?;
     let allocator = Allocator::new(model, &AllocatorConfig::new(limits))
         .map_err(|e| anyhow!("allocator: {e}"))?;
     let rotors = model.rotors.clone();
-    let spin_inertia: Vec<f64> = rotors
-        .iter()
-        .map(|r| {
-            let a = r.joint.axis;
-            (a.transpose() * r.body.inertia.inertia_com * a)[(0, 0)]
-        })
-        .collect();
+    let spin_inertia = spin_inertias(model);
+    let mut observer = (esc == EscMode::Observer)
+        .then(|| SpeedObserver::new(model, cfg.motor, cfg.esc))
+        .flatten();
+    if let Some(o) = observer.as_mut() {
+        // The simulated missions start in hover.
+        let hover = model.hover_thrust_per_rotor();
+        let w: Vec<f64> = rotors.iter().map(|r| (hover / r.k_thrust).sqrt()).collect();
+        o.set_speeds(&w);
+    }
     let n = model.n_arm();
     Ok(
         move |cmd: &Command, meas: &Measured, v_batt: f64| -> Result<PlantInput, SimError> {
@@ -392,13 +434,23 @@ fn actuation(
                         .allocate(&cmd.base_wrench)
                         .map_err(|_| SimError::NonFinite("allocation of the base wrench"))?;
                     for (j, r) in rotors.iter().enumerate() {
-                        // A speed-controlled ESC: the speed for the thrust, reached with the
-                        // time constant SPEED_LOOP_TIME on top of the drag torque it needs.
-                        let s = r.direction.sign();
+                        if esc == EscMode::OpenLoop {
+                            pwm[j] = cfg.esc.pwm_for_thrust(
+                                &cfg.motor,
+                                r.k_thrust,
+                                r.k_drag,
+                                a.thrusts()[j],
+                                v_batt,
+                            )?;
+                            continue;
+                        }
+                        // The speed loop, on the true speed or on the estimate.
                         let target = (a.thrusts()[j].max(0.0) / r.k_thrust).sqrt();
-                        let omega = s * meas.velocity[6 + n + j];
-                        let tau = r.k_drag * target * target
-                            + spin_inertia[j] * (target - omega) / SPEED_LOOP_TIME;
+                        let omega = match &observer {
+                            Some(o) => o.speeds()[j],
+                            None => r.direction.sign() * meas.velocity[6 + n + j],
+                        };
+                        let tau = speed_loop_torque(r.k_drag, spin_inertia[j], target, omega);
                         pwm[j] = cfg.esc.pwm_for_torque(&cfg.motor, tau, omega, v_batt)?;
                     }
                 }
@@ -406,7 +458,10 @@ fn actuation(
                     for (j, r) in rotors.iter().enumerate() {
                         // The ESC drives the motor in its spin sense: torque and speed in it.
                         let s = r.direction.sign();
-                        let omega = s * meas.velocity[6 + n + j];
+                        let omega = match &observer {
+                            Some(o) => o.speeds()[j],
+                            None => s * meas.velocity[6 + n + j],
+                        };
                         pwm[j] = cfg.esc.pwm_for_torque(
                             &cfg.motor,
                             s * cmd.rotor_torques[j],
@@ -415,6 +470,9 @@ fn actuation(
                         )?;
                     }
                 }
+            }
+            if let Some(o) = observer.as_mut() {
+                o.advance(&pwm[..m], v_batt, dt);
             }
             Ok(PlantInput::pwm(&pwm[..m], &cmd.joint_torques[..n]))
         },
@@ -802,7 +860,11 @@ pub fn table(s: &Summary) -> String {
             ""
         },
         s.control_rate_hz,
-        if s.noise { " · sensor noise on" } else { "" }
+        match s.sensors {
+            Sensors::Perfect => "",
+            Sensors::Sampled => " · sampled sensors, estimated velocities",
+            Sensors::Noisy => " · sensor noise on",
+        }
     );
     if s.diverged {
         let _ = writeln!(

@@ -189,99 +189,103 @@ fn check_log(dir: &Path, last_state: &str) {
     assert_eq!(rows.last().unwrap()[2], last_state, "state of the last row");
 }
 
-/// Simulation only (`aerovdc sim --robot thesis_octo_arm3 --mission thesis-11.2-I --scenario
-/// pid`, perfect feedback), maximum errors over 0–4 s, measured once: altitude 0.0148 m, yaw
-/// 0.0113 rad, joints 4.7e-5 rad. Over the serial stack the bound is twice that, with a floor
-/// of two encoder counts (2·2π/5000) on the joints, which the links quantise.
-#[test]
-fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
+/// The whole `thesis-11.2-I` maneuver (20 s) flown by `fly` over the serial stack against
+/// `aerovdc hil`, beside the same controller in the simulator fed what `fly` gets from the
+/// emulator, and driving the rotors as `fly` does: the sensors of Ch. 10 at their rates, no
+/// noise, the velocity estimator, and the speed loop on the model-based rotor-speed estimate
+/// (`sim --sensors sampled --esc observer`). Every maximum error of the flight log (on `fly`'s own estimates)
+/// is within 2× of the simulation's (on the true state), with floors for what the links
+/// quantise: two encoder counts (2·2π/5000) on the joints and two 0.1° steps of MSP_ATTITUDE on
+/// the attitude. Returns the two error sets for the caller's report.
+fn tracks_like_the_simulation(scenario: &str, config: Option<&str>) -> (Value, Value) {
+    // The simulation too runs alone: beside a real-time flight it would slow that flight down.
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = tmp("track");
+    let choice = aerovdc::sim::ControllerChoice::parse(scenario).unwrap();
+    let sim = aerovdc::sim::run(
+        aerovdc::robots::robot("thesis_octo_arm3").unwrap(),
+        &aerovdc::sim::SimOptions {
+            robot: "thesis_octo_arm3".into(),
+            mission: Some("thesis-11.2-I".into()),
+            controller: Some(choice),
+            rotor_dynamics: None,
+            config: config.map(Into::into),
+            sensors: aerovdc::sim::Sensors::Sampled,
+            esc: aerovdc::sim::EscMode::Observer,
+            out: tmp(&format!("sim-{scenario}")),
+            progress: false,
+        },
+    )
+    .unwrap();
+    assert!(!sim.diverged, "{:?}", sim.failure);
+    let sim_err = serde_json::to_value(&sim.max_abs_error).unwrap();
+    let dir = tmp(&format!("track-{scenario}"));
     let (hil, ports) = start_hil(&dir, &[]);
-    let fly = start_fly(&dir, &ports, &["--duration", "4"]);
-    let (code, lines) = fly.finish(Duration::from_secs(20));
+    let mut args = vec!["--scenario", scenario];
+    if let Some(c) = config {
+        args.extend_from_slice(&["--config", c]);
+    }
+    let fly = start_fly(&dir, &ports, &args);
+    let (code, lines) = fly.finish(Duration::from_secs(60));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
     assert_eq!(code, Some(0), "fly: {lines:?}");
     let s = summary(&dir);
-    let e = &s["max_abs_error"];
-    let alt = e["altitude_m"].as_f64().unwrap();
-    let yaw = e["yaw_rad"].as_f64().unwrap();
-    let joints: Vec<f64> = e["joints_rad"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    println!("serial stack: altitude {alt:.5} m, yaw {yaw:.5} rad, joints {joints:?}");
-    assert!(alt <= 2.0 * 0.0148, "altitude {alt}");
-    assert!(yaw <= 2.0 * 0.0113, "yaw {yaw}");
-    let floor = 2.0 * std::f64::consts::TAU / 5000.0;
-    assert!(
-        joints.iter().all(|&q| q <= floor.max(2.0 * 4.7e-5)),
-        "{joints:?}"
+    assert_eq!(s["outcome"], "complete", "{s}");
+    assert!(s["flown_s"].as_f64().unwrap() >= 19.9, "{s}");
+    let fly_err = s["max_abs_error"].clone();
+    println!("{scenario}: serial stack {fly_err}\n{scenario}: simulation   {sim_err}");
+    let attitude_floor = 2.0 * 0.1f64.to_radians();
+    let joint_floor = 2.0 * std::f64::consts::TAU / 5000.0;
+    let within = |key: &str, a: f64, b: f64, floor: f64| {
+        assert!(
+            a <= (2.0 * b).max(floor),
+            "{scenario}: {key}: serial stack {a} vs simulation {b}"
+        );
+    };
+    within(
+        "altitude",
+        fly_err["altitude_m"].as_f64().unwrap(),
+        sim_err["altitude_m"].as_f64().unwrap(),
+        0.0,
     );
+    for key in ["roll_rad", "pitch_rad", "yaw_rad"] {
+        within(
+            key,
+            fly_err[key].as_f64().unwrap(),
+            sim_err[key].as_f64().unwrap(),
+            attitude_floor,
+        );
+    }
+    for j in 0..3 {
+        within(
+            &format!("joint {}", j + 1),
+            fly_err["joints_rad"][j].as_f64().unwrap(),
+            sim_err["joints_rad"][j].as_f64().unwrap(),
+            joint_floor,
+        );
+    }
     let h = hil_stats(&hl);
     assert_eq!(h["fc"]["stream"]["rejected"], 0);
-    assert!(h["fc"]["set_motor_applied"].as_u64().unwrap() > 1000);
+    assert!(h["fc"]["set_motor_applied"].as_u64().unwrap() > 6000);
     check_log(&dir, "2");
+    (fly_err, sim_err)
 }
 
-/// VDC Scenario I over the serial stack, with the configuration for estimated feedback
-/// (robots/thesis_octo_arm3_estimated.toml), against the same controller in the simulator with
-/// the sensor chain of Ch. 10 (`sim --noise`, its 0–5 s phase), first 4 s of thesis-11.2-I.
-/// Measured: altitude 3.8–4.0 cm vs 1.8 cm (2.05–2.15×), yaw 0.05–0.06 vs 0.044 rad, joint 1
-/// 0.033–0.039 vs 0.037 rad. Yaw and joints are held to 2×; altitude, which misses 2× here, to
-/// 3× (margin for a loaded machine; see the issue note).
+#[test]
+fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
+    tracks_like_the_simulation("pid", None);
+}
+
+/// VDC Scenario I with the gains for estimated feedback (robots/thesis_octo_arm3_estimated.toml;
+/// with Table 11.3's arm gains the estimated joint velocities destabilise the arm in the
+/// simulation as well, see docs/controllers.md).
 #[test]
 fn vdc_flight_over_the_serial_stack_tracks_like_the_simulation() {
     let config = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/robots/thesis_octo_arm3_estimated.toml"
     );
-    let sim = aerovdc::sim::run(
-        aerovdc::robots::robot("thesis_octo_arm3").unwrap(),
-        &aerovdc::sim::SimOptions {
-            robot: "thesis_octo_arm3".into(),
-            mission: Some("thesis-11.2-I".into()),
-            controller: Some(aerovdc::sim::ControllerChoice::Vdc(
-                aerovdc::runtime::vdc::config::Scenario::I,
-            )),
-            rotor_dynamics: None,
-            config: Some(config.into()),
-            noise: true,
-            out: tmp("vdc-sim"),
-            progress: false,
-        },
-    )
-    .unwrap();
-    assert!(!sim.diverged, "{:?}", sim.failure);
-    let first = &sim.phases[0].max_abs_error;
-    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = tmp("vdc-track");
-    let (hil, ports) = start_hil(&dir, &[]);
-    let fly = start_fly(
-        &dir,
-        &ports,
-        &["--duration", "4", "--scenario", "I", "--config", config],
-    );
-    let (code, lines) = fly.finish(Duration::from_secs(20));
-    hil.signal(libc::SIGTERM);
-    let _ = hil.finish(Duration::from_secs(5));
-    assert_eq!(code, Some(0), "fly: {lines:?}");
-    let s = summary(&dir);
-    let e = &s["max_abs_error"];
-    let alt = e["altitude_m"].as_f64().unwrap();
-    let yaw = e["yaw_rad"].as_f64().unwrap();
-    let q1 = e["joints_rad"][0].as_f64().unwrap();
-    println!(
-        "VDC over serial: altitude {alt:.4} m, yaw {yaw:.4} rad, q1 {q1:.4} rad; simulation \
-         {:.4}, {:.4}, {:.4}",
-        first.altitude_m, first.yaw_rad, first.joints_rad[0]
-    );
-    assert!(alt <= 3.0 * first.altitude_m, "altitude {alt}");
-    assert!(yaw <= 2.0 * first.yaw_rad, "yaw {yaw}");
-    assert!(q1 <= 2.0 * first.joints_rad[0], "q1 {q1}");
+    tracks_like_the_simulation("I", Some(config));
 }
 
 #[test]

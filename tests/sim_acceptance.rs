@@ -17,7 +17,8 @@ fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool
         controller: Some(c),
         rotor_dynamics: rotors,
         config: None,
-        noise: false,
+        sensors: aerovdc::sim::Sensors::Perfect,
+        esc: aerovdc::sim::EscMode::SpeedLoop,
         out: out.clone(),
         progress: false,
     };

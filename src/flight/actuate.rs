@@ -1,18 +1,23 @@
 //! From the controller's command to ESC pulses (thesis §11.2, as `aerovdc sim` does it):
 //!
 //! - a base-wrench controller (VDC Ch. 6–7, PID): the allocator of `runtime::actuation` gives
-//!   the rotor thrusts, the ESC/motor map (A.12)–(A.13) at the measured battery voltage gives
-//!   the pulses (that voltage term is the battery compensation of §11.2.2);
-//! - a rotor-torque controller (VDC Ch. 8): τ_p → pulse by the motor model (A.8)–(A.10) at the
-//!   rotor speed, which is estimated from the last pulse (steady state of the motor model)
-//!   because MSP carries no rotor speed.
+//!   the rotor thrusts, their speeds the targets of the speed loop of
+//!   `runtime::actuation::speed_loop`, and the motor model (A.8)–(A.10) at the measured battery
+//!   voltage the pulses (that voltage term is the battery compensation of §11.2.2);
+//! - a rotor-torque controller (VDC Ch. 8): τ_p → pulse by the motor model (A.8)–(A.10).
+//!
+//! MSP carries no rotor speed, so both use the model-based estimate ([`SpeedObserver`]),
+//! advanced every cycle with the pulses actually sent ([`Actuator::advance`]). The mission
+//! starts airborne, so the estimate starts at the hover speeds. `aerovdc sim --esc observer`
+//! runs this same chain.
 //!
 //! Every pulse is clamped to the ESC range (clamps counted as saturation, with the
 //! allocator's own); a non-finite value anywhere is an error, so it is never sent.
 
 use aerovdc_codegen::Model;
 use aerovdc_runtime::actuation::{
-    Allocator, AllocatorConfig, EscRange, PwmClamp, ThrustLimits, MAX_ROTORS,
+    speed_loop_torque, Allocator, AllocatorConfig, EscRange, PwmClamp, SpeedObserver, ThrustLimits,
+    MAX_ROTORS,
 };
 use aerovdc_runtime::control::{Actuation, Command};
 use aerovdc_runtime::link::msp_messages::MAX_MOTORS;
@@ -38,8 +43,7 @@ pub struct Actuator {
     k_drag: Vec<f64>,
     spin: Vec<f64>,
     hover_thrust: f64,
-    /// The last pulses sent (µs).
-    last_pwm: [f64; MAX_ROTORS],
+    observer: SpeedObserver,
     pub saturation: SaturationCounts,
 }
 
@@ -55,16 +59,26 @@ impl Actuator {
                 model.n_rotors()
             ));
         }
+        let (esc, motor) = (Esc::thesis(), MotorParams::default());
+        let hover_thrust = model.hover_thrust_per_rotor();
+        let mut observer = SpeedObserver::new(model, motor, esc)
+            .ok_or_else(|| anyhow!("{} rotors exceed {MAX_ROTORS}", model.n_rotors()))?;
+        let hover: Vec<f64> = model
+            .rotors
+            .iter()
+            .map(|r| (hover_thrust / r.k_thrust).sqrt())
+            .collect();
+        observer.set_speeds(&hover);
         Ok(Actuator {
             allocator,
-            esc: Esc::thesis(),
-            motor: MotorParams::default(),
+            esc,
+            motor,
             range,
             k_thrust: model.rotors.iter().map(|r| r.k_thrust).collect(),
             k_drag: model.rotors.iter().map(|r| r.k_drag).collect(),
             spin: model.rotors.iter().map(|r| r.direction.sign()).collect(),
-            hover_thrust: model.hover_thrust_per_rotor(),
-            last_pwm: [range.min_us; MAX_ROTORS],
+            hover_thrust,
+            observer,
             saturation: SaturationCounts::default(),
         })
     }
@@ -73,15 +87,23 @@ impl Actuator {
         self.k_thrust.len()
     }
 
-    /// Rotor speeds (rad/s, joint sense) estimated from the last pulses at `v_batt`.
-    pub fn rotor_speeds(&self, v_batt: f64) -> [f64; MAX_ROTORS] {
+    /// Rotor speeds (rad/s, joint sense): the model-based estimate.
+    pub fn rotor_speeds(&self) -> [f64; MAX_ROTORS] {
         let mut w = [0.0; MAX_ROTORS];
-        for (j, w) in w.iter_mut().enumerate().take(self.m()) {
-            let duty = self.esc.duty(self.last_pwm[j]).unwrap_or(0.0);
-            let s = self.motor.steady_speed(duty, v_batt, self.k_drag[j]);
-            *w = if s.is_finite() { self.spin[j] * s } else { 0.0 };
+        for (j, (w, &o)) in w.iter_mut().zip(self.observer.speeds()).enumerate() {
+            *w = self.spin[j] * o;
         }
         w
+    }
+
+    /// Advance the rotor-speed estimate by `dt` with the pulses just sent on a `v_batt` bus.
+    pub fn advance(&mut self, sent_us: &[u16; MAX_MOTORS], v_batt: f64, dt: f64) {
+        let mut p = [0.0; MAX_ROTORS];
+        for (p, &s) in p.iter_mut().zip(sent_us) {
+            *p = f64::from(s);
+        }
+        let m = self.m();
+        self.observer.advance(&p[..m], v_batt, dt);
     }
 
     /// Pulses (µs, whole) for `cmd` at battery voltage `v_batt`, with rotor speeds `speeds`.
@@ -103,13 +125,11 @@ impl Actuator {
                     self.saturation.allocation += 1;
                 }
                 for (j, p) in raw.iter_mut().enumerate().take(m) {
-                    *p = self.esc.pwm_for_thrust(
-                        &self.motor,
-                        self.k_thrust[j],
-                        self.k_drag[j],
-                        a.thrusts()[j],
-                        v_batt,
-                    )?;
+                    let target = (a.thrusts()[j].max(0.0) / self.k_thrust[j]).sqrt();
+                    let omega = self.observer.speeds()[j];
+                    let (spin_inertia, k_q) = self.observer.rotor(j);
+                    let tau = speed_loop_torque(k_q, spin_inertia, target, omega);
+                    *p = self.esc.pwm_for_torque(&self.motor, tau, omega, v_batt)?;
                 }
             }
             Actuation::RotorTorques => {
@@ -145,9 +165,7 @@ impl Actuator {
 
     /// Motor stop on every output.
     pub fn stop(&mut self) -> [u16; MAX_MOTORS] {
-        let stop = self.range.stop();
-        self.last_pwm = [stop.pulse_us; MAX_ROTORS];
-        [stop.pulse_us_u16(); MAX_MOTORS]
+        [self.range.stop().pulse_us_u16(); MAX_MOTORS]
     }
 
     fn finish(&mut self, raw: &[f64]) -> Result<[u16; MAX_MOTORS]> {
@@ -160,7 +178,6 @@ impl Actuator {
         for (j, &p) in raw.iter().enumerate() {
             let c = self.range.clamp(p);
             clamped |= c.clamp != PwmClamp::None;
-            self.last_pwm[j] = c.pulse_us;
             out[j] = c.pulse_us_u16();
         }
         if clamped {

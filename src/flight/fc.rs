@@ -1,8 +1,14 @@
 //! The flight-controller link of the main thread (thesis §10.3.3): MSP over USB serial. Every
 //! cycle the main thread sends MSP_SET_MOTOR with the eight ESC pulses, then requests
-//! MSP_ATTITUDE (108) and MSP_RAW_IMU (102) (and MSP_ANALOG (110), the battery, every
-//! [`ANALOG_EVERY`] cycles); the answers arrive during the cycle and are read at the start of
-//! the next one.
+//! MSP_ATTITUDE (108), MSP_RAW_IMU (102) and MSP_ANALOG (110), the battery; the answers arrive
+//! during the cycle and are read at the start of the next one. The battery is read every cycle
+//! because the rotor-speed estimate of the actuation stage (`flight::actuate`) integrates the
+//! motors at the bus voltage, which sags by volts within tens of milliseconds under load:
+//! polled at 20 Hz instead, the stale voltage biases the estimate and the speed loop pushes the
+//! ESCs into saturation (measured against `aerovdc hil`: errors 2–5× the simulation's, against
+//! 1.2–1.6× when polled every cycle). The replies add 13 bytes per cycle; with MSP_ATTITUDE and
+//! MSP_RAW_IMU that is about 19 kB/s at 340 Hz, which needs the USB virtual serial port of the
+//! flight controller (as in §10.3.3) or a UART at ≥ 230400 baud.
 //!
 //! The flight controller's own fail-safe, cutting the motors 100 ms after the last
 //! MSP_SET_MOTOR (§10.4), is a firmware setting (`docs/flight.md`); this side keeps well inside
@@ -19,8 +25,8 @@ use aerovdc_runtime::rt::clock::now_ns;
 use serde::Serialize;
 use std::io::{Read, Write};
 
-/// Battery requests are sent every this many cycles (20 Hz at 340 Hz).
-pub const ANALOG_EVERY: u64 = 17;
+/// Battery requests are sent every this many cycles (module doc).
+pub const ANALOG_EVERY: u64 = 1;
 
 /// The flight controller's telemetry, with receipt times (ns, CLOCK_MONOTONIC).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -269,8 +269,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
     };
     estimate.mocap(&first_mocap.value);
     estimate.arm(&first_arm.value);
-    let vbat0 = fc.telemetry.vbat.map(|v| v.0).unwrap_or(NOMINAL_VBAT);
-    let speeds0 = actuator.rotor_speeds(vbat0);
+    let speeds0 = actuator.rotor_speeds();
     let measured0 = estimate.measured(&speeds0[..m]);
     let mission = Mission::from_name(&mission_name, &model, measured0.position)
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
@@ -357,7 +356,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
         }
 
         let vbat = tel.vbat.map(|v| v.0).unwrap_or(NOMINAL_VBAT);
-        let speeds = actuator.rotor_speeds(vbat);
+        let speeds = actuator.rotor_speeds();
         let measured = estimate.measured(&speeds[..m]);
         let desired = mission.desired_with_feedback(t.min(mission.duration()), &measured);
         let mut command = Command::zero(controller.actuation());
@@ -432,6 +431,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
                 pwm = actuator.stop();
             }
         }
+        actuator.advance(&pwm, vbat, dt);
         cmd_w.publish(ArmCommand {
             enabled,
             torques: if enabled {

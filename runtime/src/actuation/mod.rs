@@ -7,6 +7,8 @@
 //! - [`mod@rotor_speed`]: thrust ↔ rotor speed, `F = kT·q̇²` (3.28), (A.5).
 //! - [`thrust_pwm`]: the thrust → PWM map (11.1)/(A.13), its inverse, the ESC range and the
 //!   battery-voltage compensation suggested in §11.2.2.
+//! - [`speed_loop`]: a rotor-speed loop for base-wrench controllers and the model-based
+//!   rotor-speed estimate for ESC links that carry no speed.
 //! - [`thrust_fit`]: least-squares identification of (11.1) from thrust/PWM samples and the CSV
 //!   reader behind `aerovdc identify-thrust`.
 //!
@@ -15,6 +17,7 @@
 
 pub mod allocation;
 pub mod rotor_speed;
+pub mod speed_loop;
 pub mod thrust_fit;
 pub mod thrust_pwm;
 
@@ -23,6 +26,7 @@ pub use allocation::{
     Allocation, AllocationError, Allocator, AllocatorConfig, Saturation, ThrustLimits,
 };
 pub use rotor_speed::{rotor_speed, rotor_speeds, rotor_thrust, RotorSpeedError};
+pub use speed_loop::{speed_loop_torque, spin_inertias, SpeedObserver, SPEED_LOOP_TIME};
 pub use thrust_fit::{
     fit_thrust_pwm, identify_from_csv, parse_thrust_csv, read_thrust_csv, residuals, FitError,
     IdentifyError, ThrustIdentification,
