@@ -736,3 +736,54 @@ fn per_cycle_paths_do_not_allocate() {
     });
     assert_eq!(n, 0, "heap allocations in allocate / command");
 }
+
+// ---------------------------------------------------------------- speed loop and observer
+
+/// The observer settles at the motor's own steady state (A.12) and gets there with the rotor's
+/// time constant: the linearised J/(2·kQ·ω + k_m·k_bemf/R_m) (about 75 ms), checked against the
+/// 63 % rise of a small step. The speed loop's torque is the drag torque on target and pulls by
+/// J/T per rad/s off it.
+#[test]
+fn speed_observer_settles_at_the_steady_state_with_the_rotor_time_constant() {
+    use aerovdc_runtime::actuation::{speed_loop_torque, SpeedObserver, SPEED_LOOP_TIME};
+    use aerovdc_runtime::sim::{Esc, MotorParams};
+    let model = octo();
+    let (motor, esc) = (MotorParams::default(), Esc::thesis());
+    let mut obs = SpeedObserver::new(&model, motor, esc).unwrap();
+    let m = model.n_rotors();
+    let v_b = 23.0;
+    let (pulse0, pulse1) = (1600.0, 1620.0);
+    let k_q = model.rotors[0].k_drag;
+    let w0 = motor.steady_speed(esc.duty(pulse0).unwrap(), v_b, k_q);
+    let w1 = motor.steady_speed(esc.duty(pulse1).unwrap(), v_b, k_q);
+    obs.set_speeds(&vec![w0; m]);
+    // Held at pulse0 it stays put.
+    obs.advance(&vec![pulse0; m], v_b, 1.0);
+    assert!(
+        (obs.speeds()[0] - w0).abs() < 1e-6 * w0,
+        "{} vs {w0}",
+        obs.speeds()[0]
+    );
+    // A step to pulse1: 63 % of the way after one time constant.
+    let (j, _) = obs.rotor(0);
+    let tau = j / (2.0 * k_q * w0 + motor.k_m * motor.k_bemf / motor.r_m);
+    assert!((0.03..0.2).contains(&tau), "time constant {tau}");
+    let dt = 1.0 / 340.0;
+    let mut t = 0.0;
+    while t < tau {
+        obs.advance(&vec![pulse1; m], v_b, dt);
+        t += dt;
+    }
+    let frac = (obs.speeds()[0] - w0) / (w1 - w0);
+    assert!((frac - 0.632).abs() < 0.03, "fraction after τ: {frac}");
+    obs.advance(&vec![pulse1; m], v_b, 2.0);
+    assert!((obs.speeds()[0] - w1).abs() < 1e-6 * w1);
+    // Every rotor alike; a bad pulse or voltage is no drive, never NaN.
+    assert!(obs.speeds().iter().all(|&w| (w - w1).abs() < 1e-6 * w1));
+    obs.advance(&vec![f64::NAN; m], f64::NAN, 0.1);
+    assert!(obs.speeds().iter().all(|w| w.is_finite() && *w < w1));
+    // The speed loop.
+    assert!((speed_loop_torque(k_q, j, w1, w1) - k_q * w1 * w1).abs() < 1e-15);
+    let pull = speed_loop_torque(k_q, j, w1, w1 - 1.0) - speed_loop_torque(k_q, j, w1, w1);
+    assert!((pull - j / SPEED_LOOP_TIME).abs() < 1e-12);
+}

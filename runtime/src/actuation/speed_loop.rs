@@ -109,8 +109,8 @@ impl SpeedObserver {
         } else {
             0.0
         };
-        for i in 0..self.m.min(pulses_us.len()) {
-            let duty = self.esc.duty(pulses_us[i]).unwrap_or(0.0);
+        for (i, &pulse) in pulses_us.iter().enumerate().take(self.m) {
+            let duty = self.esc.duty(pulse).unwrap_or(0.0);
             let (j, k_q) = (self.spin_inertia[i], self.k_q[i]);
             if j <= 0.0 {
                 // A massless rotor is always at its steady speed.
