@@ -421,3 +421,31 @@ fn the_log_is_complete_after_sigterm_and_sigint() {
         check_log(&dir, "2");
     }
 }
+
+/// The OptiTrack NatNet 3.0 stream (`hil --natnet`, `fly --mocap natnet`) instead of AVP1: every
+/// frame of data decodes and the flight completes, tracking as closely as over AVP1.
+#[test]
+fn fly_flies_on_the_natnet_stream() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("natnet");
+    let (hil, ports) = start_hil(&dir, &["--natnet"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "3", "--mocap", "natnet"]);
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    hil.signal(libc::SIGTERM);
+    let _ = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(0), "fly: {lines:?}");
+    let s = summary(&dir);
+    assert_eq!(s["outcome"], "complete", "{s}");
+    let mocap = &s["mocap"];
+    println!("NatNet: {mocap}");
+    // 120 Hz for 3 s after the start-up wait.
+    assert!(mocap["poses"].as_u64().unwrap() >= 330, "{mocap}");
+    assert_eq!(mocap["rejected"], 0, "{mocap}");
+    assert_eq!(mocap["invalid"], 0, "{mocap}");
+    // About twice the altitude error the simulation predicts for the whole PID maneuver (1.23 cm).
+    assert!(
+        s["max_abs_error"]["altitude_m"].as_f64().unwrap() < 0.025,
+        "{s}"
+    );
+    check_log(&dir, "2");
+}

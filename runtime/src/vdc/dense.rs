@@ -20,6 +20,25 @@ pub fn mul(a: &[f64], b: &[f64], out: &mut [f64], m: usize, k: usize, n: usize) 
     }
 }
 
+/// `x·y` of two equally long slices, summed in order.
+#[inline(always)]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// The Gram matrix `out (m×m) = a·aᵀ` of a (m×k), both triangles: half the work of
+/// [`mul_bt`] for a symmetric product.
+pub fn gram(a: &[f64], out: &mut [f64], m: usize, k: usize) {
+    for i in 0..m {
+        let ri = &a[i * k..(i + 1) * k];
+        for j in 0..=i {
+            let x = dot(ri, &a[j * k..(j + 1) * k]);
+            out[i * m + j] = x;
+            out[j * m + i] = x;
+        }
+    }
+}
+
 /// `out (m×n) = a (m×k) · bᵀ` with b (n×k).
 pub fn mul_bt(a: &[f64], b: &[f64], out: &mut [f64], m: usize, k: usize, n: usize) {
     for i in 0..m {
@@ -45,7 +64,7 @@ pub fn mul_vec(a: &[f64], x: &[f64], out: &mut [f64], m: usize, n: usize) {
 }
 
 /// In-place Cholesky `S = L·Lᵀ` of the n×n (n ≤ 16) symmetric positive definite `s`, both
-/// triangles given (the lower one and the diagonal are overwritten with L).
+/// triangles given (overwritten with the factor, in the form of [`cholesky`]).
 /// If a pivot falls below `tol·max|diag|`, `damping·max|diag|` is added to the diagonal of the
 /// original matrix and the factorisation repeated (once); the return value is the λ² used (0 when
 /// undamped), or `None` when S is not finite or still not factorisable.
@@ -54,7 +73,8 @@ pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Optio
     if !scale.is_finite() || scale == 0.0 {
         return None;
     }
-    // `factor` overwrites the lower triangle and the diagonal only: S is restored from its upper
+    // A failed `factor` has overwritten the lower triangle and the diagonal only (it mirrors L
+    // into the upper triangle once it succeeds): S is restored from its upper
     // triangle and the saved diagonal.
     let mut diag = [0.0; 16];
     for i in 0..n {
@@ -73,49 +93,53 @@ pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Optio
     factor(s, n, 0.0).then_some(lambda2)
 }
 
-/// In-place Cholesky of the n×n symmetric `s` (lower triangle and diagonal read and
-/// overwritten with L); false when a pivot is not above `min_pivot` or not finite.
+/// In-place Cholesky `S = L·Lᵀ` of the n×n symmetric `s` (lower triangle and diagonal read);
+/// on success `s` holds the factor in the form [`cholesky_solve`] reads: L below the diagonal,
+/// Lᵀ above it, 1/L_ii on it. False when a pivot is not above `min_pivot` or not finite.
 pub fn cholesky(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
     factor(s, n, min_pivot)
 }
 
 fn factor(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
     for j in 0..n {
-        let mut d = s[j * n + j];
-        for k in 0..j {
-            d -= s[j * n + k] * s[j * n + k];
-        }
+        let (top, rest) = s.split_at_mut((j + 1) * n);
+        let row_j = &mut top[j * n..];
+        let d = row_j[j] - dot(&row_j[..j], &row_j[..j]);
         if d.is_nan() || d <= min_pivot || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
-        s[j * n + j] = d;
+        row_j[j] = d;
+        let lj = &row_j[..j];
         for i in j + 1..n {
-            let mut x = s[i * n + j];
-            for k in 0..j {
-                x -= s[i * n + k] * s[j * n + k];
-            }
-            s[i * n + j] = x / d;
+            let row_i = &mut rest[(i - j - 1) * n..(i - j) * n];
+            row_i[j] = (row_i[j] - dot(&row_i[..j], lj)) / d;
         }
+    }
+    // Lᵀ into the upper triangle, so that the back substitution reads rows, and 1/L_ii on the
+    // diagonal, so that it multiplies (a chain of divisions is the slow part at these sizes).
+    for i in 0..n {
+        for j in 0..i {
+            s[j * n + i] = s[i * n + j];
+        }
+        s[i * n + i] = 1.0 / s[i * n + i];
     }
     true
 }
 
-/// Solve `L·Lᵀ·x = b` in place for one right-hand side, L from [`cholesky_damped`].
+/// Solve `L·Lᵀ·x = b` in place for one right-hand side, with the factor from [`cholesky`] or
+/// [`cholesky_damped`] (L below the diagonal, Lᵀ above it, 1/L_ii on it).
 pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    let b = &mut b[..n];
     for i in 0..n {
-        let mut x = b[i];
-        for k in 0..i {
-            x -= l[i * n + k] * b[k];
-        }
-        b[i] = x / l[i * n + i];
+        let row = &l[i * n..(i + 1) * n];
+        let (done, rest) = b.split_at_mut(i);
+        rest[0] = (rest[0] - dot(&row[..i], done)) * row[i];
     }
     for i in (0..n).rev() {
-        let mut x = b[i];
-        for k in i + 1..n {
-            x -= l[k * n + i] * b[k];
-        }
-        b[i] = x / l[i * n + i];
+        let row = &l[i * n..(i + 1) * n];
+        let (head, done) = b.split_at_mut(i + 1);
+        head[i] = (head[i] - dot(&row[i + 1..], done)) * row[i];
     }
 }
 

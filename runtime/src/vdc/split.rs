@@ -29,7 +29,7 @@ pub const SR_EPS: f64 = 1e-6;
 /// The damping μ² at an exactly singular S, as a fraction of its scale.
 pub const SR_MU2: f64 = 1e-6;
 /// Inverse-iteration steps per cycle (warm-started, the eigenvalue is isolated when it matters).
-const INVERSE_ITERATIONS: usize = 2;
+const INVERSE_ITERATIONS: usize = 1;
 
 /// What the split carries from one cycle to the next: the eigenvector estimate of λ_min(S).
 #[derive(Clone, Copy, Debug)]
@@ -103,29 +103,31 @@ impl Split {
             }
         };
 
-        // S = L_v·L_vᵀ, its scale and its Cholesky factor (a hair of damping only when S is
-        // singular to rounding: then the eigenvalue estimate below is ≈ 0 and μ² takes over).
-        let mut s = [0.0; MAX_ROWS * MAX_ROWS];
-        dense::mul_bt(&lv, &lv, &mut s, nr, ni, nr);
-        let scale = (0..nr).map(|i| s[i * nr + i]).fold(0.0, f64::max);
-        if !scale.is_finite() || scale <= 0.0 || s[..nr * nr].iter().any(|x| !x.is_finite()) {
+        // S = L_v·L_vᵀ, its scale and its Cholesky factor, in place in `a` (a hair of damping
+        // only when S is singular to rounding: then the eigenvalue estimate below is ≈ 0 and μ²
+        // takes over). S is formed again only in the rare damped case, so nothing is copied.
+        let mut a = [0.0; MAX_ROWS * MAX_ROWS];
+        let factor_with = |a: &mut [f64; MAX_ROWS * MAX_ROWS], mu2: f64, scale: f64| {
+            dense::gram(&lv, a, nr, ni);
+            for i in 0..nr {
+                a[i * nr + i] += mu2;
+            }
+            dense::cholesky(a, nr, 1e-14 * scale)
+        };
+        dense::gram(&lv, &mut a, nr, ni);
+        let scale = (0..nr).map(|i| a[i * nr + i]).fold(0.0, f64::max);
+        if !scale.is_finite() || scale <= 0.0 || a[..nr * nr].iter().any(|x| !x.is_finite()) {
             return Err(ControlError::Singular("L_v·L_vᵀ is zero or not finite"));
         }
-        let factor = |mu2: f64| {
-            let mut f = s;
-            for i in 0..nr {
-                f[i * nr + i] += mu2;
-            }
-            dense::cholesky(&mut f, nr, 1e-14 * scale).then_some(f)
-        };
-        let f0 = factor(0.0)
-            .or_else(|| factor(1e-12 * scale))
-            .ok_or(ControlError::Singular("L_v·L_vᵀ is not factorisable"))?;
+        if !dense::cholesky(&mut a, nr, 1e-14 * scale) && !factor_with(&mut a, 1e-12 * scale, scale)
+        {
+            return Err(ControlError::Singular("L_v·L_vᵀ is not factorisable"));
+        }
 
         // λ_min(S) and u by inverse iteration, λ = uᵀ·S·u.
         let mut u = state.u;
         for _ in 0..INVERSE_ITERATIONS {
-            dense::cholesky_solve(&f0, nr, &mut u[..nr]);
+            dense::cholesky_solve(&a, nr, &mut u[..nr]);
             normalise(&mut u[..nr]);
         }
         if u[..nr].iter().any(|x| !x.is_finite()) {
@@ -146,13 +148,11 @@ impl Split {
         } else {
             (0.0, 0.0)
         };
-        let a = if mu2 > 0.0 {
-            factor(mu2).ok_or(ControlError::Singular(
+        if mu2 > 0.0 && !factor_with(&mut a, mu2, scale) {
+            return Err(ControlError::Singular(
                 "L_v·L_vᵀ + μ²·I is not factorisable",
-            ))?
-        } else {
-            f0
-        };
+            ));
+        }
 
         // e = y − L_u·𝒱_u, c = ẏ − L̇_u·𝒱_u.
         let mut e = [0.0; MAX_ROWS];
