@@ -398,6 +398,10 @@ struct FlyArgs {
     /// E-stop as soon as this file exists.
     #[arg(long)]
     estop_file: Option<PathBuf>,
+    /// E-stop on any line on standard input (the Enter key); always on when stdin is a
+    /// terminal.
+    #[arg(long)]
+    estop_stdin: bool,
     /// MSP_RAW_IMU gyro scale (LSB per °/s).
     #[arg(long, default_value_t = 16.4)]
     gyro_lsb_per_dps: f64,
@@ -518,6 +522,7 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         out: a.out,
         realtime: a.realtime,
         estop_file: a.estop_file,
+        estop_stdin: a.estop_stdin || std::io::IsTerminal::is_terminal(&std::io::stdin()),
         gyro_lsb_per_dps: a.gyro_lsb_per_dps,
         encoder_counts_per_rev: a.encoder_counts,
     };

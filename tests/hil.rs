@@ -4,7 +4,7 @@
 //! or a signal. The runs are serialised (one real-time pair at a time on a small machine).
 
 use serde_json::Value;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{channel, Receiver};
@@ -25,6 +25,7 @@ impl Proc {
     fn spawn(args: &[&str]) -> Proc {
         let mut child = Command::new(BIN)
             .args(args)
+            .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
@@ -415,6 +416,49 @@ fn the_log_is_complete_after_sigterm_and_sigint() {
         let (code, lines) = fly.finish(Duration::from_secs(10));
         hil.signal(libc::SIGTERM);
         let _ = hil.finish(Duration::from_secs(5));
+        assert_eq!(code, Some(2), "{lines:?}");
+        let s = summary(&dir);
+        assert_eq!(s["failsafe"]["trigger"], "e_stop");
+        check_log(&dir, "2");
+    }
+}
+
+/// The E-stop inputs besides the signals: a line on standard input (the Enter key) and
+/// `--estop-file` appearing. Each stops the motors at once (MotorStop), exits 2 and leaves a
+/// complete log.
+#[test]
+fn the_estop_key_and_the_estop_file_stop_the_motors() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for how in ["stdin", "file"] {
+        let dir = tmp(&format!("estop-{how}"));
+        let file = dir.join("ESTOP");
+        let (hil, ports) = start_hil(&dir, &[]);
+        let mut fly = start_fly(
+            &dir,
+            &ports,
+            &[
+                "--duration",
+                "20",
+                "--estop-stdin",
+                "--estop-file",
+                file.to_str().unwrap(),
+            ],
+        );
+        fly.wait_for("ARMED", Duration::from_secs(20));
+        std::thread::sleep(Duration::from_millis(500));
+        if how == "stdin" {
+            let stdin = fly.child.stdin.as_mut().expect("piped stdin");
+            stdin.write_all(b"\n").unwrap();
+            stdin.flush().unwrap();
+        } else {
+            std::fs::write(&file, b"").unwrap();
+        }
+        let line = fly.wait_for("FAILSAFE", Duration::from_secs(5));
+        let (code, lines) = fly.finish(Duration::from_secs(10));
+        hil.signal(libc::SIGTERM);
+        let _ = hil.finish(Duration::from_secs(5));
+        assert!(line.contains("trigger=e_stop"), "{line}");
+        assert!(line.contains("MotorStop"), "{line}");
         assert_eq!(code, Some(2), "{lines:?}");
         let s = summary(&dir);
         assert_eq!(s["failsafe"]["trigger"], "e_stop");

@@ -70,6 +70,8 @@ pub struct FlyOptions {
     pub out: PathBuf,
     pub realtime: bool,
     pub estop_file: Option<PathBuf>,
+    /// E-stop on a line on standard input (also when stdin is a terminal).
+    pub estop_stdin: bool,
     pub gyro_lsb_per_dps: f64,
     pub encoder_counts_per_rev: f64,
 }
@@ -190,6 +192,9 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
     let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
         .map_err(|e| anyhow!("encoder: {e}"))?;
     signals::install().context("installing the SIGINT/SIGTERM handler")?;
+    if opts.estop_stdin {
+        signals::watch_stdin();
+    }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
 
@@ -353,6 +358,9 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
             if cycle.is_multiple_of(17) && f.exists() {
                 triggers.push((Trigger::EStop, format!("file {}", f.display())));
             }
+        }
+        if signals::stdin_requested() {
+            triggers.push((Trigger::EStop, "line on standard input".into()));
         }
 
         let vbat = tel.vbat.map(|v| v.0).unwrap_or(NOMINAL_VBAT);

@@ -1,7 +1,8 @@
 //! The E-stop of the ground PC (thesis §10.4: "an emergency stop (E-stop) button is also
 //! mounted beside the ground PC"): SIGINT and SIGTERM set a flag that the main loop reads once
 //! per cycle; it then stops the motors and finishes the log. An optional file path is a
-//! second E-stop (`touch FILE`).
+//! second E-stop (`touch FILE`), and a line on standard input (the Enter key) a third
+//! ([`watch_stdin`]; end of input is not a stop, so `< /dev/null` flies).
 //!
 //! The handler only stores to an `AtomicBool` (async-signal-safe); installed with `sigaction`.
 
@@ -9,6 +10,22 @@ use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
+static STDIN: AtomicBool = AtomicBool::new(false);
+
+/// Reads standard input on a thread of its own: the first line requests the E-stop.
+pub fn watch_stdin() {
+    std::thread::spawn(|| {
+        let mut line = String::new();
+        if matches!(std::io::stdin().read_line(&mut line), Ok(n) if n > 0) {
+            STDIN.store(true, Ordering::SeqCst);
+        }
+    });
+}
+
+/// A line arrived on standard input ([`watch_stdin`]).
+pub fn stdin_requested() -> bool {
+    STDIN.load(Ordering::SeqCst)
+}
 
 extern "C" fn on_signal(signal: libc::c_int) {
     SIGNAL.store(signal, Ordering::SeqCst);
