@@ -63,12 +63,20 @@ pub const KERNELS: &[&str] = &[
     "required_motion_rotors",
     "regressor_products",
     "regressor_products_rotors",
+    "regressor_products_loop",
+    "regressor_products_rotors_loop",
     "required_wrench",
     "required_wrench_rotors",
     "constraint_matrices",
     "constraint_matrices_full",
     "constraint_matrices_rotors",
 ];
+
+/// The kernel a loop-form kernel is the rolled version of (`NAME_loop` → `NAME`, same inputs and
+/// outputs); every other name is its own.
+pub fn canonical(kernel: &str) -> &str {
+    kernel.strip_suffix("_loop").unwrap_or(kernel)
+}
 
 /// Sizes of a model, named as in the generated headers.
 #[derive(Clone, Copy)]
@@ -104,6 +112,7 @@ impl Sizes {
 /// The input and output array lengths the twin of `kernel` expects for `model` (the generated
 /// `SIGNATURES` entry, computed independently), or `None` for an unknown kernel.
 pub fn signature(model: &Model, kernel: &str) -> Option<(Vec<usize>, Vec<usize>)> {
+    let kernel = canonical(kernel);
     let Sizes {
         nj,
         nd,
@@ -240,6 +249,7 @@ fn chain_of(kernel: &str) -> Chain {
 
 /// Computes `kernel`'s outputs (flattened, in argument order) from its inputs with the reference.
 fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
+    let kernel = canonical(kernel);
     let sz = Sizes::of(model);
     let n = model.n_arm();
     let object = reference::object_index(model);
@@ -595,6 +605,7 @@ impl Situation {
 /// # Panics
 /// For a kernel not in [`KERNELS`].
 pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec<f64>> {
+    let kernel = canonical(kernel);
     let s = situation(model, rng);
     let nl = 6 + model.n_arm();
     let euler = s.euler.as_slice().to_vec();
@@ -682,6 +693,7 @@ pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec
 /// # Panics
 /// If `inputs` do not match [`signature`].
 pub fn error_scales(model: &Model, kernel: &str, inputs: &[&[f64]]) -> Vec<Vec<f64>> {
+    let kernel = canonical(kernel);
     let (ins, outs) = signature(model, kernel).expect("known kernel");
     assert_eq!(inputs.len(), ins.len(), "{kernel}: input count");
     let mut scales: Vec<Vec<f64>> = outs.iter().map(|&l| vec![1.0; l]).collect();

@@ -63,21 +63,40 @@ fn generated_code_matches_the_dag() {
     for name in robots::ALL {
         let m = load_model(Path::new(env!("CARGO_MANIFEST_DIR")).join(urdf(name))).unwrap();
         for k in build_kernels(&m) {
+            // A loop-form kernel's DAG is one slot: slot r reads its inputs at offset r·len and
+            // writes its outputs at r·len of each array.
+            let r = k.repeat;
             for _ in 0..5 {
                 let inputs: Vec<Vec<f64>> = k
                     .inputs
                     .iter()
-                    .map(|i| (0..i.len).map(|_| rng.random_range(-2.0..2.0)).collect())
+                    .map(|i| {
+                        (0..i.len * r)
+                            .map(|_| rng.random_range(-2.0..2.0))
+                            .collect()
+                    })
                     .collect();
-                let value = |v: &Var| {
-                    let i = k.inputs.iter().position(|i| i.name == v.group).unwrap();
-                    inputs[i][v.index]
-                };
-                let want = k.with_graph(|| eval(&k.all_outputs(), &value));
+                let per_slot: Vec<Vec<f64>> = (0..r)
+                    .map(|slot| {
+                        let value = |v: &Var| {
+                            let i = k.inputs.iter().position(|i| i.name == v.group).unwrap();
+                            inputs[i][slot * k.inputs[i].len + v.index]
+                        };
+                        k.with_graph(|| eval(&k.all_outputs(), &value))
+                    })
+                    .collect();
+                let mut want = Vec::new();
+                let mut start = 0;
+                for o in &k.outputs {
+                    for slot in &per_slot {
+                        want.extend_from_slice(&slot[start..start + o.exprs.len()]);
+                    }
+                    start += o.exprs.len();
+                }
                 let mut outputs: Vec<Vec<f64>> = k
                     .outputs
                     .iter()
-                    .map(|o| vec![f64::NAN; o.exprs.len()])
+                    .map(|o| vec![f64::NAN; o.exprs.len() * r])
                     .collect();
                 let ins: Vec<&[f64]> = inputs.iter().map(Vec::as_slice).collect();
                 let mut outs: Vec<&mut [f64]> = outputs.iter_mut().map(Vec::as_mut_slice).collect();

@@ -3,6 +3,12 @@
 //! Generated signature: `pub fn NAME(in_1: &[f64; N1], …, out_1: &mut [f64; M1], …)`. Input
 //! variables are the DAG's `Var { group, index }` nodes and are read as `group[index]`; each
 //! output group is written element by element.
+//!
+//! A *loop-form* kernel ([`Kernel::repeated`]) describes one slot of `repeat` identical ones:
+//! its DAG, inputs and outputs are those of slot 0, emitted once as `NAME_slot`, and `NAME`
+//! takes `repeat` slots back to back in every array and loops over them. This is the rolled
+//! alternative to unrolling every body (`regressor_products` against
+//! `regressor_products_loop`).
 
 use crate::sym::{Expr, Snapshot};
 
@@ -35,6 +41,8 @@ pub struct Kernel {
     pub outputs: Vec<Output>,
     /// The DAG the outputs live in (set by [`Kernel::build`]).
     pub graph: Option<Snapshot>,
+    /// Slots the emitted function loops over (1: straight-line; module doc).
+    pub repeat: usize,
 }
 
 impl Kernel {
@@ -45,7 +53,14 @@ impl Kernel {
             inputs: Vec::new(),
             outputs: Vec::new(),
             graph: None,
+            repeat: 1,
         }
+    }
+
+    /// The loop form over `repeat` slots of what this kernel computes for one (module doc).
+    pub fn repeated(mut self, repeat: usize) -> Self {
+        self.repeat = repeat.max(1);
+        self
     }
 
     /// Builds a kernel in a fresh DAG and keeps a snapshot of it.

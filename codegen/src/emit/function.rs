@@ -230,23 +230,28 @@ pub fn uses_sign(kernel: &Kernel) -> bool {
 
 /// The doc comment of a kernel's function: its doc, arguments and cost.
 pub fn doc_text(kernel: &Kernel) -> String {
+    let r = kernel.repeat;
     let mut s = kernel.doc.trim_end().to_string();
     s.push_str("\n\n# Arguments\n\n");
     for i in &kernel.inputs {
-        s.push_str(&format!("- `{}` ({}): {}\n", i.name, i.len, i.doc));
+        s.push_str(&format!("- `{}` ({}): {}\n", i.name, i.len * r, i.doc));
     }
     for o in &kernel.outputs {
         s.push_str(&format!(
             "- `{}` ({}, written): {}\n",
             o.name,
-            o.exprs.len(),
+            o.exprs.len() * r,
             o.doc
         ));
     }
-    s.push_str(&format!(
-        "\n# Cost\n\n{}\n",
-        op_counts(&kernel.all_outputs())
-    ));
+    let counts = op_counts(&kernel.all_outputs());
+    if r > 1 {
+        s.push_str(&format!(
+            "\n# Cost\n\n{r} slots of: {counts}\n\nLoop form: one slot's code, run {r} times.\n"
+        ));
+    } else {
+        s.push_str(&format!("\n# Cost\n\n{counts}\n"));
+    }
     s
 }
 
@@ -328,11 +333,54 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     } else {
         quote!(#[allow(clippy::all, non_snake_case)])
     };
+    if kernel.repeat == 1 {
+        return quote! {
+            #doc
+            #allow
+            pub fn #fname(#(#args),*) {
+                #body
+            }
+        };
+    }
+    // Loop form: the slot function once, and the loop over the slots' chunks.
+    let slot = format_ident!("{}_slot", kernel.name);
+    let repeat = Literal::usize_unsuffixed(kernel.repeat);
+    let mut full_args = Vec::new();
+    let mut chunks = TokenStream::new();
+    let mut call_args = Vec::new();
+    for i in &kernel.inputs {
+        let (n, len) = (
+            format_ident!("{}", i.name),
+            Literal::usize_unsuffixed(i.len),
+        );
+        let full = Literal::usize_unsuffixed(i.len * kernel.repeat);
+        full_args.push(quote!(#n: &[f64; #full]));
+        chunks.extend(quote!(let (#n, _) = #n.as_chunks::<#len>();));
+        call_args.push(quote!(&#n[k]));
+    }
+    for o in &kernel.outputs {
+        let n = format_ident!("{}", o.name);
+        let len = Literal::usize_unsuffixed(o.exprs.len());
+        let full = Literal::usize_unsuffixed(o.exprs.len() * kernel.repeat);
+        full_args.push(quote!(#n: &mut [f64; #full]));
+        chunks.extend(quote!(let (#n, _) = #n.as_chunks_mut::<#len>();));
+        call_args.push(quote!(&mut #n[k]));
+    }
     quote! {
-        #doc
+        /// One slot of the loop below.
         #allow
-        pub fn #fname(#(#args),*) {
+        #[inline(always)]
+        fn #slot(#(#args),*) {
             #body
+        }
+
+        #doc
+        #[allow(clippy::all, non_snake_case)]
+        pub fn #fname(#(#full_args),*) {
+            #chunks
+            for k in 0..#repeat {
+                #slot(#(#call_args),*);
+            }
         }
     }
 }

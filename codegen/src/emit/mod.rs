@@ -182,7 +182,7 @@ fn emit_in_graph(kernel: &Kernel, sections: &mut Sections) -> Result<Emitted, Em
         check_in_graph(kernel)?;
         Ok(Emitted {
             tokens: kernel_tokens(kernel, sections),
-            counts: op_counts(&kernel.all_outputs()),
+            counts: op_counts(&kernel.all_outputs()) * kernel.repeat,
             uses_sign: uses_sign(kernel),
         })
     })
@@ -241,11 +241,14 @@ fn dispatcher(kernels: &[Kernel]) -> TokenStream {
     });
     let signatures = kernels.iter().map(|k| {
         let name = &k.name;
-        let ins = k.inputs.iter().map(|i| Literal::usize_unsuffixed(i.len));
+        let ins = k
+            .inputs
+            .iter()
+            .map(|i| Literal::usize_unsuffixed(i.len * k.repeat));
         let outs = k
             .outputs
             .iter()
-            .map(|o| Literal::usize_unsuffixed(o.exprs.len()));
+            .map(|o| Literal::usize_unsuffixed(o.exprs.len() * k.repeat));
         quote! { (#name, &[#(#ins),*], &[#(#outs),*]), }
     });
     quote! {
@@ -356,7 +359,7 @@ pub fn emit_kernel_source(kernel: &Kernel) -> Result<String, EmitError> {
 
 /// The operation counts of a kernel's emitted code.
 pub fn kernel_counts(kernel: &Kernel) -> OpCounts {
-    kernel.with_graph(|| op_counts(&kernel.all_outputs()))
+    kernel.with_graph(|| op_counts(&kernel.all_outputs())) * kernel.repeat
 }
 
 /// The header comment block of a robot file.
@@ -386,7 +389,11 @@ fn header(model: &Model, kernels: &[(&Kernel, OpCounts)]) -> String {
     for &(k, counts) in kernels {
         total += counts;
         let _ = writeln!(h, "//");
-        let _ = writeln!(h, "// - {}", k.name);
+        if k.repeat > 1 {
+            let _ = writeln!(h, "// - {} (loop form: {} slots)", k.name, k.repeat);
+        } else {
+            let _ = writeln!(h, "// - {}", k.name);
+        }
         for line in function::wrap(&counts.to_string(), 92) {
             let _ = writeln!(h, "//     {line}");
         }

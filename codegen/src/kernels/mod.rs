@@ -31,6 +31,8 @@ pub fn build_kernels(model: &Model) -> Vec<Kernel> {
         vdc::rotor_motion_kernel,
         regressor::kernel,
         regressor::rotor_kernel,
+        regressor::loop_form,
+        regressor::rotor_loop_form,
         vdc::kernel,
         vdc::rotor_kernel,
         constraints::kernel,

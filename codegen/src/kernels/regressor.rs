@@ -171,12 +171,16 @@ fn products_kernel(
     range: std::ops::Range<usize>,
     name: &str,
     doc: &str,
+    slot_label: Option<&str>,
 ) -> Kernel {
     let count = range.len();
     let mut y_theta = Vec::with_capacity(6 * count);
     let mut yt_s = Vec::with_capacity(N_THETA * count);
     for (slot, k) in range.enumerate() {
-        section(chain[k].label("regressor (3.22), (4.1), (4.3)"));
+        section(match slot_label {
+            Some(l) => l.to_string(),
+            None => chain[k].label("regressor (3.22), (4.1), (4.3)"),
+        });
         let twist = spatial_input(names::TWISTS, slot);
         let required = spatial_input(names::REQUIRED_TWISTS, slot);
         let rate_with_gravity = spatial_input(names::REQUIRED_RATES, slot);
@@ -219,6 +223,39 @@ fn products_kernel(
         )
 }
 
+/// The loop form of the products over `count` slots: one body's code, `NAME_slot`, looped
+/// (`Kernel::repeated`). Y·θ̂ and Yᵀ·s read only per-body inputs (gravity arrives with the
+/// rates), so every body is the same code.
+fn loop_kernel(chain: &[ChainBody], count: usize, name: &str, doc: &str) -> Kernel {
+    let label = "One body of the loop (regressor (3.22), (4.1), (4.3))";
+    let mut k = products_kernel(chain, 0..1, name, doc, Some(label)).repeated(count);
+    k.doc = format!("{doc} Loop form of `{}`.", name.trim_end_matches("_loop"));
+    k
+}
+
+/// `regressor_products_loop`: [`kernel`] in loop form.
+pub fn loop_form(model: &Model) -> Kernel {
+    let chain = bodies(model, false);
+    loop_kernel(
+        &chain,
+        chain.len(),
+        "regressor_products_loop",
+        "Per-body regressor products of the chain B0, B1..Bn, B(n+1), as `regressor_products`.",
+    )
+}
+
+/// `regressor_products_rotors_loop`: [`rotor_kernel`] in loop form.
+pub fn rotor_loop_form(model: &Model) -> Kernel {
+    let all = bodies(model, true);
+    let first = model.n_arm() + 2;
+    loop_kernel(
+        &all[first..],
+        all.len() - first,
+        "regressor_products_rotors_loop",
+        "Per-body regressor products of the rotors P1..Pm, as `regressor_products_rotors`.",
+    )
+}
+
 /// `regressor_products`: the chain bodies B0, B1..Bn, B(n+1) (slots 0..n+2). Y does not depend
 /// on the inertia, so the same kernel serves the lumped base of chapters 6–7 and the bare base of
 /// chapter 8: only θ̂_B0 differs.
@@ -232,6 +269,7 @@ pub fn kernel(model: &Model) -> Kernel {
         "Per-body regressor products of the chain B0, B1..Bn, B(n+1): Y_α·θ̂_α of (4.1), (4.2), \
          (6.15)-(6.16) and Y_αᵀ·(V_α^(r) − V_α) of (4.3), (6.17); Y_α of (3.22) by symbolic \
          differentiation; gravity arrives with the required rates.",
+        None,
     )
 }
 
@@ -247,5 +285,6 @@ pub fn rotor_kernel(model: &Model) -> Kernel {
         "Per-body regressor products of the rotors P1..Pm (chapter 8, (8.2)-(8.5)): Y_α·θ̂_α of \
          (4.1), (4.2) and Y_αᵀ·(V_α^(r) − V_α) of (4.3); Y_α of (3.22) by symbolic \
          differentiation; gravity arrives with the required rates.",
+        None,
     )
 }

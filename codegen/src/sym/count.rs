@@ -34,6 +34,24 @@ impl OpCounts {
     }
 }
 
+impl std::ops::Mul<usize> for OpCounts {
+    type Output = OpCounts;
+    /// The counts of `n` copies.
+    fn mul(self, n: usize) -> OpCounts {
+        OpCounts {
+            add: self.add * n,
+            mul: self.mul * n,
+            div: self.div * n,
+            neg: self.neg * n,
+            sin: self.sin * n,
+            cos: self.cos * n,
+            sqrt: self.sqrt * n,
+            abs: self.abs * n,
+            sign: self.sign * n,
+        }
+    }
+}
+
 impl std::ops::AddAssign for OpCounts {
     fn add_assign(&mut self, o: OpCounts) {
         self.add += o.add;

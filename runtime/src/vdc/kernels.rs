@@ -59,8 +59,9 @@ impl KernelId {
             KernelId::EulerRates => "euler_rates",
             KernelId::RequiredMotion => "required_motion",
             KernelId::RequiredMotionRotors => "required_motion_rotors",
-            KernelId::RegressorProducts => "regressor_products",
-            KernelId::RegressorProductsRotors => "regressor_products_rotors",
+            // The loop forms: measured faster than the unrolled kernels (README, "Loop form").
+            KernelId::RegressorProducts => "regressor_products_loop",
+            KernelId::RegressorProductsRotors => "regressor_products_rotors_loop",
             KernelId::RequiredWrench => "required_wrench",
             KernelId::RequiredWrenchRotors => "required_wrench_rotors",
             KernelId::ConstraintMatrices => "constraint_matrices",
