@@ -81,8 +81,8 @@ pub enum Sensors {
     #[default]
     Perfect,
     /// The sensors of Ch. 10 at their rates (mocap 120 Hz, IMU 340 Hz, 5000-count encoders at
-    /// 200 Hz) without noise or latency, and the velocity estimator: what `fly` gets from
-    /// `aerovdc hil`.
+    /// 200 Hz) without noise, with the latencies of `fly`'s links (`SensorConfig::links`), and the
+    /// velocity estimator: what `fly` gets from `aerovdc hil`.
     Sampled,
     /// As `sampled`, with the noise and latency of Ch. 10.
     Noisy,
@@ -97,10 +97,10 @@ pub enum EscMode {
     #[default]
     SpeedLoop,
     /// As `aerovdc fly` drives an ESC over MSP, which returns no speed: the same loop on the
-    /// model-based speed estimate advanced with the pulses sent.
+    /// model-based speed estimate advanced with the pulses sent, in whole microseconds.
     Observer,
-    /// The open-loop steady-state map (A.12)–(A.13) at the measured battery voltage: the rotors
-    /// follow with their ≈ 75 ms spin-up lag.
+    /// The open-loop steady-state map (A.12)–(A.13) at the measured battery voltage, in whole
+    /// microseconds: the rotors follow with their ≈ 75 ms spin-up lag.
     OpenLoop,
 }
 
@@ -266,6 +266,7 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
             Box::new(PidController::new(&model, gains).map_err(|e| anyhow!("PID: {e}"))?)
         }
     };
+    let mission = mission.with_level_ee_reference(!controller.tracks_roll_pitch());
     let rotor_dynamics = controller.actuation() == Actuation::RotorTorques;
     let controller_name = controller.name().to_string();
 
@@ -281,7 +282,7 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
     let sensor_cfg = match opts.sensors {
         Sensors::Perfect => None,
-        Sensors::Sampled => Some(SensorConfig::ideal()),
+        Sensors::Sampled => Some(SensorConfig::links()),
         Sensors::Noisy => Some(SensorConfig::thesis_noisy()),
     };
     let mut feedback = match sensor_cfg {
@@ -470,6 +471,10 @@ fn actuation(
                         )?;
                     }
                 }
+            }
+            if esc != EscMode::SpeedLoop {
+                // MSP_SET_MOTOR carries whole microseconds.
+                pwm[..m].iter_mut().for_each(|p| *p = p.round());
             }
             if let Some(o) = observer.as_mut() {
                 o.advance(&pwm[..m], v_batt, dt);

@@ -48,6 +48,30 @@ fn desired(t: f64, amp: f64, p_ee0: [f64; 3]) -> Desired {
     d
 }
 
+/// The controller of `sc` from `robots/thesis_sim_octo_arm2.toml`, IV with its end-effector x, z
+/// in the inertial frame. The file selects the heading frame, which turns with the desired yaw,
+/// for Scenario II's mission; these references hold the tip at inertial targets while the base
+/// yaws, and IV cannot move its base to follow targets that turn with it (its base position is
+/// dependent motion).
+fn perfect_controller(
+    info: &RobotInfo,
+    model: &aerovdc::codegen::Model,
+    sc: Scenario,
+    rotors: Option<bool>,
+) -> anyhow::Result<aerovdc::runtime::vdc::Vdc<aerovdc::runtime::vdc::GeneratedKernels>> {
+    if sc != Scenario::IV {
+        return controllers::generated(info, model, Some(sc), rotors);
+    }
+    let text = std::fs::read_to_string(controllers::config_path(info))?;
+    let path =
+        std::env::temp_dir().join(format!("aerovdc-iv-inertial-{}.toml", std::process::id()));
+    std::fs::write(
+        &path,
+        text.replace("frame = \"heading\"", "frame = \"inertial\""),
+    )?;
+    controllers::generated_with(info, model, Some(&path), Some(sc), rotors)
+}
+
 fn end_effector(info: &RobotInfo, p: &Plant) -> [f64; 3] {
     let nl = 6 + info.n_arm;
     let (mut pos, mut r) = ([0.0; 3], [0.0; 9]);
@@ -150,11 +174,11 @@ fn perfect_plant_tracks_and_constraints_hold() {
     let model = info.model().unwrap();
     for rotors in [false, true] {
         for sc in [Scenario::I, Scenario::III, Scenario::IV] {
-            let mut c = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let mut c = perfect_controller(info, &model, sc, Some(rotors)).unwrap();
             let amp = 1.0;
             let mut worst = (0.0f64, 0.0f64);
             let mut plant = initial_plant(info, &mut c);
-            let mut c = controllers::generated(info, &model, Some(sc), Some(rotors)).unwrap();
+            let mut c = perfect_controller(info, &model, sc, Some(rotors)).unwrap();
             c.reset(&plant.measured());
             let p_ee0 = end_effector(info, &plant);
             let mut error = 0.0f64;
@@ -272,35 +296,114 @@ fn generated_and_reference_controllers_agree() {
     }
 }
 
-/// Finding (reported in the issue notes, docs/controllers.md): on thesis_sim_octo_arm2, Scenario
-/// II as formulated in (7.5)–(7.14) is ill-conditioned: the arm's joints cancel a base pitch rate
-/// (L_v†·L_u), so ω̇_y barely moves fx and the 2 × 2 system (7.13) is nearly singular; rounding
-/// differences grow until the hover diverges. This test documents the
-/// behaviour so that a fix shows up as a failure to update.
-#[test]
-#[ignore = "documents a known instability of Scenario II on the 2-link arm"]
-fn end_effector_scenarios_are_ill_conditioned() {
+/// References for Scenario II around the arm pose `q0`: the base position and yaw of
+/// [`desired`] (roll and pitch are II's dependent motion, so none), joint motion around `q0`, and
+/// end-effector references that are the forward kinematics of those (reachable by construction).
+fn desired_ii(model: &aerovdc::codegen::Model, q0: [f64; 2], t: f64, amp: f64) -> Desired {
+    let mut d = desired(t, amp, [0.0; 3]);
+    d.base_euler.value[0] = 0.0;
+    d.base_euler.rate[0] = 0.0;
+    d.base_euler.accel[0] = 0.0;
+    for j in 0..2 {
+        d.joints[j] += q0[j] - Q0[j];
+    }
+    let (p, e) = aerovdc::runtime::sim::end_effector_reference(
+        model,
+        &d.base_position,
+        &d.base_euler,
+        &d.joints,
+        &d.joint_rates,
+        &d.joint_accels,
+    )
+    .unwrap();
+    d.ee_position = p;
+    d.ee_euler = e;
+    d
+}
+
+/// Flies Scenario II on the perfect plant from rest at `q0` for `steps` cycles; returns the
+/// largest heading-frame end-effector x, z error and the constraint diagnostics, or `None` when
+/// the run diverges.
+fn fly_ii(rotors: bool, q0: [f64; 2], amp: f64, steps: usize) -> Option<(f64, (f64, f64))> {
     let info = robot("thesis_sim_octo_arm2").unwrap();
     let model = info.model().unwrap();
-    let mut c = controllers::generated(info, &model, Some(Scenario::II), Some(false)).unwrap();
-    let mut plant = initial_plant(info, &mut c);
-    let mut c = controllers::generated(info, &model, Some(Scenario::II), Some(false)).unwrap();
+    let mut c = controllers::generated(info, &model, Some(Scenario::II), Some(rotors)).unwrap();
+    let mut plant = Plant::at_rest(info);
+    plant.q[..2].copy_from_slice(&q0);
+    let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
+    for (i, r) in model.rotors.iter().enumerate() {
+        plant.v[8 + i] = r.direction.sign() * hover;
+    }
+    for _ in 0..20 {
+        c.reset(&plant.measured());
+        let cmd = c
+            .step(
+                0.0,
+                DT,
+                &plant.measured(),
+                &desired_ii(&model, q0, 0.0, amp),
+            )
+            .ok()?;
+        plant.v[8..16].copy_from_slice(&cmd.rotor_speeds[..8]);
+        if cmd.rotor_speeds[0] == 0.0 {
+            break;
+        }
+    }
     c.reset(&plant.measured());
-    let p_ee0 = end_effector(info, &plant);
-    let mut diverged = false;
-    for k in 0..3000 {
+    let (mut error, mut worst) = (0.0f64, (0.0f64, 0.0f64));
+    for k in 0..steps {
         let t = k as f64 * DT;
-        match c.step(t, DT, &plant.measured(), &desired(t, 0.0, p_ee0)) {
-            Ok(cmd) if plant.position.iter().all(|x| x.abs() < 1.0) => plant.step(&cmd, DT),
-            _ => {
-                diverged = true;
-                break;
-            }
+        let cmd = c
+            .step(t, DT, &plant.measured(), &desired_ii(&model, q0, t, amp))
+            .ok()?;
+        let (u, v) = diagnostics_of(&c);
+        worst = (worst.0.max(u), worst.1.max(v));
+        plant.step(&cmd, DT);
+        if !plant.position.iter().all(|x| x.abs() < 1.0) {
+            return None;
+        }
+        let e = heading_error(
+            &end_effector(info, &plant),
+            &desired_ii(&model, q0, t + DT, amp),
+        );
+        error = error.max(e[0].abs()).max(e[2].abs());
+    }
+    Some((error, worst))
+}
+
+/// The end-effector position error in the heading frame (I turned by the desired yaw), the frame
+/// whose x and z `robots/thesis_sim_octo_arm2.toml` selects (`end_effector.frame`).
+fn heading_error(ee: &[f64; 3], d: &Desired) -> [f64; 3] {
+    let (s, c) = d.base_euler.value[2].sin_cos();
+    let e: [f64; 3] = core::array::from_fn(|i| ee[i] - d.ee_position.value[i]);
+    [c * e[0] + s * e[1], -s * e[0] + c * e[1], e[2]]
+}
+
+/// Scenario II in both forms on the 2-link arm, climbing, translating and yawing with the
+/// end-effector's heading-frame x, z held to the forward kinematics of the references: it tracks
+/// at the elbow-forward poses of `thesis-11.1` (hanging and at the ball), with the constraints
+/// and the Lemma 2 sum at rounding level. At an elbow-back pose, q = (0.3, 0.5), the same hover
+/// diverges: holding the base and the tip leaves roll/pitch internal dynamics that are unstable
+/// there (docs/controllers.md). If a change stabilises it, this test says so.
+#[test]
+fn scenario_ii_tracks_where_its_internal_dynamics_are_stable() {
+    for rotors in [false, true] {
+        for q0 in [[0.2, -0.4], [1.378, -0.946]] {
+            let (error, worst) = fly_ii(rotors, q0, 0.5, 3000)
+                .unwrap_or_else(|| panic!("II rotors={rotors} at {q0:?} diverged"));
+            println!(
+                "II rotors={rotors} q0={q0:?}: ee error {error:.2e}, unactuated {:.1e}, \
+                 Lemma 2 {:.1e}",
+                worst.0, worst.1
+            );
+            assert!(error < 1e-3, "II rotors={rotors} at {q0:?}: {error}");
+            assert!(worst.0 < 1e-9, "unactuated wrench {}", worst.0);
+            assert!(worst.1 < 1e-9, "Lemma 2 {}", worst.1);
         }
     }
     assert!(
-        diverged,
-        "Scenario II now holds the hover: update the notes and tests"
+        fly_ii(false, [0.3, 0.5], 0.0, 3000).is_none(),
+        "Scenario II now holds the elbow-back hover: update the notes and tests"
     );
 }
 
@@ -371,9 +474,9 @@ fn tracking_error_is_the_zero_order_hold_only() {
     let model = info.model().unwrap();
     for sc in [Scenario::I, Scenario::IV] {
         let error_at = |dt: f64| {
-            let mut c = controllers::generated(info, &model, Some(sc), Some(false)).unwrap();
+            let mut c = perfect_controller(info, &model, sc, Some(false)).unwrap();
             let mut plant = initial_plant(info, &mut c);
-            let mut c = controllers::generated(info, &model, Some(sc), Some(false)).unwrap();
+            let mut c = perfect_controller(info, &model, sc, Some(false)).unwrap();
             c.reset(&plant.measured());
             let p_ee0 = end_effector(info, &plant);
             let mut error = 0.0f64;

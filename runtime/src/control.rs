@@ -167,6 +167,12 @@ pub trait Controller {
     fn name(&self) -> &str;
     fn dims(&self) -> Dims;
     fn actuation(&self) -> Actuation;
+    /// Whether the base roll and pitch references are tracked. False for controllers to which
+    /// they are dependent motion (VDC Scenarios II and III): missions then build end-effector
+    /// references from a level base.
+    fn tracks_roll_pitch(&self) -> bool {
+        true
+    }
     /// (Re)initialise the internal integrators from a measurement (thesis §6.4 ii: "initialized
     /// at the real ... velocity obtained from measurements").
     fn reset(&mut self, measured: &Measured);

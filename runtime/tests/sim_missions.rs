@@ -152,26 +152,30 @@ fn thesis_11_1_stages() {
     assert_eq!(m.grasp_time(), Some(6.0));
     assert_eq!(m.object_mass(), Some(0.5));
     assert_eq!(m.duration(), 10.0);
-    // 0–4 s: arm stretched straight down, 0.1 + 0.2 + 0.2 m below the centre of mass (to 1e-9:
-    // the URDF writes π/2 as 1.570796327).
+    // 0–4 s: the arm hangs at q = (0.2, −0.4), the tip on the vertical through joint 1, 0.1 +
+    // 2·0.2·cos(0.2) m below the centre of mass (to 1e-9: the URDF writes π/2 as 1.570796327).
     let d = m.desired(2.0).unwrap();
     let below = Vector3::from(d.base_position.value) - Vector3::from(d.ee_position.value);
-    assert!((below - Vector3::new(0.0, 0.0, 0.5)).norm() < 1e-9);
+    let drop = 0.1 + 0.4 * 0.2f64.cos();
+    assert!(
+        (below - Vector3::new(0.0, 0.0, drop)).norm() < 1e-9,
+        "{below:?}"
+    );
     // At 4 s: 1.5 m up, yawed by π/2.
     let d = m.desired(4.0).unwrap();
     assert!((d.base_position.value[2] - 1.5).abs() < 1e-12);
     assert!((d.base_euler.value[2] - PI / 2.0).abs() < 1e-12);
-    // At the grasp: the ball 0.30 m ahead along x_B0 = +Y of I, 0.27 m below, arm at rest.
+    // At the grasp: the ball 0.28 m ahead along x_B0 = +Y of I, 0.32 m below, arm at rest.
     let d = m.desired(6.0).unwrap();
     let ee = Vector3::from(d.ee_position.value);
-    let expect = Vector3::new(0.0, 0.3, 1.5 - 0.1 - 0.2 * (PI / 6.0).cos());
+    let expect = Vector3::new(0.0, 0.28, 1.5 - 0.32);
     assert!((ee - expect).norm() < 1e-9, "{ee:?} vs {expect:?}");
     assert!(Vector3::from(d.ee_position.rate).norm() < 1e-12);
-    // End: roll and pitch π/8, arm home.
+    // End: roll and pitch π/8, arm back at its hanging pose.
     let d = m.desired(10.0).unwrap();
     assert!((d.base_euler.value[0] - PI / 8.0).abs() < 1e-12);
     assert!((d.base_euler.value[1] - PI / 8.0).abs() < 1e-12);
-    assert!(d.joints[0].abs() < 1e-12 && d.joints[1].abs() < 1e-12);
+    assert!((d.joints[0] - 0.2).abs() < 1e-12 && (d.joints[1] + 0.4).abs() < 1e-12);
     // Wrong arm.
     assert!(Mission::new(MissionKind::Thesis11_1, &load("thesis_octo_arm3"), [0.0; 3]).is_err());
     assert!(Mission::from_name("thesis-9", &model, [0.0; 3]).is_err());

@@ -277,7 +277,8 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
     let speeds0 = actuator.rotor_speeds();
     let measured0 = estimate.measured(&speeds0[..m]);
     let mission = Mission::from_name(&mission_name, &model, measured0.position)
-        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
+        .with_level_ee_reference(!controller.tracks_roll_pitch());
     let duration = opts
         .duration
         .unwrap_or(f64::INFINITY)
@@ -306,11 +307,19 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
     let mut t;
     timer.reset();
     let t0 = now_ns();
+    // The pulses last sent, the battery voltage then and when: the rotor-speed estimate is
+    // advanced over the time they were actually applied (late cycles included).
+    let mut last_sent: Option<([u16; 8], f64, u64)> = None;
     loop {
         let tick = timer.wait();
         timer_cycles += 1;
         let now = tick.start_ns;
         t = (now - t0) as f64 * 1e-9;
+        // Advance the estimate to the start of this cycle under the pulses last sent (the rest,
+        // to this cycle's send, follows before it).
+        if let Some((p, v, at)) = last_sent {
+            actuator.advance(&p, v, (now.saturating_sub(at) as f64 * 1e-9).min(0.1));
+        }
         let mut triggers: Vec<(Trigger, String)> = Vec::new();
 
         if !fc_lost {
@@ -439,7 +448,16 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
                 pwm = actuator.stop();
             }
         }
-        actuator.advance(&pwm, vbat, dt);
+        // Until now the previous pulses were applied; from now on these.
+        let sent_ns = now_ns();
+        if let Some((p, v, at)) = last_sent {
+            actuator.advance(
+                &p,
+                v,
+                (sent_ns.saturating_sub(at.max(now)) as f64 * 1e-9).min(0.1),
+            );
+        }
+        last_sent = Some((pwm, vbat, sent_ns));
         cmd_w.publish(ArmCommand {
             enabled,
             torques: if enabled {

@@ -154,8 +154,10 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
         if let (Some(after), Some(f)) = (opts.close_fc_after, fc.as_ref()) {
             if wall >= after {
                 fc_stats = Some((f.final_stats(), f.injected()));
+                // Stamped before the close: `fly` may see the hang-up within microseconds.
+                let closing = now_ns();
                 fc = None;
-                say(&format!("FC_CLOSED mono_ns={}", now_ns()));
+                say(&format!("FC_CLOSED mono_ns={closing}"));
             }
         }
         arm.service(now);

@@ -9,15 +9,23 @@
 //!
 //! # `thesis-11.1` (§11.1.1, the octocopter with the 2-link arm, 10 s)
 //!
-//! - 0–4 s: yaw 0 → π/2 while climbing 1.5 m; the arm "fully stretched pointing vertically
-//!   downwards": q = (0, 0) in `robots/thesis_sim_octo_arm2.urdf` (joint_1's origin rpy
+//! - 0–4 s: yaw 0 → π/2 while climbing 1.5 m; the arm hangs down, nearly "fully stretched
+//!   pointing vertically downwards": q = (0.2, −0.4) in `robots/thesis_sim_octo_arm2.urdf`, the
+//!   tip on the vertical through joint 1, 8 mm short of stretched (joint_1's origin rpy
 //!   (π/2, π/2, 0) puts link 1's x axis along −z_B0, and joint_2 continues it; both axes are
-//!   −y_B0, so positive q swings the tip towards +x_B0).
-//! - 4–6 s: the base hovers, the arm moves to q = (π/6, π/3) (chosen): the tip is 0.30 m ahead
-//!   of the base centre of mass along x_B0 (after the yaw that is +Y of I) and 0.27 m below it,
-//!   link 2 horizontal — reachable, in front of and below the base.
+//!   −y_B0, so positive q swings the tip towards +x_B0). Not the stretched q = (0, 0) itself:
+//!   that is a singular pose of the end-effector rows of Scenarios II and IV (the tip cannot move
+//!   vertically).
+//! - 4–6 s: the base hovers, the arm moves to q = (1.378, −0.946) (chosen): the tip is 0.28 m
+//!   ahead of the base centre of mass along x_B0 (after the yaw that is +Y of I) and 0.32 m below
+//!   it — reachable, in front of and below the base.
 //! - 6 s: the 0.5 kg ball is grasped ([`Mission::grasp_time`], [`Mission::object_mass`]).
-//! - 6–8 s: hold. 8–10 s: roll and pitch 0 → π/8 each while the arm returns to (0, 0).
+//! - 6–8 s: hold. 8–10 s: roll and pitch 0 → π/8 each while the arm returns to (0.2, −0.4).
+//!
+//! The arm bends elbow-forward (q2 < 0) all along, by choice: for Scenario II, which holds the
+//! base position and the tip's x, z, the roll/pitch internal dynamics are stable there and
+//! unstable for elbow-back poses such as q = (0.3, 0.5) (docs/controllers.md,
+//! `tests/vdc_closed_loop.rs`). The thesis gives no joint angles for this mission.
 //!
 //! # `thesis-11.2-I` (§11.2.2, the octocopter with the 3-DOF arm, 20 s)
 //!
@@ -106,6 +114,7 @@ pub struct Mission {
     grasp: Option<(f64, f64)>,
     lateral: Option<LateralPdGains>,
     ee: Option<EeKinematics>,
+    level_ee: bool,
 }
 
 impl std::fmt::Debug for Mission {
@@ -117,6 +126,7 @@ impl std::fmt::Debug for Mission {
             .field("grasp", &self.grasp)
             .field("lateral", &self.lateral)
             .field("custom_ee_kinematics", &self.ee.is_some())
+            .field("level_ee_reference", &self.level_ee)
             .finish()
     }
 }
@@ -146,7 +156,8 @@ impl Mission {
         let hover_xy = [Schedule::constant(x0)?, Schedule::constant(y0)?];
         let mission = match kind {
             MissionKind::Thesis11_1 => {
-                let (q1, q2) = (PI / 6.0, PI / 3.0);
+                let (q1, q2) = (1.377_785_223_932_580_7, -0.945_916_269_033_587_6);
+                const H: f64 = 0.2;
                 Mission {
                     kind,
                     model: model.clone(),
@@ -161,13 +172,20 @@ impl Mission {
                         sched(&[(0.0, 0.0), (4.0, PI / 2.0)])?,
                     ],
                     joints: vec![
-                        sched(&[(0.0, 0.0), (4.0, 0.0), (6.0, q1), (8.0, q1), (10.0, 0.0)])?,
-                        sched(&[(0.0, 0.0), (4.0, 0.0), (6.0, q2), (8.0, q2), (10.0, 0.0)])?,
+                        sched(&[(0.0, H), (4.0, H), (6.0, q1), (8.0, q1), (10.0, H)])?,
+                        sched(&[
+                            (0.0, -2.0 * H),
+                            (4.0, -2.0 * H),
+                            (6.0, q2),
+                            (8.0, q2),
+                            (10.0, -2.0 * H),
+                        ])?,
                     ],
                     duration: 10.0,
                     grasp: Some((6.0, 0.5)),
                     lateral: None,
                     ee: None,
+                    level_ee: false,
                 }
             }
             MissionKind::Thesis11_2I | MissionKind::Thesis11_2IV => {
@@ -204,6 +222,7 @@ impl Mission {
                     grasp: None,
                     lateral: Some(LateralPdGains::default()),
                     ee: None,
+                    level_ee: false,
                 }
             }
         };
@@ -228,6 +247,14 @@ impl Mission {
     }
 
     /// Replaces (or, with `None`, removes) the lateral PD.
+    /// End-effector references from a level base (roll = pitch = 0), for controllers to which
+    /// roll and pitch are dependent motion, not references (Scenarios II and III): the forward
+    /// kinematics of a tilt the base will not take is not a reachable reference for them.
+    pub fn with_level_ee_reference(mut self, level: bool) -> Self {
+        self.level_ee = level;
+        self
+    }
+
     pub fn with_lateral_gains(mut self, gains: Option<LateralPdGains>) -> Self {
         self.lateral = gains;
         self
@@ -290,12 +317,23 @@ impl Mission {
             d.joint_rates[i] = p.rate;
             d.joint_accels[i] = p.accel;
         }
+        let mut base_euler = d.base_euler;
+        if self.level_ee {
+            for r in [
+                &mut base_euler.value,
+                &mut base_euler.rate,
+                &mut base_euler.accel,
+            ] {
+                r[0] = 0.0;
+                r[1] = 0.0;
+            }
+        }
         let (ee_p, ee_e) = match &self.ee {
             Some(f) => f(&d)?,
             None => end_effector_reference(
                 &self.model,
                 &d.base_position,
-                &d.base_euler,
+                &base_euler,
                 &d.joints,
                 &d.joint_rates,
                 &d.joint_accels,

@@ -102,6 +102,17 @@ impl SensorConfig {
         }
     }
 
+    /// The thesis' rates without noise, with the latencies of the flight runtime's links: the
+    /// flight controller's MSP answers are read one 340 Hz cycle after they are asked for, and
+    /// the arm MCU's encoder counts and joint torques travel at the arm link's 200 Hz (one
+    /// period). What `aerovdc fly` gets from `aerovdc hil`.
+    pub fn links() -> Self {
+        let mut c = SensorConfig::ideal();
+        c.imu.latency = 1.0 / 340.0;
+        c.encoders.latency = 1.0 / 200.0;
+        c
+    }
+
     /// The thesis' rates with the chosen noise and latencies of the module doc.
     pub fn thesis_noisy() -> Self {
         let mut c = SensorConfig::ideal();

@@ -35,6 +35,7 @@
 //!
 //! [end_effector]            # Scenarios II/IV: which ee directions are controlled
 //! select = ["x", "z"]       # of x y z roll pitch yaw; default all six
+//! frame = "heading"         # position rows in I (default) or in I turned by the base yaw
 //! lock = ["joint_1"]        # arm joints held at their reference by (6.8) (§11.2.3)
 //! ```
 //!
@@ -179,11 +180,27 @@ impl EeDirection {
     }
 }
 
+/// The frame whose x, y, z the end-effector position rows select.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EeFrame {
+    /// The inertial frame I (§11.2.3 selects its X and Z).
+    #[default]
+    Inertial,
+    /// I turned about its z axis by the desired base yaw ψ^(d): x is the base's heading in the
+    /// horizontal plane. A planar arm reaches along x_B0, so while the base yaws (the first stage
+    /// of §11.1.1 turns it by π/2) only this frame keeps the selected rows on the arm's reach.
+    Heading,
+}
+
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EndEffectorConfig {
     /// Controlled directions; `None` means all six.
     pub select: Option<Vec<EeDirection>>,
+    /// The frame of the position directions x, y, z (`select`).
+    #[serde(default)]
+    pub frame: EeFrame,
     /// Arm joints held at their reference by (6.8) instead of taking part in the redundancy
     /// resolution (7.12) (§11.2.3: "the first joint locked"), by URDF joint name.
     #[serde(default)]

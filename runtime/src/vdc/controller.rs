@@ -43,11 +43,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::adaptation::Adaptation;
-use super::config::{Controller as Config, Scenario};
+use super::config::{Controller as Config, EeFrame, Scenario};
 use super::dense;
 use super::kernels::{KernelId, VdcKernels};
 use super::split::{Split, SplitState};
-use super::task::{self, EeInputs, TaskGains, TaskInputs};
+use super::task::{self, EeInputs, EeSelection, TaskGains, TaskInputs};
 use crate::control::{
     Actuation, Command, ControlError, Controller, Desired, Dims, Measured, MAX_ARM, MAX_ROTORS,
 };
@@ -150,7 +150,7 @@ pub struct Vdc<K: VdcKernels> {
     dims: Dims,
     scenario: Scenario,
     rotors: bool,
-    ee_mask: [bool; 6],
+    ee: EeSelection,
     locked: [bool; MAX_ARM],
     gains: TaskGains,
     /// Per body: K_α diagonal and the adaptation law; θ̂ flat, 13 per body.
@@ -272,7 +272,10 @@ impl<K: VdcKernels> Vdc<K> {
             dims,
             scenario: config.config.scenario,
             rotors,
-            ee_mask: config.ee_mask,
+            ee: EeSelection {
+                mask: config.ee_mask,
+                heading: config.config.end_effector.frame == EeFrame::Heading,
+            },
             locked: core::array::from_fn(|j| config.locked.get(j).copied().unwrap_or(false)),
             gains,
             k: config.bodies.iter().flat_map(|b| b.k).collect(),
@@ -508,6 +511,10 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         }
     }
 
+    fn tracks_roll_pitch(&self) -> bool {
+        matches!(self.scenario, Scenario::I | Scenario::IV)
+    }
+
     fn reset(&mut self, measured: &Measured) {
         let dep = self.dependent_columns();
         self.vu = [measured.velocity[dep[0]], measured.velocity[dep[1]]];
@@ -585,7 +592,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             }
             // The Euler angles of B(n+1) and G of (7.2) only when an orientation is controlled
             // (an arm hanging down has the end-effector at pitch ±90°).
-            if self.ee_mask[3..6].iter().any(|&b| b) {
+            if self.ee.mask[3..6].iter().any(|&b| b) {
                 e_ee =
                     crate::reference::euler::euler_zyx(&nalgebra::Matrix3::from_row_slice(&r_ee));
                 if e_ee[1].cos().abs() < MIN_COS_PITCH {
@@ -601,7 +608,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         // 1. The rows L·𝒱^(r) = y of the scenario.
         let rows = task::task_rows(
             self.scenario,
-            &self.ee_mask,
+            &self.ee,
             &self.locked,
             &self.gains,
             &TaskInputs {

@@ -11,10 +11,13 @@
 //!
 //! In II and IV a locked joint (`end_effector.lock`, §11.2.3) adds its row `q̇_m,j` = (6.8).
 //!
-//! The end-effector rows: the position rows are taken in the inertial frame,
-//! `R_ee·𝒥_v·𝒱^(r) = ᴵṖ^(d) + Λ_P·(ᴵP^(d) − ᴵP)`, which is (7.1) multiplied by the invertible
-//! R_ee when all three are selected and lets §11.2.3 select the inertial X and Z; the orientation
-//! rows are (7.2) in the end-effector frame, `𝒥_ω·𝒱^(r) = G(E_ee)·[Ė^(d) + Λ_E·(E^(d) − E_ee)]`.
+//! The end-effector rows: the position rows are taken in the inertial frame, or in the heading
+//! frame H = I turned by the desired base yaw ψ^(d) ([`EeSelection::heading`]),
+//! `Hᵀ·R_ee·𝒥_v·𝒱^(r) = Hᵀ·ᴵṖ^(d) + Λ_P·Hᵀ·(ᴵP^(d) − ᴵP)`, which is (7.1) multiplied by the
+//! invertible Hᵀ·R_ee when all three are selected and lets §11.2.3 select the inertial X and Z
+//! (H = I) or a planar arm select its reach while the base yaws; `Ḣᵀ = ψ̇^(d)·dRz(ψ)ᵀ/dψ`: the
+//! frame is a known function of time, not of the state. The orientation rows are (7.2) in the
+//! end-effector frame, `𝒥_ω·𝒱^(r) = G(E_ee)·[Ė^(d) + Λ_E·(E^(d) − E_ee)]`.
 //!
 //! Derivatives use the measured rates, as the thesis' time derivatives of (6.8)–(6.10), (7.1),
 //! (7.2), (7.7), (7.8) do: `Ṙ = R·S(ω)`, `d(G⁻¹)/dt = −G⁻¹·Ġ·G⁻¹`, `Ė = G⁻¹·ω`, and 𝒥̇ from the
@@ -71,6 +74,15 @@ pub struct TaskGains {
     pub lambda_psi: f64,
     pub lambda_p_ee: [f64; 3],
     pub lambda_e_ee: [f64; 3],
+}
+
+/// Which end-effector directions II and IV control (`end_effector.select` and `.frame`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EeSelection {
+    /// x y z roll pitch yaw.
+    pub mask: [bool; 6],
+    /// Position directions in the heading frame instead of I.
+    pub heading: bool,
 }
 
 /// `L·𝒱^(r) = y` and its time derivative, `rows × (6 + n)` row-major.
@@ -169,12 +181,12 @@ impl Builder {
     }
 }
 
-/// Build the rows of `scenario` (module table); `ee_mask` selects end-effector directions
-/// (x y z roll pitch yaw) for II and IV, and `locked` arm joints get a joint row (6.8) there
+/// Build the rows of `scenario` (module table); `ee_sel` selects end-effector directions
+/// for II and IV, and `locked` arm joints get a joint row (6.8) there
 /// (§11.2.3).
 pub fn task_rows(
     scenario: Scenario,
-    ee_mask: &[bool; 6],
+    ee_sel: &EeSelection,
     locked: &[bool; MAX_ARM],
     k: &TaskGains,
     x: &TaskInputs,
@@ -260,23 +272,44 @@ pub fn task_rows(
         let r_ee = ee.rotation;
         let r_ee_dot = rotation_rate(r_ee, &ee.twist[3..6]);
         let p_ee_dot = mat3_vec(r_ee, &ee.twist[0..3]);
-        // Position rows in I: R_ee·𝒥_v and d/dt = Ṙ_ee·𝒥_v + R_ee·𝒥̇_v.
+        // Hᵀ and Ḣᵀ (identity and zero in I).
+        let (h, h_dot) = if ee_sel.heading {
+            let (s, c) = d.base_euler.value[2].sin_cos();
+            let psi_dot = d.base_euler.rate[2];
+            (
+                [c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0],
+                [-s, c, 0.0, -c, -s, 0.0, 0.0, 0.0, 0.0].map(|a| a * psi_dot),
+            )
+        } else {
+            ([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], [0.0; 9])
+        };
+        // M = Hᵀ·R_ee and Ṁ = Ḣᵀ·R_ee + Hᵀ·Ṙ_ee; rows M·𝒥_v, d/dt = Ṁ·𝒥_v + M·𝒥̇_v.
+        let m = mat3_mul(&h, r_ee);
+        let m_dot = {
+            let (a, b) = (mat3_mul(&h_dot, r_ee), mat3_mul(&h, &r_ee_dot));
+            core::array::from_fn::<f64, 9, _>(|i| a[i] + b[i])
+        };
+        let p = &d.ee_position;
+        let err: [f64; 3] = core::array::from_fn(|i| p.value[i] - ee.position[i]);
+        let err_dot: [f64; 3] = core::array::from_fn(|i| p.rate[i] - p_ee_dot[i]);
+        let (h_rate, hd_rate) = (mat3_vec(&h, &p.rate), mat3_vec(&h_dot, &p.rate));
+        let (h_err, hd_err) = (mat3_vec(&h, &err), mat3_vec(&h_dot, &err));
+        let (h_accel, h_err_dot) = (mat3_vec(&h, &p.accel), mat3_vec(&h, &err_dot));
         for i in 0..3 {
-            if !ee_mask[i] {
+            if !ee_sel.mask[i] {
                 continue;
             }
             let mut l = [0.0; MAX_COLS];
             let mut ld = [0.0; MAX_COLS];
             for c in 0..cols {
                 for kk in 0..3 {
-                    l[c] += r_ee[3 * i + kk] * j[kk * cols + c];
-                    ld[c] += r_ee_dot[3 * i + kk] * j[kk * cols + c]
-                        + r_ee[3 * i + kk] * jd[kk * cols + c];
+                    l[c] += m[3 * i + kk] * j[kk * cols + c];
+                    ld[c] +=
+                        m_dot[3 * i + kk] * j[kk * cols + c] + m[3 * i + kk] * jd[kk * cols + c];
                 }
             }
-            let p = &d.ee_position;
-            let y = p.rate[i] + k.lambda_p_ee[i] * (p.value[i] - ee.position[i]);
-            let yd = p.accel[i] + k.lambda_p_ee[i] * (p.rate[i] - p_ee_dot[i]);
+            let y = h_rate[i] + k.lambda_p_ee[i] * h_err[i];
+            let yd = hd_rate[i] + h_accel[i] + k.lambda_p_ee[i] * (hd_err[i] + h_err_dot[i]);
             b.dense_row(&l, &ld, y, yd);
         }
         let e_ee_dot = mat3_vec(ee.g_inv, &ee.twist[3..6]);
@@ -289,7 +322,7 @@ pub fn task_rows(
             &k.lambda_e_ee,
         );
         for i in 0..3 {
-            if !ee_mask[3 + i] {
+            if !ee_sel.mask[3 + i] {
                 continue;
             }
             let row = (3 + i) * cols;
