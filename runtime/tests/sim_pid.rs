@@ -52,9 +52,12 @@ fn fly(noisy: bool) -> Flight {
         cfg,
     )
     .unwrap();
-    let s0 = plant.hover_state([0.0; 3]);
-    let mut sim = Simulator::new(plant, s0).unwrap();
     let mission = Mission::new(MissionKind::Thesis11_1, &model, [0.0; 3]).unwrap();
+    // The arm starts where the mission's references start.
+    let mut s0 = plant.hover_state([0.0; 3]);
+    let d0 = mission.desired(0.0).unwrap();
+    s0.joints[..model.n_arm()].copy_from_slice(&d0.joints[..model.n_arm()]);
+    let mut sim = Simulator::new(plant, s0).unwrap();
     let gains = if noisy {
         PidLoopGains::for_estimated_feedback(&model)
     } else {
