@@ -415,15 +415,10 @@ fn actuation(
         .map_err(|e| anyhow!("allocator: {e}"))?;
     let rotors = model.rotors.clone();
     let spin_inertia = spin_inertias(model);
+    // The simulated missions start in hover.
     let mut observer = (esc == EscMode::Observer)
-        .then(|| SpeedObserver::new(model, cfg.motor, cfg.esc))
+        .then(|| SpeedObserver::hovering(model, cfg.motor, cfg.esc))
         .flatten();
-    if let Some(o) = observer.as_mut() {
-        // The simulated missions start in hover.
-        let hover = model.hover_thrust_per_rotor();
-        let w: Vec<f64> = rotors.iter().map(|r| (hover / r.k_thrust).sqrt()).collect();
-        o.set_speeds(&w);
-    }
     let n = model.n_arm();
     Ok(
         move |cmd: &Command, meas: &Measured, v_batt: f64| -> Result<PlantInput, SimError> {

@@ -61,14 +61,8 @@ impl Actuator {
         }
         let (esc, motor) = (Esc::thesis(), MotorParams::default());
         let hover_thrust = model.hover_thrust_per_rotor();
-        let mut observer = SpeedObserver::new(model, motor, esc)
+        let observer = SpeedObserver::hovering(model, motor, esc)
             .ok_or_else(|| anyhow!("{} rotors exceed {MAX_ROTORS}", model.n_rotors()))?;
-        let hover: Vec<f64> = model
-            .rotors
-            .iter()
-            .map(|r| (hover_thrust / r.k_thrust).sqrt())
-            .collect();
-        observer.set_speeds(&hover);
         Ok(Actuator {
             allocator,
             esc,

@@ -79,7 +79,20 @@ impl SpeedObserver {
         Some(o)
     }
 
-    /// Start from these spin-sense speeds (e.g. hover, for a mission that starts airborne).
+    /// Rotors at the hover speed of `model` (a mission that starts airborne).
+    pub fn hovering(model: &Model, motor: MotorParams, esc: Esc) -> Option<Self> {
+        let mut o = SpeedObserver::new(model, motor, esc)?;
+        let thrust = model.hover_thrust_per_rotor();
+        let w: Vec<f64> = model
+            .rotors
+            .iter()
+            .map(|r| (thrust / r.k_thrust).sqrt())
+            .collect();
+        o.set_speeds(&w);
+        Some(o)
+    }
+
+    /// Start from these spin-sense speeds.
     pub fn set_speeds(&mut self, omega: &[f64]) {
         for (o, &w) in self.omega.iter_mut().zip(omega).take(self.m) {
             *o = if w.is_finite() { w.max(0.0) } else { 0.0 };
