@@ -195,10 +195,15 @@ fn check_log(dir: &Path, last_state: &str) {
 /// emulator, and driving the rotors as `fly` does: the sensors of Ch. 10 at their rates, no
 /// noise, the velocity estimator, and the speed loop on the model-based rotor-speed estimate
 /// (`sim --sensors sampled --esc observer`). Every maximum error of the flight log (on `fly`'s own estimates)
-/// is within `factor` times the simulation's (on the true state), with floors for what the links
-/// quantise: two encoder counts (2·2π/5000) on the joints and two 0.1° steps of MSP_ATTITUDE on
-/// the attitude. Returns the two error sets for the caller's report.
-fn tracks_like_the_simulation(scenario: &str, config: Option<&str>, factor: f64) -> (Value, Value) {
+/// is within `factor` times the simulation's (on the true state; `None`: reported, not
+/// asserted), with floors for what the links quantise: two encoder counts (2·2π/5000) on the
+/// joints and two 0.1° steps of MSP_ATTITUDE on the attitude. Returns the two error sets for the
+/// caller's own bounds.
+fn tracks_like_the_simulation(
+    scenario: &str,
+    config: Option<&str>,
+    factor: Option<f64>,
+) -> (Value, Value) {
     // The simulation too runs alone: beside a real-time flight it would slow that flight down.
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let choice = aerovdc::sim::ControllerChoice::parse(scenario).unwrap();
@@ -238,10 +243,12 @@ fn tracks_like_the_simulation(scenario: &str, config: Option<&str>, factor: f64)
     let attitude_floor = 2.0 * 0.1f64.to_radians();
     let joint_floor = 2.0 * std::f64::consts::TAU / 5000.0;
     let within = |key: &str, a: f64, b: f64, floor: f64| {
-        assert!(
-            a <= (factor * b).max(floor),
-            "{scenario}: {key}: serial stack {a} vs simulation {b}"
-        );
+        if let Some(factor) = factor {
+            assert!(
+                a <= (factor * b).max(floor),
+                "{scenario}: {key}: serial stack {a} vs simulation {b}"
+            );
+        }
     };
     within(
         "altitude",
@@ -274,7 +281,7 @@ fn tracks_like_the_simulation(scenario: &str, config: Option<&str>, factor: f64)
 
 #[test]
 fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
-    tracks_like_the_simulation("pid", None, 2.0);
+    tracks_like_the_simulation("pid", None, Some(2.0));
 }
 
 /// VDC Scenario I with the gains for estimated feedback (robots/thesis_octo_arm3_estimated.toml;
@@ -293,7 +300,7 @@ fn vdc_flight_over_the_serial_stack_stays_within_the_thesis_experiment() {
         env!("CARGO_MANIFEST_DIR"),
         "/robots/thesis_octo_arm3_estimated.toml"
     );
-    let (fly, _) = tracks_like_the_simulation("I", Some(config), f64::INFINITY);
+    let (fly, _) = tracks_like_the_simulation("I", Some(config), None);
     let e = |k: &str| fly[k].as_f64().unwrap();
     assert!(e("altitude_m") < 2.0 * 0.035, "{fly}");
     for k in ["roll_rad", "pitch_rad", "yaw_rad"] {

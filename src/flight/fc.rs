@@ -25,9 +25,6 @@ use aerovdc_runtime::rt::clock::now_ns;
 use serde::Serialize;
 use std::io::{Read, Write};
 
-/// Battery requests are sent every this many cycles (module doc).
-pub const ANALOG_EVERY: u64 = 1;
-
 /// The flight controller's telemetry, with receipt times (ns, CLOCK_MONOTONIC).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FcTelemetry {
@@ -137,15 +134,15 @@ impl<T: Read + Write> FcLink<T> {
     }
 
     /// Sends MSP_SET_MOTOR with `pwm` (µs) and this cycle's telemetry requests.
-    pub fn command(&mut self, pwm: &[u16; MAX_MOTORS], cycle: u64) -> Result<(), LinkError> {
+    pub fn command(&mut self, pwm: &[u16; MAX_MOTORS]) -> Result<(), LinkError> {
         let frame = SetMotor { pwm: *pwm }.to_frame(MspVersion::V1, Direction::Request);
         self.send(&frame)?;
         self.stats.set_motor_sent += 1;
-        self.request(cycle)
+        self.request()
     }
 
     /// Sends the telemetry requests only (before arming).
-    pub fn request(&mut self, cycle: u64) -> Result<(), LinkError> {
+    pub fn request(&mut self) -> Result<(), LinkError> {
         self.send(&MspFrame::request(
             MspVersion::V1,
             msp_messages::MSP_ATTITUDE,
@@ -154,10 +151,7 @@ impl<T: Read + Write> FcLink<T> {
             MspVersion::V1,
             msp_messages::MSP_RAW_IMU,
         ))?;
-        if cycle.is_multiple_of(ANALOG_EVERY) {
-            self.send(&MspFrame::request(MspVersion::V1, msp_messages::MSP_ANALOG))?;
-        }
-        Ok(())
+        self.send(&MspFrame::request(MspVersion::V1, msp_messages::MSP_ANALOG))
     }
 
     pub fn stats(&self) -> FcStats {

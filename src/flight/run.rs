@@ -243,7 +243,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
         timer.wait();
         fc.poll()
             .context("flight-controller link during start-up")?;
-        fc.request(cycle)
+        fc.request()
             .context("flight-controller link during start-up")?;
         cycle += 1;
         let t = fc.telemetry;
@@ -436,7 +436,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
             pwm = actuator.stop();
         }
         if !fc_lost {
-            if let Err(e) = fc.command(&pwm, cycle) {
+            if let Err(e) = fc.command(&pwm) {
                 fc_lost = true;
                 let detail = format!("write: {e}");
                 if failsafe.trigger(Trigger::FcLinkLost, detail.clone(), t, now, cycle) {

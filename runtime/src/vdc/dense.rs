@@ -3,22 +3,9 @@
 //! [`crate::control`].
 //!
 //! The right pseudo-inverse of (7.12), `P = Lᵀ·(L·Lᵀ)⁻¹`, goes through a Cholesky factor of the
-//! small Gram matrix `S = L·Lᵀ` (at most 10 × 10). A nearly singular S (an arm at a singular
-//! pose, a rank-deficient L_v) is regularised to `S + λ²·I` with λ² relative to the size of S:
-//! the damped least-squares fallback, reported to the caller.
-
-/// `out (m×n) = a (m×k) · b (k×n)`.
-pub fn mul(a: &[f64], b: &[f64], out: &mut [f64], m: usize, k: usize, n: usize) {
-    for i in 0..m {
-        for j in 0..n {
-            let mut s = 0.0;
-            for l in 0..k {
-                s += a[i * k + l] * b[l * n + j];
-            }
-            out[i * n + j] = s;
-        }
-    }
-}
+//! small Gram matrix `S = L·Lᵀ` (at most 10 × 10); its damping near singular poses is
+//! [`super::split`]'s. [`cholesky_damped`] serves the rotor-speed Newton step, whose 4 × 4
+//! normal matrix gets a fixed `λ²·I` when it is rank deficient.
 
 /// `x·y` of two equally long slices, summed in order.
 #[inline(always)]
@@ -26,8 +13,7 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
-/// The Gram matrix `out (m×m) = a·aᵀ` of a (m×k), both triangles: half the work of
-/// [`mul_bt`] for a symmetric product.
+/// The Gram matrix `out (m×m) = a·aᵀ` of a (m×k), both triangles (each product once).
 pub fn gram(a: &[f64], out: &mut [f64], m: usize, k: usize) {
     for i in 0..m {
         let ri = &a[i * k..(i + 1) * k];
@@ -35,19 +21,6 @@ pub fn gram(a: &[f64], out: &mut [f64], m: usize, k: usize) {
             let x = dot(ri, &a[j * k..(j + 1) * k]);
             out[i * m + j] = x;
             out[j * m + i] = x;
-        }
-    }
-}
-
-/// `out (m×n) = a (m×k) · bᵀ` with b (n×k).
-pub fn mul_bt(a: &[f64], b: &[f64], out: &mut [f64], m: usize, k: usize, n: usize) {
-    for i in 0..m {
-        for j in 0..n {
-            let mut s = 0.0;
-            for l in 0..k {
-                s += a[i * k + l] * b[j * k + l];
-            }
-            out[i * n + j] = s;
         }
     }
 }
@@ -183,7 +156,7 @@ mod tests {
     fn products_and_solve2() {
         let a = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]; // 2×3
         let mut out = [0.0; 4];
-        mul_bt(&a, &a, &mut out, 2, 3, 2);
+        gram(&a, &mut out, 2, 3);
         assert_eq!(out, [14.0, 32.0, 32.0, 77.0]);
         let x = solve2([[2.0, 1.0], [1.0, 3.0]], [3.0, 5.0], 1e-12).unwrap();
         assert!((x[0] - 0.8).abs() < 1e-15 && (x[1] - 1.4).abs() < 1e-15);

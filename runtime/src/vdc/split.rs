@@ -97,11 +97,6 @@ impl Split {
                 out[k] = (0..nr).map(|i| l[i * ni + k] * x[i]).sum();
             }
         };
-        let lv_times = |x: &[f64], l: &[f64], out: &mut [f64; MAX_ROWS]| {
-            for i in 0..nr {
-                out[i] = (0..ni).map(|k| l[i * ni + k] * x[k]).sum();
-            }
-        };
 
         // S = L_v·L_vᵀ, its scale and its Cholesky factor, in place in `a` (a hair of damping
         // only when S is singular to rounding: then the eigenvalue estimate below is ≈ 0 and μ²
@@ -170,8 +165,8 @@ impl Split {
         let mut u2 = [0.0; MAX_COLS];
         lvt_times(&x, &lvd, &mut u2);
         let (mut t1, mut t2) = ([0.0; MAX_ROWS], [0.0; MAX_ROWS]);
-        lv_times(&vv, &lvd, &mut t1);
-        lv_times(&u2, &lv, &mut t2);
+        dense::mul_vec(&lvd, &vv, &mut t1, nr, ni);
+        dense::mul_vec(&lv, &u2, &mut t2, nr, ni);
         let mut z = [0.0; MAX_ROWS];
         for i in 0..nr {
             z[i] = c[i] - t1[i] - t2[i] - mu2_dot * x[i];
