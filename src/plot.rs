@@ -187,14 +187,8 @@ pub fn write_png(fig: &Figure, dir: &Path) -> Result<PlotReport, PlotError> {
         }
         root.present().map_err(msg)
     };
-    draw().map_err(|message| PlotError::Draw {
-        path: path.clone(),
-        message,
-    })?;
-    Ok(PlotReport {
-        path,
-        text: font.is_some(),
-    })
+    let drawn = draw();
+    report(path, font.is_some(), drawn)
 }
 
 /// An XY plot (e.g. the base XY drift: x vs y), one or more series, equal axis scaling.
@@ -236,14 +230,16 @@ pub fn write_xy_png(
         finish_chart(&mut chart, series.len(), font)?;
         root.present().map_err(msg)
     };
-    draw().map_err(|message| PlotError::Draw {
-        path: path.clone(),
-        message,
-    })?;
-    Ok(PlotReport {
-        path,
-        text: font.is_some(),
-    })
+    let drawn = draw();
+    report(path, font.is_some(), drawn)
+}
+
+/// The outcome of drawing `path`: the report, or the drawing error naming the file.
+fn report(path: PathBuf, text: bool, drawn: Result<(), String>) -> Result<PlotReport, PlotError> {
+    match drawn {
+        Ok(()) => Ok(PlotReport { path, text }),
+        Err(message) => Err(PlotError::Draw { path, message }),
+    }
 }
 
 /// The chart type every panel and XY plot draws on.
