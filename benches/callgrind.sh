@@ -9,7 +9,7 @@ robot=${1:-thesis_sim_octo_arm2}
 kernel=${2:-inverse_dynamics}
 command -v valgrind >/dev/null || { echo "valgrind is not installed"; exit 2; }
 cargo build --release -q
-bin=target/release/aerovdc
+bin=${CARGO_TARGET_DIR:-target}/release/aerovdc
 count() {
   local out; out=$(mktemp)
   valgrind --tool=callgrind --callgrind-out-file="$out" -q "$bin" bench --robot "$robot" --kernel "$kernel" --calls "$1" >/dev/null

@@ -62,14 +62,25 @@ pub fn table(robot: &str, kernels: &[&Kernel]) -> String {
     let _ = writeln!(s, "robot '{robot}': {} kernel(s)", kernels.len());
     let _ = writeln!(
         s,
-        "{:<28} {:>8} {:>8} {:>8} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5}",
-        "kernel", "total", "add/sub", "mul", "div", "neg", "sin", "cos", "sqrt", "abs", "sgn"
+        "{:<28} {:>8} {:>8} {:>8} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5} {:>6}",
+        "kernel",
+        "total",
+        "add/sub",
+        "mul",
+        "div",
+        "neg",
+        "sin",
+        "cos",
+        "sqrt",
+        "abs",
+        "sgn",
+        "fused"
     );
     for k in kernels {
         let c = kernel_counts(k);
         let _ = writeln!(
             s,
-            "{:<28} {:>8} {:>8} {:>8} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5}",
+            "{:<28} {:>8} {:>8} {:>8} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5} {:>6}",
             k.name,
             c.total(),
             c.add,
@@ -80,8 +91,13 @@ pub fn table(robot: &str, kernels: &[&Kernel]) -> String {
             c.cos,
             c.sqrt,
             c.abs,
-            c.sign
+            c.sign,
+            c.fused
         );
     }
+    let _ = writeln!(
+        s,
+        "(fused: add/mul pairs emitted as one multiply-add, counted in add/sub and mul too)"
+    );
     s
 }

@@ -38,8 +38,8 @@ fn gen_one_kernel() {
     assert!(!src.contains("pub fn inverse_dynamics("));
     assert_eq!(
         text(&out.stderr).lines().count(),
-        3,
-        "title, header and one row"
+        4,
+        "title, header, one row and the note on fused pairs"
     );
 }
 

@@ -16,9 +16,10 @@ use super::literal;
 use crate::kernel::Kernel;
 use crate::sym::count::add_operands;
 use crate::sym::graph::{var_info, GRAPH};
-use crate::sym::{as_const, node, op_counts, schedule, Expr, Node};
+use crate::sym::{as_const, fused_products, node, op_counts, schedule, Expr, Node};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
+use std::collections::HashMap;
 
 /// Name of the marker macro that stands for a section comment until formatting is done.
 pub const SECTION_MARKER: &str = "__aerovdc_section";
@@ -86,11 +87,42 @@ fn atom(e: Expr) -> TokenStream {
     }
 }
 
-/// The right-hand side of a scheduled node.
-fn value(e: Expr) -> TokenStream {
+/// The negation of an operand: `-v3`, or the negated literal.
+fn negated(e: Expr) -> TokenStream {
+    match as_const(e) {
+        Some(c) => literal::float(-c),
+        None => {
+            let a = atom(e);
+            quote!(-#a)
+        }
+    }
+}
+
+/// `x ± y` as one fused multiply-add, where `m` (one of x, y) is a product `a·b` that only this
+/// addition reads: `mul_add(a, b, z)`, `mul_add(-a, b, x)` for `x − a·b`, and
+/// `mul_add(a, b, -y)` for `a·b − y`.
+fn multiply_add(x: Expr, y: Expr, sub: bool, m: Expr) -> TokenStream {
+    let Node::Mul(a, b) = node(m) else {
+        unreachable!("fused_products pairs additions with products only")
+    };
+    let (first, addend) = match (m == y, sub) {
+        (true, false) => (atom(a), atom(x)),
+        (true, true) => (negated(a), atom(x)),
+        (false, false) => (atom(a), atom(y)),
+        (false, true) => (atom(a), negated(y)),
+    };
+    let b = atom(b);
+    quote!(math::mul_add(#first, #b, #addend))
+}
+
+/// The right-hand side of a scheduled node; `fused` is [`fused_products`]'s map.
+fn value(e: Expr, fused: &HashMap<Expr, Expr>) -> TokenStream {
     match node(e) {
         Node::Add(a, b) => {
             let (x, y, sub) = add_operands(a, b);
+            if let Some(&m) = fused.get(&e) {
+                return multiply_add(x, y, sub, m);
+            }
             // A constant goes last: `v3 + 1.5`, and `v3 - 1.5` for a negative one.
             let (x, y) = if as_const(x).is_some() && !sub {
                 (y, x)
@@ -274,7 +306,11 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     }
 
     let mut body = TokenStream::new();
-    let (scheduled, partner) = pair_sin_cos(schedule(&kernel.all_outputs()));
+    let fused = fused_products(&kernel.all_outputs());
+    let products: std::collections::HashSet<Expr> = fused.values().copied().collect();
+    let mut scheduled = schedule(&kernel.all_outputs());
+    scheduled.retain(|e| !products.contains(e));
+    let (scheduled, partner) = pair_sin_cos(scheduled);
     let labels: Vec<String> = scheduled
         .iter()
         .map(|&e| match partner.get(&e) {
@@ -305,7 +341,7 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
                 }
                 (Some(&(_, false)), _) => {}
                 _ => {
-                    let (n, rhs) = (name(e), value(e));
+                    let (n, rhs) = (name(e), value(e, &fused));
                     body.extend(quote!(#n = #rhs;));
                 }
             }

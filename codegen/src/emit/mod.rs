@@ -352,6 +352,9 @@ pub fn emit_kernel_source(kernel: &Kernel) -> Result<String, EmitError> {
     }
     let mut s = String::new();
     let _ = writeln!(s, "// Kernel `{}`: {}", kernel.name, e.counts);
+    if let Some(note) = e.counts.fused_note() {
+        let _ = writeln!(s, "// ({note})");
+    }
     s.push('\n');
     s.push_str(&format(tokens, &sections)?);
     Ok(s)
@@ -396,6 +399,9 @@ fn header(model: &Model, kernels: &[(&Kernel, OpCounts)]) -> String {
         }
         for line in function::wrap(&counts.to_string(), 92) {
             let _ = writeln!(h, "//     {line}");
+        }
+        if let Some(note) = counts.fused_note() {
+            let _ = writeln!(h, "//     ({note})");
         }
         for line in function::wrap(&k.doc, 92) {
             let _ = writeln!(h, "//     {line}");

@@ -155,8 +155,10 @@ fn robot_file_has_header_constants_and_parses() {
     assert!(src.contains("thesis_sim_octo_arm2.urdf — do not edit."));
     assert!(src.contains("// Robot: thesis_sim_octo_arm2"));
     assert!(src.contains("n = 2 arm joints, m = 8 rotors, N_d = 6 + n + m = 16"));
+    assert!(counts.fused > 0);
+    let note = counts.fused_note().unwrap();
     assert!(
-        src.contains(&format!("// - sample\n//     {counts}\n")),
+        src.contains(&format!("// - sample\n//     {counts}\n//     ({note})\n")),
         "{src}"
     );
     assert!(src.contains("//     A test kernel (3.9)."));
@@ -223,7 +225,11 @@ fn bad_kernels_are_rejected_with_context() {
 fn one_assignment_and_one_declaration_per_scheduled_node() {
     let k = sample();
     let src = emit_kernel_source(&k).unwrap();
-    let scheduled = crate::sym::schedule(&k.all_outputs()).len();
+    // A product fused into a multiply-add is no value of its own.
+    let fused = crate::sym::fused_products(&k.all_outputs()).len();
+    assert!(fused > 0);
+    assert_eq!(src.matches("math::mul_add(").count(), fused, "{src}");
+    let scheduled = crate::sym::schedule(&k.all_outputs()).len() - fused;
     let assignments = src
         .lines()
         .filter(|l| {

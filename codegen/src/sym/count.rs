@@ -3,12 +3,16 @@
 
 use super::eval::children;
 use super::graph::{node, Expr, Node, GRAPH};
+use std::collections::HashMap;
 use std::fmt;
 
 /// Operation counts of the emitted code. A negation that feeds an addition is emitted as a
-/// subtraction and counted as one `add`.
+/// subtraction and counted as one `add`. `fused` counts the additions emitted as one fused
+/// multiply-add with a product (see [`fused_products`]); they stay counted in `add` and `mul`,
+/// so `total` is the DAG's operation count.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OpCounts {
+    pub fused: usize,
     pub add: usize,
     pub mul: usize,
     pub div: usize,
@@ -21,6 +25,16 @@ pub struct OpCounts {
 }
 
 impl OpCounts {
+    /// The line that says how many add/mul pairs are fused, if any.
+    pub fn fused_note(&self) -> Option<String> {
+        (self.fused > 0).then(|| {
+            format!(
+                "{} add/mul pairs emitted as fused multiply-adds",
+                self.fused
+            )
+        })
+    }
+
     pub fn total(&self) -> usize {
         self.add
             + self.mul
@@ -39,6 +53,7 @@ impl std::ops::Mul<usize> for OpCounts {
     /// The counts of `n` copies.
     fn mul(self, n: usize) -> OpCounts {
         OpCounts {
+            fused: self.fused * n,
             add: self.add * n,
             mul: self.mul * n,
             div: self.div * n,
@@ -54,6 +69,7 @@ impl std::ops::Mul<usize> for OpCounts {
 
 impl std::ops::AddAssign for OpCounts {
     fn add_assign(&mut self, o: OpCounts) {
+        self.fused += o.fused;
         self.add += o.add;
         self.mul += o.mul;
         self.div += o.div;
@@ -107,14 +123,7 @@ pub fn schedule(outputs: &[Expr]) -> Vec<Expr> {
         if !needed[i] {
             continue;
         }
-        let reads = match nodes[i] {
-            Node::Add(a, b) => {
-                let (x, y, _) = add_operands(a, b);
-                vec![x, y]
-            }
-            ref n => children(n),
-        };
-        for c in reads {
+        for c in reads(&nodes[i]) {
             needed[c.id()] = true;
         }
     }
@@ -122,6 +131,46 @@ pub fn schedule(outputs: &[Expr]) -> Vec<Expr> {
         .filter(|&i| needed[i] && !matches!(nodes[i], Node::Const(_) | Node::Var(_)))
         .map(|i| Expr(i as u32))
         .collect()
+}
+
+/// The operands the emitted code of a node reads.
+fn reads(n: &Node) -> Vec<Expr> {
+    match *n {
+        Node::Add(a, b) => {
+            let (x, y, _) = add_operands(a, b);
+            vec![x, y]
+        }
+        ref n => children(n),
+    }
+}
+
+/// The fused multiply-adds of the emitted code: for each addition `x ± y` one of whose operands
+/// is a product that nothing else reads (no other node, no output), that product. Such an
+/// addition is emitted as `math::mul_add(a, b, c)`, `a·b + c` with one rounding (one
+/// instruction where the target has FMA), and its product is not emitted on its own.
+pub fn fused_products(outputs: &[Expr]) -> HashMap<Expr, Expr> {
+    let scheduled = schedule(outputs);
+    let mut uses: HashMap<Expr, usize> = HashMap::new();
+    for &e in outputs {
+        // An output is stored, so its value is needed on its own.
+        *uses.entry(e).or_default() += 2;
+    }
+    for &e in &scheduled {
+        for c in reads(&node(e)) {
+            *uses.entry(c).or_default() += 1;
+        }
+    }
+    let single_product = |m: Expr| matches!(node(m), Node::Mul(..)) && uses[&m] == 1;
+    let mut fused = HashMap::new();
+    for &e in &scheduled {
+        if let Node::Add(a, b) = node(e) {
+            let (x, y, _) = add_operands(a, b);
+            if let Some(m) = [y, x].into_iter().find(|&m| single_product(m)) {
+                fused.insert(e, m);
+            }
+        }
+    }
+    fused
 }
 
 /// Operation counts of the code that computes `outputs`.
@@ -141,5 +190,6 @@ pub fn op_counts(outputs: &[Expr]) -> OpCounts {
             Node::Const(_) | Node::Var(_) => {}
         }
     }
+    c.fused = fused_products(outputs).len();
     c
 }

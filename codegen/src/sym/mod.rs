@@ -15,7 +15,7 @@ pub mod eval;
 pub mod graph;
 pub mod ops;
 
-pub use count::{op_counts, schedule, OpCounts};
+pub use count::{fused_products, op_counts, schedule, OpCounts};
 pub use diff::{partial, partials, time_derivatives};
 pub use eval::eval;
 pub use graph::{
