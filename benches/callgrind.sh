@@ -22,8 +22,9 @@ per_call=$(( (i2 - i1) / (n2 - n1) ))
 # The kernel's own body (without the libm calls it makes), from one profile.
 out=$(mktemp)
 valgrind --tool=callgrind --callgrind-out-file="$out" -q "$bin" bench --robot "$robot" --kernel "$kernel" --calls "$n2" >/dev/null
+# (awk reads to the end: an early exit would kill callgrind_annotate with SIGPIPE.)
 body=$(callgrind_annotate "$out" 2>/dev/null | awk -v f="::$kernel " '
-  index($0, f) && /robots::/ {gsub(",", "", $1); print $1; exit}')
+  !found && index($0, f) && /robots::/ {gsub(",", "", $1); print $1; found = 1}')
 rm -f "$out"
 body_per_call=$(( ${body:-0} / n2 ))
 ops=$("$bin" gen "robots/$robot.urdf" --kernel "$kernel" 2>&1 >/dev/null | awk -v k="$kernel" '$1 == k {print $2}')

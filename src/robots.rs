@@ -209,10 +209,43 @@ pub mod math {
     /// for a libm `sincos` call that the kernels' other values must be spilled around.
     #[inline(always)]
     pub fn sin_cos(x: f64) -> (f64, f64) {
-        // Written so that NaN takes the libm path too.
-        if abs(x).partial_cmp(&REDUCE_MAX) != Some(core::cmp::Ordering::Less) {
-            return libm::sincos(x);
+        if reducible(x) {
+            reduced_sin_cos(x)
+        } else {
+            libm::sincos(x)
         }
+    }
+
+    /// [`sin_cos`] of every element: the branch-free part as one loop the compiler vectorises
+    /// (4 lanes with AVX2: the kernels pad `x` to a multiple of 4), then, only if some element
+    /// is out of range (one vectorised test), libm for those. The kernels compute the sin and
+    /// cos of all their input angles with one call.
+    #[inline(always)]
+    pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let (mut s, mut c) = ([0.0; N], [0.0; N]);
+        for ((s, c), &x) in s.iter_mut().zip(c.iter_mut()).zip(&x) {
+            (*s, *c) = reduced_sin_cos(x);
+        }
+        let all_reducible = x.iter().fold(true, |ok, &x| ok & reducible(x));
+        if !all_reducible {
+            for ((s, c), &x) in s.iter_mut().zip(c.iter_mut()).zip(&x) {
+                if !reducible(x) {
+                    (*s, *c) = libm::sincos(x);
+                }
+            }
+        }
+        (s, c)
+    }
+
+    /// |x| ≤ [`REDUCE_MAX`] (false for NaN).
+    #[inline(always)]
+    fn reducible(x: f64) -> bool {
+        abs(x) <= REDUCE_MAX
+    }
+
+    /// The reduction and polynomials of [`sin_cos`]; meaningless (but defined) out of range.
+    #[inline(always)]
+    fn reduced_sin_cos(x: f64) -> (f64, f64) {
         let shifted = mul_add(x, core::f64::consts::FRAC_2_PI, ROUND);
         let quadrant = shifted.to_bits();
         let k = shifted - ROUND;
@@ -292,6 +325,17 @@ mod tests {
         assert!(s.is_nan() && c.is_nan());
         let (s, c) = math::sin_cos(1.0e9);
         assert!(ulps(s, 1.0e9_f64.sin()) <= 1.0 && ulps(c, 1.0e9_f64.cos()) <= 1.0);
+    }
+
+    #[test]
+    fn sin_cos_all_is_sin_cos_of_each() {
+        let x = [0.3, -2.0, 1.0e7, f64::NAN, 5.5];
+        let (s, c) = math::sin_cos_all(x);
+        for i in 0..x.len() {
+            let (si, ci) = math::sin_cos(x[i]);
+            assert_eq!(s[i].to_bits(), si.to_bits(), "{}", x[i]);
+            assert_eq!(c[i].to_bits(), ci.to_bits(), "{}", x[i]);
+        }
     }
 
     #[test]

@@ -207,6 +207,35 @@ fn pair_sin_cos(
     (order, partner)
 }
 
+/// The sin and cos nodes whose argument is an input or a constant (a joint angle, say), when
+/// there are at least two such arguments: they are all computed up front by one
+/// `math::sin_cos_all` call, whose branch-free part the compiler vectorises. Returns the
+/// arguments in order of first use, and each such node's slot among them with whether it is
+/// the sin.
+fn batched_trig(scheduled: &[Expr]) -> (Vec<Expr>, HashMap<Expr, (usize, bool)>) {
+    let mut args: Vec<Expr> = Vec::new();
+    let mut slot = HashMap::new();
+    for &e in scheduled {
+        let (a, is_sin) = match node(e) {
+            Node::Sin(a) => (a, true),
+            Node::Cos(a) => (a, false),
+            _ => continue,
+        };
+        if !matches!(node(a), Node::Var(_) | Node::Const(_)) {
+            continue;
+        }
+        let k = args.iter().position(|&x| x == a).unwrap_or_else(|| {
+            args.push(a);
+            args.len() - 1
+        });
+        slot.insert(e, (k, is_sin));
+    }
+    if args.len() < 2 {
+        return (Vec::new(), HashMap::new());
+    }
+    (args, slot)
+}
+
 fn call(f: TokenStream, a: Expr) -> TokenStream {
     let a = atom(a);
     quote!(#f(#a))
@@ -310,6 +339,35 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     let products: std::collections::HashSet<Expr> = fused.values().copied().collect();
     let mut scheduled = schedule(&kernel.all_outputs());
     scheduled.retain(|e| !products.contains(e));
+    let (angles, trig) = batched_trig(&scheduled);
+    if !angles.is_empty() {
+        let mut batched: Vec<Expr> = scheduled
+            .iter()
+            .copied()
+            .filter(|e| trig.contains_key(e))
+            .collect();
+        batched.sort_by_key(|e| trig[e]);
+        body.extend(sections.open(
+            "Sin and cos of every input angle, in one vectorised call".to_string(),
+            &batched,
+        ));
+        // Padded with zeros to whole 4-lane vectors (AVX2): a lane costs less than a scalar
+        // remainder.
+        let padded = angles.len().next_multiple_of(4);
+        let n = Literal::usize_unsuffixed(padded);
+        let zeros = (angles.len()..padded).map(|_| literal::float(0.0));
+        let args = angles.iter().map(|&a| atom(a)).chain(zeros);
+        body.extend(
+            quote!(let (sin, cos): ([f64; #n], [f64; #n]) = math::sin_cos_all([#(#args),*]);),
+        );
+        for e in batched {
+            let (k, is_sin) = trig[&e];
+            let (v, k) = (name(e), Literal::usize_unsuffixed(k));
+            let src = if is_sin { quote!(sin) } else { quote!(cos) };
+            body.extend(quote!(#v = #src[#k];));
+        }
+        scheduled.retain(|e| !trig.contains_key(e));
+    }
     let (scheduled, partner) = pair_sin_cos(scheduled);
     let labels: Vec<String> = scheduled
         .iter()
