@@ -190,23 +190,78 @@ fn check_log(dir: &Path, last_state: &str) {
     assert_eq!(rows.last().unwrap()[2], last_state, "state of the last row");
 }
 
+/// How a flight's errors are compared with the simulation's, and the factor.
+#[derive(Clone, Copy)]
+enum Compare {
+    /// Every maximum error (summary.json).
+    Max(f64),
+    /// Every RMS error over the whole log (log.csv). A 12 ms stall of this VM (seen as wake-up
+    /// lateness) shakes a flight for a fraction of a second, which a maximum error of a few mm
+    /// shows but an RMS over 20 s does not; the simulation has no stalls.
+    Rms(f64),
+}
+
+/// A wake-up later than this (ms) is a stall of the host, not of `fly`.
+const STALL_MS: f64 = 50.0;
+
+/// The largest wake-up lateness (ms) in a flight log (0 without one).
+fn max_lateness_ms(log: &Path) -> f64 {
+    let Ok(text) = std::fs::read_to_string(log) else {
+        return 0.0;
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let Some(col) = header.iter().position(|h| *h == "lateness_us") else {
+        return 0.0;
+    };
+    lines
+        .filter_map(|l| l.split(',').nth(col)?.parse::<f64>().ok())
+        .fold(0.0, f64::max)
+        / 1000.0
+}
+
+/// RMS of `x − x_d` over every row of a log, for `x` in `keys`.
+fn rms_errors(log: &Path, keys: &[&str]) -> Vec<f64> {
+    let text = std::fs::read_to_string(log).expect("log.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |k: &str| header.iter().position(|h| *h == k).expect(k);
+    let cols: Vec<(usize, usize)> = keys
+        .iter()
+        .map(|k| (col(k), col(&format!("{k}_d"))))
+        .collect();
+    let (mut sum, mut n) = (vec![0.0; keys.len()], 0.0);
+    for line in lines {
+        let f: Vec<f64> = line
+            .split(',')
+            .map(|v| v.parse().unwrap_or(f64::NAN))
+            .collect();
+        for (s, &(a, b)) in sum.iter_mut().zip(&cols) {
+            *s += (f[a] - f[b]).powi(2);
+        }
+        n += 1.0;
+    }
+    sum.iter().map(|s| (s / n).sqrt()).collect()
+}
+
 /// The whole `thesis-11.2-I` maneuver (20 s) flown by `fly` over the serial stack against
 /// `aerovdc hil`, beside the same controller in the simulator fed what `fly` gets from the
 /// emulator, and driving the rotors as `fly` does: the sensors of Ch. 10 at their rates, no
 /// noise, the velocity estimator, and the speed loop on the model-based rotor-speed estimate
-/// (`sim --sensors sampled --esc observer`). Every maximum error of the flight log (on `fly`'s own estimates)
-/// is within `factor` times the simulation's (on the true state; `None`: reported, not
-/// asserted), with floors for what the links quantise: two encoder counts (2·2π/5000) on the
-/// joints and two 0.1° steps of MSP_ATTITUDE on the attitude. Returns the two error sets for the
-/// caller's own bounds.
+/// (`sim --sensors sampled --esc observer`). The flight's errors (on `fly`'s own estimates) are
+/// within the factor of `compare` times the simulation's (on the true state), with floors for
+/// what the links quantise: two encoder counts (2·2π/5000) on the joints and two 0.1° steps of
+/// MSP_ATTITUDE on the attitude (divided by √12, a uniform quantisation's RMS, for RMS errors).
+/// Returns the maximum errors of both for the caller's own bounds.
 fn tracks_like_the_simulation(
     scenario: &str,
     config: Option<&str>,
-    factor: Option<f64>,
+    compare: Compare,
 ) -> (Value, Value) {
     // The simulation too runs alone: beside a real-time flight it would slow that flight down.
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let choice = aerovdc::sim::ControllerChoice::parse(scenario).unwrap();
+    let sim_dir = tmp(&format!("sim-{scenario}"));
     let sim = aerovdc::sim::run(
         aerovdc::robots::robot("thesis_octo_arm3").unwrap(),
         &aerovdc::sim::SimOptions {
@@ -217,59 +272,74 @@ fn tracks_like_the_simulation(
             config: config.map(Into::into),
             sensors: aerovdc::sim::Sensors::Sampled,
             esc: aerovdc::sim::EscMode::Observer,
-            out: tmp(&format!("sim-{scenario}")),
+            out: sim_dir.clone(),
             progress: false,
         },
     )
     .unwrap();
     assert!(!sim.diverged, "{:?}", sim.failure);
     let sim_err = serde_json::to_value(&sim.max_abs_error).unwrap();
-    let dir = tmp(&format!("track-{scenario}"));
-    let (hil, ports) = start_hil(&dir, &[]);
-    let mut args = vec!["--scenario", scenario];
-    if let Some(c) = config {
-        args.extend_from_slice(&["--config", c]);
+    let fly_once = || {
+        let dir = tmp(&format!("track-{scenario}"));
+        let (hil, ports) = start_hil(&dir, &[]);
+        let mut args = vec!["--scenario", scenario];
+        if let Some(c) = config {
+            args.extend_from_slice(&["--config", c]);
+        }
+        let fly = start_fly(&dir, &ports, &args);
+        let (code, lines) = fly.finish(Duration::from_secs(60));
+        hil.signal(libc::SIGTERM);
+        let (_, hl) = hil.finish(Duration::from_secs(5));
+        (dir, code, lines, hl)
+    };
+    // A stall of this VM longer than the flight controller's 100 ms link timeout drops the
+    // aircraft (seen once: 114 ms, in the descent): that flight measured the host, so it is
+    // flown once more.
+    let (mut dir, mut code, mut lines, mut hl) = fly_once();
+    let stall = max_lateness_ms(&dir.join("fly/log.csv"));
+    if stall > STALL_MS {
+        println!("{scenario}: the host stalled {stall:.0} ms: flying once more");
+        (dir, code, lines, hl) = fly_once();
     }
-    let fly = start_fly(&dir, &ports, &args);
-    let (code, lines) = fly.finish(Duration::from_secs(60));
-    hil.signal(libc::SIGTERM);
-    let (_, hl) = hil.finish(Duration::from_secs(5));
     assert_eq!(code, Some(0), "fly: {lines:?}");
     let s = summary(&dir);
     assert_eq!(s["outcome"], "complete", "{s}");
     assert!(s["flown_s"].as_f64().unwrap() >= 19.9, "{s}");
     let fly_err = s["max_abs_error"].clone();
     println!("{scenario}: serial stack {fly_err}\n{scenario}: simulation   {sim_err}");
+
+    let keys = ["z", "roll", "pitch", "yaw", "q1", "q2", "q3"];
     let attitude_floor = 2.0 * 0.1f64.to_radians();
     let joint_floor = 2.0 * std::f64::consts::TAU / 5000.0;
-    let within = |key: &str, a: f64, b: f64, floor: f64| {
-        if let Some(factor) = factor {
-            assert!(
-                a <= (factor * b).max(floor),
-                "{scenario}: {key}: serial stack {a} vs simulation {b}"
-            );
-        }
-    };
-    within(
-        "altitude",
-        fly_err["altitude_m"].as_f64().unwrap(),
-        sim_err["altitude_m"].as_f64().unwrap(),
-        0.0,
-    );
-    for key in ["roll_rad", "pitch_rad", "yaw_rad"] {
-        within(
-            key,
-            fly_err[key].as_f64().unwrap(),
-            sim_err[key].as_f64().unwrap(),
-            attitude_floor,
-        );
-    }
-    for j in 0..3 {
-        within(
-            &format!("joint {}", j + 1),
-            fly_err["joints_rad"][j].as_f64().unwrap(),
-            sim_err["joints_rad"][j].as_f64().unwrap(),
-            joint_floor,
+    let floors = [0.0, attitude_floor, attitude_floor, attitude_floor]
+        .into_iter()
+        .chain([joint_floor; 3]);
+    let (kind, factor, flown, simulated, floors): (_, _, Vec<f64>, Vec<f64>, Vec<f64>) =
+        match compare {
+            Compare::Max(f) => {
+                let max = |e: &Value| -> Vec<f64> {
+                    ["altitude_m", "roll_rad", "pitch_rad", "yaw_rad"]
+                        .iter()
+                        .map(|k| e[k].as_f64().unwrap())
+                        .chain((0..3).map(|j| e["joints_rad"][j].as_f64().unwrap()))
+                        .collect()
+                };
+                ("maximum", f, max(&fly_err), max(&sim_err), floors.collect())
+            }
+            Compare::Rms(f) => {
+                let flown = rms_errors(&dir.join("fly/log.csv"), &keys);
+                let simulated = rms_errors(&sim_dir.join("log.csv"), &keys);
+                println!("{scenario}: RMS serial stack {flown:?}\n{scenario}: RMS simulation   {simulated:?}");
+                let floors = floors.map(|f| f / 12f64.sqrt()).collect();
+                ("RMS", f, flown, simulated, floors)
+            }
+        };
+    for (k, key) in keys.iter().enumerate() {
+        assert!(
+            flown[k] <= (factor * simulated[k]).max(floors[k]),
+            "{scenario}: {kind} {key} error: serial stack {} vs simulation {}",
+            flown[k],
+            simulated[k]
         );
     }
     let h = hil_stats(&hl);
@@ -281,26 +351,25 @@ fn tracks_like_the_simulation(
 
 #[test]
 fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
-    tracks_like_the_simulation("pid", None, Some(2.0));
+    tracks_like_the_simulation("pid", None, Compare::Max(2.0));
 }
 
 /// VDC Scenario I with the gains for estimated feedback (robots/thesis_octo_arm3_estimated.toml;
 /// with Table 11.3's arm gains the estimated joint velocities destabilise the arm in the
-/// simulation as well, see docs/controllers.md) flies the whole maneuver over the links without
-/// a fail-safe. Its ratios to the simulation vary from run to run, 1.1–2.1 in most runs and up to
-/// 8 on the altitude in one: the speed loop, on a rotor-speed estimate that integrates the motors
-/// at the last measured battery voltage, falls into a limit cycle with the battery's sag on
-/// some runs (pulses between 1620 µs and the 2000 µs maximum, the bus between 20.6 and 24.6 V),
-/// which the simulation, where the voltage is current, does not show. So the 2× of the issue
-/// holds for the PID only, and this test bounds VDC I by twice the thesis' own experimental
-/// errors (§11.2.2: altitude < 3.5 cm, attitude < 0.03 rad, joints < 0.04 rad).
+/// simulation as well, see docs/controllers.md) flies the whole maneuver over the links with RMS
+/// errors within 2× of the simulation's ([`Compare::Rms`]: its maximum errors of 3–7 mm double
+/// on a run with a stall of this VM) and maximum errors within twice the thesis' own
+/// experimental errors (§11.2.2: altitude < 3.5 cm, attitude < 0.03 rad, joints < 0.04 rad). With Table 11.3's vertical K_B0 of 300 instead of 150 both the
+/// simulation and the flight fall into a 4 Hz altitude limit cycle through the sampled sensors
+/// and the ESC speed loop (the config's header), and their ratio wandered between 1.1 and 8 from
+/// run to run with the phase of that cycle.
 #[test]
-fn vdc_flight_over_the_serial_stack_stays_within_the_thesis_experiment() {
+fn vdc_flight_over_the_serial_stack_tracks_like_the_simulation() {
     let config = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/robots/thesis_octo_arm3_estimated.toml"
     );
-    let (fly, _) = tracks_like_the_simulation("I", Some(config), None);
+    let (fly, _) = tracks_like_the_simulation("I", Some(config), Compare::Rms(2.0));
     let e = |k: &str| fly[k].as_f64().unwrap();
     assert!(e("altitude_m") < 2.0 * 0.035, "{fly}");
     for k in ["roll_rad", "pitch_rad", "yaw_rad"] {

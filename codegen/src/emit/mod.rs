@@ -6,11 +6,19 @@
 //! comments, so they are added as text afterwards) → checked by `syn` once more.
 //!
 //! The code is in the style of RobCoGen and wrenfold: straight-line single-assignment scalars
-//! (`v123 = v45 * v67;`, declared once per block: `let [v123, …]: [f64; N];`), each `sin`/`cos` computed once, per-body blocks, a header with
-//! operation counts, inputs by `&[f64; N]` and outputs by `&mut [f64; M]`: no allocation and no
-//! matrix library, no `std`: `sin`, `cos`, `sqrt` and `abs` are called as `math::sin(x)` …
-//! from the including module's `math` (`use super::math;`), which the host crate provides: std's
-//! functions on a host (`aerovdc::robots::math`), `libm`'s under `#![no_std]`.
+//! (`v123 = v45 * v67;`, declared once per block: `let [v123, …]: [f64; N];`), per-body blocks,
+//! a header with operation counts, inputs by `&[f64; N]` and outputs by `&mut [f64; M]`: no
+//! allocation, no matrix library, no `std`. Two things are left to the target:
+//!
+//! - a product that only one addition reads is fused with it: `math::mul_add(a, b, c)`
+//!   ([`crate::sym::fused_products`]);
+//! - each `sin`/`cos` is computed once; those of the inputs (joint and Euler angles) all at
+//!   once, `let (sin, cos) = math::sin_cos_all([q[0], …]);`, the others by `math::sin_cos(x)`
+//!   pairs or single `math::sin(x)`.
+//!
+//! `math` is the including module's child (`use super::math;`), which the host crate provides
+//! (`aerovdc::robots::math`): std's or libm's sin, cos, sqrt, abs, and its own `mul_add`,
+//! `sin_cos` and `sin_cos_all`.
 //!
 //! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }` of a
 //! module that has a `math` child: it holds only items and plain `//` comments.
