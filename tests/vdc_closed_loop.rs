@@ -167,7 +167,7 @@ fn diagnostics_of<K: aerovdc::runtime::vdc::VdcKernels>(
 /// I, III and IV in both forms track to within 1e-5 (m, rad; the zero-order hold at 1 kHz is the
 /// only model error, see `tracking_error_is_the_zero_order_hold_only`); the unactuated required
 /// wrench and the Lemma 2 sum stay at rounding level. II: see
-/// `end_effector_scenarios_are_ill_conditioned`.
+/// `scenario_ii_tracks_where_its_internal_dynamics_are_stable`.
 #[test]
 fn perfect_plant_tracks_and_constraints_hold() {
     let info = robot("thesis_sim_octo_arm2").unwrap();
