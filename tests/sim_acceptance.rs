@@ -93,7 +93,7 @@ fn pid_baseline_loses_the_end_effector() {
 
 /// Scenario II holds the base and the end-effector: on the 3-DOF arm (thesis_octo_arm3,
 /// §11.2.3's mission) the base stays within 1 cm of its reference and the end-effector within
-/// 1 cm, with rotor dynamics. (On the 2-link arm of §11.1 it does not: docs/controllers.md.)
+/// 1 cm, with rotor dynamics.
 #[test]
 fn scenario_ii_holds_base_and_end_effector_on_the_3_dof_arm() {
     let s = fly(
@@ -108,8 +108,33 @@ fn scenario_ii_holds_base_and_end_effector_on_the_3_dof_arm() {
     assert!(s.max_abs_error.ee_position_m < 0.01);
 }
 
-/// The VDC variants that fly their mission without divergence: I and III on thesis-11.1, IV on
-/// thesis-11.2-IV, both forms each; I on thesis-11.2-I. (II: the test above and the finding.)
+/// §11.1.2 (Figs. 11.6–11.7): VDC Scenario II keeps the base within 1 cm of its reference while
+/// the arm reaches and holds the ball (4–8 s), where Scenario I drifts (the test above), and the
+/// end-effector within 1 cm while the ball is held (6–8 s), where the PID loses it; both forms,
+/// over the whole mission without divergence. This needs the config's damping of II's internal
+/// dynamics (`gains.pitch_to_ee_z`, NOT in the thesis): with the thesis' design II diverges on
+/// this plant (docs/controllers.md).
+#[test]
+fn thesis_11_1_scenario_ii_holds_base_and_end_effector() {
+    for rotors in [true, false] {
+        let s = fly(
+            "thesis_sim_octo_arm2",
+            "thesis-11.1",
+            ControllerChoice::Vdc(Scenario::II),
+            Some(rotors),
+        );
+        assert!(!s.diverged, "rotors={rotors}: {:?}", s.failure);
+        let drift = phase_max(&s, 4.0, 8.0, |e| e.base_xy_drift_m);
+        let ee = phase_max(&s, 6.0, 8.0, |e| e.ee_position_m);
+        println!("II rotors={rotors}: base drift 4–8 s {drift}, ee 6–8 s {ee}");
+        assert!(drift < 0.01, "rotors={rotors}: base drift {drift}");
+        assert!(ee < 0.01, "rotors={rotors}: end-effector {ee}");
+    }
+}
+
+/// All eight VDC variants fly their mission without divergence: I, II and III on thesis-11.1
+/// (II: the test above), IV on thesis-11.2-IV (§11.2.3), both forms each; and I on
+/// thesis-11.2-I (§11.2.2).
 #[test]
 fn vdc_variants_fly_their_missions() {
     let cases = [

@@ -324,10 +324,32 @@ fn desired_ii(model: &aerovdc::codegen::Model, q0: [f64; 2], t: f64, amp: f64) -
 /// Flies Scenario II on the perfect plant from rest at `q0` for `steps` cycles; returns the
 /// largest heading-frame end-effector x, z error and the constraint diagnostics, or `None` when
 /// the run diverges.
-fn fly_ii(rotors: bool, q0: [f64; 2], amp: f64, steps: usize) -> Option<(f64, (f64, f64))> {
+/// `thesis` selects the thesis' design, `gains.pitch_to_ee_z` = 0, instead of the config's
+/// damping of the internal dynamics.
+fn fly_ii(
+    rotors: bool,
+    thesis: bool,
+    q0: [f64; 2],
+    amp: f64,
+    steps: usize,
+) -> Option<(f64, (f64, f64))> {
     let info = robot("thesis_sim_octo_arm2").unwrap();
     let model = info.model().unwrap();
-    let mut c = controllers::generated(info, &model, Some(Scenario::II), Some(rotors)).unwrap();
+    let mut c = if thesis {
+        let text = std::fs::read_to_string(controllers::config_path(info)).unwrap();
+        assert!(text.contains("pitch_to_ee_z = -4.0"));
+        let path =
+            std::env::temp_dir().join(format!("aerovdc-ii-thesis-{}.toml", std::process::id()));
+        std::fs::write(
+            &path,
+            text.replace("pitch_to_ee_z = -4.0", "pitch_to_ee_z = 0.0"),
+        )
+        .unwrap();
+        controllers::generated_with(info, &model, Some(&path), Some(Scenario::II), Some(rotors))
+    } else {
+        controllers::generated(info, &model, Some(Scenario::II), Some(rotors))
+    }
+    .unwrap();
     let mut plant = Plant::at_rest(info);
     plant.q[..2].copy_from_slice(&q0);
     let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();
@@ -380,29 +402,40 @@ fn heading_error(ee: &[f64; 3], d: &Desired) -> [f64; 3] {
 }
 
 /// Scenario II in both forms on the 2-link arm, climbing, translating and yawing with the
-/// end-effector's heading-frame x, z held to the forward kinematics of the references: it tracks
-/// at the elbow-forward poses of `thesis-11.1` (hanging and at the ball), with the constraints
-/// and the Lemma 2 sum at rounding level. At an elbow-back pose, q = (0.3, 0.5), the same hover
-/// diverges: holding the base and the tip leaves roll/pitch internal dynamics that are unstable
-/// there (docs/controllers.md). If a change stabilises it, this test says so.
+/// end-effector's heading-frame x, z held to the forward kinematics of the references.
+///
+/// - The thesis' design (`gains.pitch_to_ee_z` = 0) tracks at the elbow-forward poses of
+///   `thesis-11.1` (hanging and at the ball) to 1e-3 m (3e-6 to 8e-6 m measured), with the constraints
+///   and the Lemma 2 sum at rounding level. At an elbow-back pose, q = (0.3, 0.5), the same hover
+///   diverges: holding the base and the tip leaves roll/pitch internal dynamics that are unstable
+///   there (docs/controllers.md). If a change stabilises it, this test says so.
+/// - With the config's damping (−4 m/s per rad), the tip gives way vertically with the base
+///   pitch: within 5 mm, the constraints and the Lemma 2 sum still at rounding level.
 #[test]
 fn scenario_ii_tracks_where_its_internal_dynamics_are_stable() {
-    for rotors in [false, true] {
-        for q0 in [[0.2, -0.4], [1.378, -0.946]] {
-            let (error, worst) = fly_ii(rotors, q0, 0.5, 3000)
-                .unwrap_or_else(|| panic!("II rotors={rotors} at {q0:?} diverged"));
-            println!(
-                "II rotors={rotors} q0={q0:?}: ee error {error:.2e}, unactuated {:.1e}, \
-                 Lemma 2 {:.1e}",
-                worst.0, worst.1
-            );
-            assert!(error < 1e-3, "II rotors={rotors} at {q0:?}: {error}");
-            assert!(worst.0 < 1e-9, "unactuated wrench {}", worst.0);
-            assert!(worst.1 < 1e-9, "Lemma 2 {}", worst.1);
+    for thesis in [true, false] {
+        for rotors in [false, true] {
+            for q0 in [[0.2, -0.4], [1.378, -0.946]] {
+                let (error, worst) = fly_ii(rotors, thesis, q0, 0.5, 3000).unwrap_or_else(|| {
+                    panic!("II thesis={thesis} rotors={rotors} at {q0:?} diverged")
+                });
+                println!(
+                    "II thesis={thesis} rotors={rotors} q0={q0:?}: ee error {error:.2e}, \
+                     unactuated {:.1e}, Lemma 2 {:.1e}",
+                    worst.0, worst.1
+                );
+                let bound = if thesis { 1e-3 } else { 5e-3 };
+                assert!(
+                    error < bound,
+                    "II thesis={thesis} rotors={rotors} at {q0:?}: {error}"
+                );
+                assert!(worst.0 < 1e-9, "unactuated wrench {}", worst.0);
+                assert!(worst.1 < 1e-9, "Lemma 2 {}", worst.1);
+            }
         }
     }
     assert!(
-        fly_ii(false, [0.3, 0.5], 0.0, 3000).is_none(),
+        fly_ii(false, true, [0.3, 0.5], 0.0, 3000).is_none(),
         "Scenario II now holds the elbow-back hover: update the notes and tests"
     );
 }

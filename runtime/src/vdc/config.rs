@@ -13,6 +13,7 @@
 //! lambda_psi = 1.0          # λ_Ψ (7.8)                          — Scenarios II, III
 //! lambda_p_ee = [4.0, 2.0, 10.0] # Λ_P_B(n+1) (7.2), x y z       — Scenarios II, IV
 //! lambda_e_ee = [1.0, 1.0, 1.0]  # Λ_E_B(n+1) (7.2), roll pitch yaw — Scenarios II, IV
+//! pitch_to_ee_z = -4.0      # c, NOT in the thesis: damps II's internal dynamics — Scenario II
 //!
 //! [k]                       # K_α of (4.1), 6 diagonal entries, or one number for c·I6
 //! base = [10.0, 10.0, 10.0, 2.0, 2.0, 2.0]
@@ -113,6 +114,10 @@ pub struct Gains {
     pub lambda_psi: Option<f64>,
     pub lambda_p_ee: Option<Vec<f64>>,
     pub lambda_e_ee: Option<Vec<f64>>,
+    /// c (m/s per rad), NOT in the thesis: Scenario II adds `c·θ` (base pitch) to the
+    /// end-effector z row's required velocity and `c·θ̇` to its rate ([`super::task`]), which
+    /// damps II's internal roll/pitch dynamics. 0 (the default) is the thesis' design.
+    pub pitch_to_ee_z: Option<f64>,
 }
 
 /// One diagonal matrix per body: base, each arm link, the object B(n+1), and all rotors.
@@ -484,6 +489,20 @@ impl ControllerConfig {
         };
         ee_gain("gains.lambda_p_ee", &g.lambda_p_ee, 0, "x, y, z")?;
         ee_gain("gains.lambda_e_ee", &g.lambda_e_ee, 3, "roll, pitch, yaw")?;
+        if let Some(c) = g.pitch_to_ee_z {
+            if !c.is_finite() {
+                return Err(err(
+                    "gains.pitch_to_ee_z",
+                    format!("must be finite, got {c}"),
+                ));
+            }
+            if c != 0.0 && sc == Scenario::II && !ee_mask[2] {
+                return Err(err(
+                    "gains.pitch_to_ee_z",
+                    "acts on the end-effector z row, which end_effector.select leaves out".into(),
+                ));
+            }
+        }
 
         // Per-body K, Γ and bounds.
         if self.k.links.len() != n {
@@ -906,6 +925,20 @@ object = 0.0
             "gains.lambda_p_ee",
             "entry 1 must be positive",
         );
+        // The damping of II's internal dynamics acts on the z row: finite, and z selected.
+        let xz = format!("{s2}[end_effector]\nselect = [\"x\", \"y\"]\n");
+        let damped = |text: &str, c: &str| {
+            text.replace(
+                "lambda_psi = 1.0",
+                &format!("lambda_psi = 1.0\npitch_to_ee_z = {c}"),
+            )
+        };
+        check(&damped(&xz, "-4.0"), "gains.pitch_to_ee_z", "leaves out");
+        check(&damped(&ok, "nan"), "gains.pitch_to_ee_z", "must be finite");
+        ControllerConfig::parse(&damped(&ok, "-4.0"), "x")
+            .unwrap()
+            .validate(&m, "x")
+            .unwrap();
         // Locked joints (§11.2.3): known names, once each, within the arm's freedom.
         let one = format!("{s2}[end_effector]\nselect = [\"z\"]\nlock = [\"joint_1\"]\n");
         let c = ControllerConfig::parse(&one, "x")

@@ -227,6 +227,7 @@ impl<K: VdcKernels> Vdc<K> {
         copy(&mut gains.lambda_e_ee, &g.lambda_e_ee);
         gains.lambda_z = g.lambda_z.unwrap_or(0.0);
         gains.lambda_psi = g.lambda_psi.unwrap_or(0.0);
+        gains.pitch_to_ee_z = g.pitch_to_ee_z.unwrap_or(0.0);
         let rotor_const = model
             .rotors
             .iter()

@@ -19,6 +19,17 @@
 //! frame is a known function of time, not of the state. The orientation rows are (7.2) in the
 //! end-effector frame, `𝒥_ω·𝒱^(r) = G(E_ee)·[Ė^(d) + Λ_E·(E^(d) − E_ee)]`.
 //!
+//! **Damping II's internal dynamics** (NOT in the thesis). With the base position, the yaw and
+//! the end-effector held, what is left to a planar arm is the base's roll and pitch, an undamped
+//! oscillator at best (docs/controllers.md) that any actuator lag destabilises. `gains.
+//! pitch_to_ee_z` = c adds `c·θ` (θ the base pitch, the tilt in the plane a planar arm reaches
+//! in) to the end-effector z row's `y` and `c·θ̇` to `ẏ`. The dependent solve then sees a
+//! tip-height rate that follows the tilt, so the pitch acceleration it returns gains a term
+//! `b·c·θ̇`, b the coupling of the tip's vertical motion into the pitch under the constraints:
+//! damping when `b·c < 0`. b's sign depends on the arm's geometry, so c's sign is chosen per
+//! robot (−4 for `thesis_sim_octo_arm2`, +4 for `thesis_octo_arm3`, both found in simulation). The
+//! tip then gives way vertically by a few mm while the base tilts.
+//!
 //! Derivatives use the measured rates, as the thesis' time derivatives of (6.8)–(6.10), (7.1),
 //! (7.2), (7.7), (7.8) do: `Ṙ = R·S(ω)`, `d(G⁻¹)/dt = −G⁻¹·Ġ·G⁻¹`, `Ė = G⁻¹·ω`, and 𝒥̇ from the
 //! generated end-effector kernel.
@@ -74,6 +85,8 @@ pub struct TaskGains {
     pub lambda_psi: f64,
     pub lambda_p_ee: [f64; 3],
     pub lambda_e_ee: [f64; 3],
+    /// c of `gains.pitch_to_ee_z` (Scenario II, module doc).
+    pub pitch_to_ee_z: f64,
 }
 
 /// Which end-effector directions II and IV control (`end_effector.select` and `.frame`).
@@ -338,6 +351,12 @@ pub fn task_rows(
         }
         Scenario::II => {
             end_effector(&mut b);
+            if k.pitch_to_ee_z != 0.0 && ee_sel.mask[2] {
+                // The z row comes after the selected x and y rows.
+                let z = ee_sel.mask[..2].iter().filter(|&&s| s).count();
+                b.t.y[z] += k.pitch_to_ee_z * x.euler[1];
+                b.t.y_dot[z] += k.pitch_to_ee_z * e_dot[1];
+            }
             position(&mut b);
             yaw(&mut b);
             joints(&mut b, Some(locked));
