@@ -19,7 +19,7 @@ use crate::sym::graph::{var_info, GRAPH};
 use crate::sym::{as_const, fused_products, node, op_counts, schedule, Expr, Node};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Name of the marker macro that stands for a section comment until formatting is done.
 pub const SECTION_MARKER: &str = "__aerovdc_section";
@@ -173,10 +173,7 @@ fn value(e: Expr, fused: &HashMap<Expr, Expr>) -> TokenStream {
 /// right after the first of the two, so both come from one `math::sin_cos` call. The move is
 /// safe: the only operand of either precedes both. Returns the new order and, for each paired
 /// node, its partner and whether it is the first (the one that emits the call).
-fn pair_sin_cos(
-    scheduled: Vec<Expr>,
-) -> (Vec<Expr>, std::collections::HashMap<Expr, (Expr, bool)>) {
-    use std::collections::HashMap;
+fn pair_sin_cos(scheduled: Vec<Expr>) -> (Vec<Expr>, HashMap<Expr, (Expr, bool)>) {
     let mut by_arg: HashMap<Expr, (Option<Expr>, Option<Expr>)> = HashMap::new();
     for &e in &scheduled {
         match node(e) {
@@ -234,6 +231,41 @@ fn batched_trig(scheduled: &[Expr]) -> (Vec<Expr>, HashMap<Expr, (usize, bool)>)
         return (Vec::new(), HashMap::new());
     }
     (args, slot)
+}
+
+/// The block of [`batched_trig`]'s nodes, which it takes out of `scheduled`: one
+/// `math::sin_cos_all` call over the angles, padded with zeros to whole 4-lane vectors (AVX2; a
+/// lane costs less than a scalar remainder), then each node's element. Empty when there is no
+/// batch.
+fn batched_trig_tokens(scheduled: &mut Vec<Expr>, sections: &mut Sections) -> TokenStream {
+    let (angles, trig) = batched_trig(scheduled);
+    let mut body = TokenStream::new();
+    if angles.is_empty() {
+        return body;
+    }
+    let mut batched: Vec<Expr> = scheduled
+        .iter()
+        .copied()
+        .filter(|e| trig.contains_key(e))
+        .collect();
+    batched.sort_by_key(|e| trig[e]);
+    body.extend(sections.open(
+        "Sin and cos of every input angle, in one vectorised call".to_string(),
+        &batched,
+    ));
+    let padded = angles.len().next_multiple_of(4);
+    let n = Literal::usize_unsuffixed(padded);
+    let zeros = (angles.len()..padded).map(|_| literal::float(0.0));
+    let args = angles.iter().map(|&a| atom(a)).chain(zeros);
+    body.extend(quote!(let (sin, cos): ([f64; #n], [f64; #n]) = math::sin_cos_all([#(#args),*]);));
+    for e in batched {
+        let (k, is_sin) = trig[&e];
+        let (v, k) = (name(e), Literal::usize_unsuffixed(k));
+        let src = if is_sin { quote!(sin) } else { quote!(cos) };
+        body.extend(quote!(#v = #src[#k];));
+    }
+    scheduled.retain(|e| !trig.contains_key(e));
+    body
 }
 
 fn call(f: TokenStream, a: Expr) -> TokenStream {
@@ -336,38 +368,10 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
 
     let mut body = TokenStream::new();
     let fused = fused_products(&kernel.all_outputs());
-    let products: std::collections::HashSet<Expr> = fused.values().copied().collect();
+    let products: HashSet<Expr> = fused.values().copied().collect();
     let mut scheduled = schedule(&kernel.all_outputs());
     scheduled.retain(|e| !products.contains(e));
-    let (angles, trig) = batched_trig(&scheduled);
-    if !angles.is_empty() {
-        let mut batched: Vec<Expr> = scheduled
-            .iter()
-            .copied()
-            .filter(|e| trig.contains_key(e))
-            .collect();
-        batched.sort_by_key(|e| trig[e]);
-        body.extend(sections.open(
-            "Sin and cos of every input angle, in one vectorised call".to_string(),
-            &batched,
-        ));
-        // Padded with zeros to whole 4-lane vectors (AVX2): a lane costs less than a scalar
-        // remainder.
-        let padded = angles.len().next_multiple_of(4);
-        let n = Literal::usize_unsuffixed(padded);
-        let zeros = (angles.len()..padded).map(|_| literal::float(0.0));
-        let args = angles.iter().map(|&a| atom(a)).chain(zeros);
-        body.extend(
-            quote!(let (sin, cos): ([f64; #n], [f64; #n]) = math::sin_cos_all([#(#args),*]);),
-        );
-        for e in batched {
-            let (k, is_sin) = trig[&e];
-            let (v, k) = (name(e), Literal::usize_unsuffixed(k));
-            let src = if is_sin { quote!(sin) } else { quote!(cos) };
-            body.extend(quote!(#v = #src[#k];));
-        }
-        scheduled.retain(|e| !trig.contains_key(e));
-    }
+    body.extend(batched_trig_tokens(&mut scheduled, sections));
     let (scheduled, partner) = pair_sin_cos(scheduled);
     let labels: Vec<String> = scheduled
         .iter()
