@@ -26,6 +26,11 @@ pub struct KernelTiming {
     pub ops: usize,
     /// reference_ns / generated_ns.
     pub speedup: f64,
+    /// Whole controller steps only: the median of consecutive steps on one state, the
+    /// integrators and the rotor-speed guess warm, as every cycle after the first in flight
+    /// (`generated_ns` times `reset` + `step` on changing states).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub generated_steady_ns: Option<f64>,
 }
 
 /// How long to measure.
@@ -154,6 +159,7 @@ pub fn time_kernel(
         reference_p99_ns: percentile(&ref_samples, 0.99),
         ops,
         speedup: reference_ns / generated_ns,
+        generated_steady_ns: None,
     })
 }
 
@@ -165,10 +171,20 @@ pub fn table(robot: &str, timings: &[(String, KernelTiming)]) -> String {
         "kernel", "ops", "generated", "gen p99", "reference", "speedup"
     );
     for (name, t) in timings {
-        let _ = writeln!(
+        let _ = write!(
             s,
             "{name:<28} {:>7} {:>9.1} ns {:>9.1} ns {:>11.1} ns {:>8.1}x",
             t.ops, t.generated_ns, t.generated_p99_ns, t.reference_ns, t.speedup
+        );
+        if let Some(steady) = t.generated_steady_ns {
+            let _ = write!(s, "   steady {steady:.1} ns");
+        }
+        s.push('\n');
+    }
+    if timings.iter().any(|(_, t)| t.generated_steady_ns.is_some()) {
+        s.push_str(
+            "(vdc_step_*: `generated` is reset + step on changing states; `steady` is consecutive\n\
+             steps on one state, as every cycle after the first in flight)\n",
         );
     }
     s
@@ -307,6 +323,16 @@ pub fn time_controller(
     };
     let gen_samples = sample(8, options.budget, |i| run(&mut generated, i));
     let ref_samples = sample(1, options.budget, |i| run(&mut reference, i));
+    let (x, desired) = &cycles[0];
+    generated.reset(x);
+    let steady_samples = sample(8, options.budget, |_| {
+        if generated
+            .step(0.0, 1e-3, black_box(x), black_box(desired))
+            .is_err()
+        {
+            failures += 1;
+        }
+    });
     if failures > 0 {
         return Err(format!(
             "{}: {failures} controller steps failed on hover states",
@@ -322,5 +348,6 @@ pub fn time_controller(
         reference_p99_ns: percentile(&ref_samples, 0.99),
         ops: 0,
         speedup: reference_ns / generated_ns,
+        generated_steady_ns: Some(percentile(&steady_samples, 0.5)),
     })
 }

@@ -179,3 +179,35 @@ fn eval_rejects_missing_and_unknown_joints() {
     states["states"][0]["base_twist"] = json!([0.0, 1.0]);
     assert!(eval(&states, &[]).is_err());
 }
+
+/// `bench --json` prints the documented object: per kernel the generated and reference medians
+/// and the generated p99, and for a whole controller step also its steady-state median. Timings
+/// are only checked to be positive and finite (speed is measured by benches, not tests).
+#[test]
+fn bench_json_has_the_documented_keys() {
+    for (kernel, steady) in [("transforms", false), ("vdc_step_II_rotors", true)] {
+        let out = aerovdc(&[
+            "bench",
+            "--robot",
+            "thesis_octo_arm3",
+            "--kernel",
+            kernel,
+            "--json",
+            "--budget-ms",
+            "20",
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let k = &v["kernels"][kernel];
+        let mut keys = vec!["generated_ns", "generated_p99_ns", "reference_ns"];
+        if steady {
+            keys.push("generated_steady_ns");
+        } else {
+            assert!(k.get("generated_steady_ns").is_none(), "{v}");
+        }
+        for key in keys {
+            let x = k[key].as_f64().unwrap_or(f64::NAN);
+            assert!(x.is_finite() && x > 0.0, "{kernel}: {key} = {x}");
+        }
+    }
+}
