@@ -96,8 +96,9 @@ enum Command {
         /// the velocity estimator, or those with noise and latency too.
         #[arg(long, value_enum, default_value = "perfect")]
         sensors: aerovdc::sim::Sensors,
-        /// The ESCs of a base-wrench controller: speed-controlled, or the open-loop thrust → PWM
-        /// map that `aerovdc fly` sends.
+        /// The rotor drive: a speed-controlled ESC on the true speeds, the same speed loop on the
+        /// model-based speed estimate as `aerovdc fly` drives it, or the open-loop thrust → PWM
+        /// map.
         #[arg(long, value_enum, default_value = "speed-loop")]
         esc: aerovdc::sim::EscMode,
         /// Shorthand for --sensors noisy.

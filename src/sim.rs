@@ -424,6 +424,11 @@ fn actuation(
         move |cmd: &Command, meas: &Measured, v_batt: f64| -> Result<PlantInput, SimError> {
             let m = rotors.len();
             let mut pwm = [0.0; aerovdc_runtime::control::MAX_ROTORS];
+            // Rotor j's spin-sense speed as the ESC drive sees it: the true one or the estimate.
+            let omega_of = |j: usize| match &observer {
+                Some(o) => o.speeds()[j],
+                None => rotors[j].direction.sign() * meas.velocity[6 + n + j],
+            };
             match cmd.actuation {
                 Actuation::BaseWrench => {
                     let a = allocator
@@ -442,10 +447,7 @@ fn actuation(
                         }
                         // The speed loop, on the true speed or on the estimate.
                         let target = (a.thrusts()[j].max(0.0) / r.k_thrust).sqrt();
-                        let omega = match &observer {
-                            Some(o) => o.speeds()[j],
-                            None => r.direction.sign() * meas.velocity[6 + n + j],
-                        };
+                        let omega = omega_of(j);
                         let tau = speed_loop_torque(r.k_drag, spin_inertia[j], target, omega);
                         pwm[j] = cfg.esc.pwm_for_torque(&cfg.motor, tau, omega, v_batt)?;
                     }
@@ -454,14 +456,10 @@ fn actuation(
                     for (j, r) in rotors.iter().enumerate() {
                         // The ESC drives the motor in its spin sense: torque and speed in it.
                         let s = r.direction.sign();
-                        let omega = match &observer {
-                            Some(o) => o.speeds()[j],
-                            None => s * meas.velocity[6 + n + j],
-                        };
                         pwm[j] = cfg.esc.pwm_for_torque(
                             &cfg.motor,
                             s * cmd.rotor_torques[j],
-                            omega,
+                            omega_of(j),
                             v_batt,
                         )?;
                     }

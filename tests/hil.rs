@@ -204,44 +204,51 @@ enum Compare {
 /// A wake-up later than this (ms) is a stall of the host, not of `fly`.
 const STALL_MS: f64 = 50.0;
 
+/// The named columns of a CSV log, each as numbers (NaN where a field does not parse); `None`
+/// without the file or one of the columns.
+fn log_columns(log: &Path, names: &[&str]) -> Option<Vec<Vec<f64>>> {
+    let text = std::fs::read_to_string(log).ok()?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next()?.split(',').collect();
+    let cols: Vec<usize> = names
+        .iter()
+        .map(|n| header.iter().position(|h| h == n))
+        .collect::<Option<_>>()?;
+    let mut out = vec![Vec::new(); names.len()];
+    for line in lines {
+        let fields: Vec<&str> = line.split(',').collect();
+        for (o, &c) in out.iter_mut().zip(&cols) {
+            o.push(
+                fields
+                    .get(c)
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(f64::NAN),
+            );
+        }
+    }
+    Some(out)
+}
+
 /// The largest wake-up lateness (ms) in a flight log (0 without one).
 fn max_lateness_ms(log: &Path) -> f64 {
-    let Ok(text) = std::fs::read_to_string(log) else {
-        return 0.0;
-    };
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let Some(col) = header.iter().position(|h| *h == "lateness_us") else {
-        return 0.0;
-    };
-    lines
-        .filter_map(|l| l.split(',').nth(col)?.parse::<f64>().ok())
-        .fold(0.0, f64::max)
+    log_columns(log, &["lateness_us"]).map_or(0.0, |c| c[0].iter().fold(0.0_f64, |a, &b| a.max(b)))
         / 1000.0
 }
 
 /// RMS of `x − x_d` over every row of a log, for `x` in `keys`.
 fn rms_errors(log: &Path, keys: &[&str]) -> Vec<f64> {
-    let text = std::fs::read_to_string(log).expect("log.csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    let col = |k: &str| header.iter().position(|h| *h == k).expect(k);
-    let cols: Vec<(usize, usize)> = keys
+    let names: Vec<String> = keys
         .iter()
-        .map(|k| (col(k), col(&format!("{k}_d"))))
+        .flat_map(|k| [k.to_string(), format!("{k}_d")])
         .collect();
-    let (mut sum, mut n) = (vec![0.0; keys.len()], 0.0);
-    for line in lines {
-        let f: Vec<f64> = line
-            .split(',')
-            .map(|v| v.parse().unwrap_or(f64::NAN))
-            .collect();
-        for (s, &(a, b)) in sum.iter_mut().zip(&cols) {
-            *s += (f[a] - f[b]).powi(2);
-        }
-        n += 1.0;
-    }
-    sum.iter().map(|s| (s / n).sqrt()).collect()
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let cols = log_columns(log, &names).expect("log.csv with the columns");
+    cols.chunks(2)
+        .map(|c| {
+            let sum: f64 = c[0].iter().zip(&c[1]).map(|(a, b)| (a - b).powi(2)).sum();
+            (sum / c[0].len() as f64).sqrt()
+        })
+        .collect()
 }
 
 /// The whole `thesis-11.2-I` maneuver (20 s) flown by `fly` over the serial stack against
@@ -509,14 +516,20 @@ fn the_log_is_complete_after_sigterm_and_sigint() {
         fly.wait_for("ARMED", Duration::from_secs(20));
         std::thread::sleep(Duration::from_millis(1000));
         fly.signal(sig);
-        let (code, lines) = fly.finish(Duration::from_secs(10));
-        hil.signal(libc::SIGTERM);
-        let _ = hil.finish(Duration::from_secs(5));
-        assert_eq!(code, Some(2), "{lines:?}");
-        let s = summary(&dir);
-        assert_eq!(s["failsafe"]["trigger"], "e_stop");
-        check_log(&dir, "2");
+        finish_estopped(fly, hil, &dir);
     }
+}
+
+/// After an E-stop: `fly` exits 2 with the e_stop trigger in its summary and a complete log
+/// ending in the fail-safe state; the emulator is stopped.
+fn finish_estopped(fly: Proc, hil: Proc, dir: &Path) {
+    let (code, lines) = fly.finish(Duration::from_secs(10));
+    hil.signal(libc::SIGTERM);
+    let _ = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(2), "{lines:?}");
+    let s = summary(dir);
+    assert_eq!(s["failsafe"]["trigger"], "e_stop");
+    check_log(dir, "2");
 }
 
 /// The E-stop inputs besides the signals: a line on standard input (the Enter key) and
@@ -550,15 +563,9 @@ fn the_estop_key_and_the_estop_file_stop_the_motors() {
             std::fs::write(&file, b"").unwrap();
         }
         let line = fly.wait_for("FAILSAFE", Duration::from_secs(5));
-        let (code, lines) = fly.finish(Duration::from_secs(10));
-        hil.signal(libc::SIGTERM);
-        let _ = hil.finish(Duration::from_secs(5));
         assert!(line.contains("trigger=e_stop"), "{line}");
         assert!(line.contains("MotorStop"), "{line}");
-        assert_eq!(code, Some(2), "{lines:?}");
-        let s = summary(&dir);
-        assert_eq!(s["failsafe"]["trigger"], "e_stop");
-        check_log(&dir, "2");
+        finish_estopped(fly, hil, &dir);
     }
 }
 

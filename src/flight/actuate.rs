@@ -40,7 +40,6 @@ pub struct Actuator {
     motor: MotorParams,
     range: EscRange,
     k_thrust: Vec<f64>,
-    k_drag: Vec<f64>,
     spin: Vec<f64>,
     hover_thrust: f64,
     observer: SpeedObserver,
@@ -69,7 +68,6 @@ impl Actuator {
             motor,
             range,
             k_thrust: model.rotors.iter().map(|r| r.k_thrust).collect(),
-            k_drag: model.rotors.iter().map(|r| r.k_drag).collect(),
             spin: model.rotors.iter().map(|r| r.direction.sign()).collect(),
             hover_thrust,
             observer,
@@ -148,7 +146,7 @@ impl Actuator {
             *p = self.esc.pwm_for_thrust(
                 &self.motor,
                 self.k_thrust[j],
-                self.k_drag[j],
+                self.observer.rotor(j).1,
                 fraction * self.hover_thrust,
                 v_batt,
             )?;

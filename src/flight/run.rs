@@ -307,9 +307,16 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
     let mut t;
     timer.reset();
     let t0 = now_ns();
-    // The pulses last sent, the battery voltage then and when: the rotor-speed estimate is
-    // advanced over the time they were actually applied (late cycles included).
+    // The pulses last sent, the battery voltage then, and the time the rotor-speed estimate has
+    // been advanced to under them: it follows the time they were actually applied (late cycles
+    // included), at most 100 ms per step.
     let mut last_sent: Option<([u16; 8], f64, u64)> = None;
+    let advance_to = |actuator: &mut Actuator, last: &mut Option<([u16; 8], f64, u64)>, ns: u64| {
+        if let Some((p, v, at)) = last {
+            actuator.advance(p, *v, (ns.saturating_sub(*at) as f64 * 1e-9).min(0.1));
+            *at = (*at).max(ns);
+        }
+    };
     loop {
         let tick = timer.wait();
         timer_cycles += 1;
@@ -317,9 +324,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
         t = (now - t0) as f64 * 1e-9;
         // Advance the estimate to the start of this cycle under the pulses last sent (the rest,
         // to this cycle's send, follows before it).
-        if let Some((p, v, at)) = last_sent {
-            actuator.advance(&p, v, (now.saturating_sub(at) as f64 * 1e-9).min(0.1));
-        }
+        advance_to(&mut actuator, &mut last_sent, now);
         let mut triggers: Vec<(Trigger, String)> = Vec::new();
 
         if !fc_lost {
@@ -450,13 +455,7 @@ pub fn run(info: &'static RobotInfo, opts: &FlyOptions) -> Result<FlySummary> {
         }
         // Until now the previous pulses were applied; from now on these.
         let sent_ns = now_ns();
-        if let Some((p, v, at)) = last_sent {
-            actuator.advance(
-                &p,
-                v,
-                (sent_ns.saturating_sub(at.max(now)) as f64 * 1e-9).min(0.1),
-            );
-        }
+        advance_to(&mut actuator, &mut last_sent, sent_ns);
         last_sent = Some((pwm, vbat, sent_ns));
         cmd_w.publish(ArmCommand {
             enabled,

@@ -246,7 +246,6 @@ impl Mission {
         self
     }
 
-    /// Replaces (or, with `None`, removes) the lateral PD.
     /// End-effector references from a level base (roll = pitch = 0), for controllers to which
     /// roll and pitch are dependent motion, not references (Scenarios II and III): the forward
     /// kinematics of a tilt the base will not take is not a reachable reference for them.
@@ -255,6 +254,7 @@ impl Mission {
         self
     }
 
+    /// Replaces (or, with `None`, removes) the lateral PD.
     pub fn with_lateral_gains(mut self, gains: Option<LateralPdGains>) -> Self {
         self.lateral = gains;
         self

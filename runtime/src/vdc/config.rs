@@ -926,14 +926,14 @@ object = 0.0
             "entry 1 must be positive",
         );
         // The damping of II's internal dynamics acts on the z row: finite, and z selected.
-        let xz = format!("{s2}[end_effector]\nselect = [\"x\", \"y\"]\n");
+        let xy = format!("{s2}[end_effector]\nselect = [\"x\", \"y\"]\n");
         let damped = |text: &str, c: &str| {
             text.replace(
                 "lambda_psi = 1.0",
                 &format!("lambda_psi = 1.0\npitch_to_ee_z = {c}"),
             )
         };
-        check(&damped(&xz, "-4.0"), "gains.pitch_to_ee_z", "leaves out");
+        check(&damped(&xy, "-4.0"), "gains.pitch_to_ee_z", "leaves out");
         check(&damped(&ok, "nan"), "gains.pitch_to_ee_z", "must be finite");
         ControllerConfig::parse(&damped(&ok, "-4.0"), "x")
             .unwrap()

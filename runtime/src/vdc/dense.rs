@@ -46,14 +46,14 @@ pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Optio
     if !scale.is_finite() || scale == 0.0 {
         return None;
     }
-    // A failed `factor` has overwritten the lower triangle and the diagonal only (it mirrors L
+    // A failed [`cholesky`] has overwritten the lower triangle and the diagonal only (it mirrors L
     // into the upper triangle once it succeeds): S is restored from its upper
     // triangle and the saved diagonal.
     let mut diag = [0.0; 16];
     for i in 0..n {
         diag[i] = s[i * n + i];
     }
-    if factor(s, n, tol * scale) {
+    if cholesky(s, n, tol * scale) {
         return Some(0.0);
     }
     let lambda2 = damping * scale;
@@ -63,17 +63,13 @@ pub fn cholesky_damped(s: &mut [f64], n: usize, tol: f64, damping: f64) -> Optio
         }
         s[i * n + i] = diag[i] + lambda2;
     }
-    factor(s, n, 0.0).then_some(lambda2)
+    cholesky(s, n, 0.0).then_some(lambda2)
 }
 
 /// In-place Cholesky `S = L·Lᵀ` of the n×n symmetric `s` (lower triangle and diagonal read);
 /// on success `s` holds the factor in the form [`cholesky_solve`] reads: L below the diagonal,
 /// Lᵀ above it, 1/L_ii on it. False when a pivot is not above `min_pivot` or not finite.
 pub fn cholesky(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
-    factor(s, n, min_pivot)
-}
-
-fn factor(s: &mut [f64], n: usize, min_pivot: f64) -> bool {
     for j in 0..n {
         let (top, rest) = s.split_at_mut((j + 1) * n);
         let row_j = &mut top[j * n..];
