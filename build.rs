@@ -1,11 +1,11 @@
-//! Runs the compiler over every `robots/*.urdf` (sorted): URDF → model → kernels → Rust, written
-//! to `$OUT_DIR/robots/NAME.rs`, plus the index `$OUT_DIR/robots/all.rs` that `src/robots.rs`
-//! includes. A URDF the front-end rejects fails the build with the front-end's message.
+//! Runs the compiler over every `robots/*.urdf` (sorted) through the build API
+//! (`aerovdc_codegen::build`), writing `$OUT_DIR/aerovdc/NAME.rs`, plus the index
+//! `$OUT_DIR/aerovdc/all.rs` that `src/robots.rs` includes. A URDF the front-end rejects fails
+//! the build with the front-end's message.
 
-use aerovdc_codegen::emit::{emit_index, emit_robot, is_module_name};
-use aerovdc_codegen::kernels::build_kernels;
-use aerovdc_codegen::load_model;
-use std::path::{Path, PathBuf};
+use aerovdc_codegen::build::{write_if_changed, Builder};
+use aerovdc_codegen::emit::emit_index;
+use std::path::PathBuf;
 
 fn main() {
     if let Err(message) = run() {
@@ -18,54 +18,36 @@ fn main() {
 }
 
 fn run() -> Result<(), String> {
-    println!("cargo::rerun-if-changed=robots");
-    println!("cargo::rerun-if-changed=codegen/src");
     println!("cargo::rerun-if-changed=build.rs");
-
-    let out_dir = PathBuf::from(std::env::var("OUT_DIR").map_err(|e| format!("OUT_DIR: {e}"))?);
-    let out = out_dir.join("robots");
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-
     // Relative paths: the build script runs in the package root, and the generated header and
     // `SOURCE` then name `robots/NAME.urdf` on every machine.
-    let mut urdfs: Vec<PathBuf> = std::fs::read_dir("robots")
-        .map_err(|e| format!("cannot read the robots/ folder: {e}"))?
-        .filter_map(|entry| entry.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "urdf"))
-        .collect();
-    urdfs.sort();
-
-    let mut names = Vec::new();
-    for urdf in &urdfs {
-        println!("cargo::rerun-if-changed={}", urdf.display());
-        let name = urdf
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or_default()
-            .to_string();
-        if !is_module_name(&name) {
-            return Err(format!(
-                "{}: the file name `{name}` must be a Rust identifier (letters, digits and `_`, \
-                 not starting with a digit, not a keyword), since it names the module \
-                 aerovdc::robots::{name}",
-                urdf.display()
+    let robots = Builder::new()
+        .urdf_dir("robots")
+        .math_path("super::math")
+        .compile()
+        .map_err(|e| e.to_string())?;
+    let names: Vec<&str> = robots.iter().map(|r| r.module.as_str()).collect();
+    let out = PathBuf::from(std::env::var("OUT_DIR").map_err(|e| format!("OUT_DIR: {e}"))?);
+    write_if_changed(&out.join("aerovdc").join("all.rs"), &emit_index(&names))
+        .map_err(|e| e.to_string())?;
+    // The built-in robots' controller configurations (robots/NAME.toml), compiled in as text:
+    // the last place `aerovdc` looks for one before the model's defaults (README).
+    let mut configs = String::from(
+        "/// `(module, robots/MODULE.toml text)` of every built-in robot that has one.\n\
+         pub const CONFIGS: &[(&str, &str)] = &[\n",
+    );
+    for name in &names {
+        let toml = std::path::Path::new("robots").join(format!("{name}.toml"));
+        println!("cargo::rerun-if-changed={}", toml.display());
+        if toml.is_file() {
+            let abs =
+                std::fs::canonicalize(&toml).map_err(|e| format!("{}: {e}", toml.display()))?;
+            configs.push_str(&format!(
+                "    ({name:?}, include_str!({:?})),\n",
+                abs.display().to_string()
             ));
         }
-        let model = load_model(urdf).map_err(|e| e.to_string())?;
-        let kernels = build_kernels(&model);
-        let source =
-            emit_robot(&model, &kernels).map_err(|e| format!("{}: {e}", urdf.display()))?;
-        write_if_changed(&out.join(format!("{name}.rs")), &source)?;
-        names.push(name);
     }
-    let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    write_if_changed(&out.join("all.rs"), &emit_index(&names))
-}
-
-/// Writes `text` unless the file already holds it (keeps mtimes, and so rebuilds, quiet).
-fn write_if_changed(path: &Path, text: &str) -> Result<(), String> {
-    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
-        return Ok(());
-    }
-    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    configs.push_str("];\n");
+    write_if_changed(&out.join("aerovdc").join("configs.rs"), &configs).map_err(|e| e.to_string())
 }

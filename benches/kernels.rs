@@ -13,11 +13,11 @@ fn kernels(c: &mut Criterion) {
         let model = robot.model().expect("a compiled-in robot's URDF is valid");
         for (kernel, _, out_lens) in robot.signatures {
             let generated = (robot.kernel_fn)(kernel).expect("listed kernel");
-            let twin =
-                aerovdc::twins::reference_kernel(&model, kernel).expect("every kernel has a twin");
+            let twin = aerovdc_sim::twins::reference_kernel(&model, kernel)
+                .expect("every kernel has a twin");
             let mut rng = rand::rngs::StdRng::seed_from_u64(1);
             let sets: Vec<Vec<Vec<f64>>> = (0..64)
-                .map(|_| aerovdc::twins::random_inputs(&model, kernel, &mut rng))
+                .map(|_| aerovdc_sim::twins::random_inputs(&model, kernel, &mut rng))
                 .collect();
             let views: Vec<Vec<&[f64]>> = sets
                 .iter()
@@ -47,7 +47,7 @@ fn kernels(c: &mut Criterion) {
 /// A whole controller step (`reset` from a hover measurement, then `step`) of every scenario and
 /// form, generated beside reference, on the two thesis robots (`vdc_step_<scenario>[_rotors]`).
 fn controllers(c: &mut Criterion) {
-    use aerovdc::runtime::control::Controller;
+    use aerovdc_core::control::Controller;
     for module in ["thesis_sim_octo_arm2", "thesis_octo_arm3"] {
         let info = aerovdc::robots::robot(module).expect("built in");
         let model = info.model().expect("valid URDF");

@@ -2,15 +2,15 @@
 //! measured side by side in one run.
 //!
 //! Each kernel runs over a ring of pre-drawn inputs (realistic states from
-//! [`crate::twins::random_inputs`]). Generated kernels are timed in batches of calls (a clock
+//! [`aerovdc_sim::twins::random_inputs`]). Generated kernels are timed in batches of calls (a clock
 //! read costs about as much as a small kernel) and the per-call time of each batch is one
 //! sample; the reference is timed call by call. Reported: the median and 99th percentile of
 //! the samples.
 
-use crate::codegen::Model;
 use crate::robots::RobotInfo;
-use aerovdc_runtime::control::{Controller, Desired, Measured};
-use aerovdc_runtime::vdc::config::Scenario;
+use aerovdc_core::control::{Controller, Desired, Measured};
+use aerovdc_core::vdc::config::Scenario;
+use aerovdc_model::Model;
 use rand::SeedableRng;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -99,7 +99,7 @@ impl Prepared {
         let generated = (robot.kernel_fn)(kernel).ok_or_else(|| format!("no kernel '{kernel}'"))?;
         let mut rng = rand::rngs::StdRng::seed_from_u64(0xbe7c);
         let inputs = (0..sets.max(1))
-            .map(|_| crate::twins::random_inputs(model, kernel, &mut rng))
+            .map(|_| aerovdc_sim::twins::random_inputs(model, kernel, &mut rng))
             .collect();
         let outputs = out_lens.iter().map(|&len| vec![0.0; len]).collect();
         Ok(Prepared {
@@ -128,7 +128,7 @@ pub fn time_kernel(
     kernel: &str,
     options: BenchOptions,
 ) -> Result<KernelTiming, String> {
-    let twin = crate::twins::reference_kernel(model, kernel)
+    let twin = aerovdc_sim::twins::reference_kernel(model, kernel)
         .ok_or_else(|| format!("no reference twin for kernel '{kernel}'"))?;
     let mut prepared = Prepared::new(robot, model, kernel, options.inputs)?;
     let generated = prepared.generated;

@@ -1,7 +1,7 @@
 //! `aerovdc check`: a validated model's summary (bodies, DOFs, rotors, mass, hover thrust,
 //! allocation rank, degree of under-actuation).
 
-use crate::codegen::model::{BodyRef, JointKind, Model, GRAVITY};
+use aerovdc_model::{BodyRef, JointKind, Model, GRAVITY};
 use std::fmt::Write;
 
 fn vec3(v: &nalgebra::Vector3<f64>) -> String {
@@ -20,12 +20,7 @@ pub fn summary(model: &Model) -> String {
     let mut s = String::new();
     let n = model.n_arm();
     let m = model.n_rotors();
-    let _ = writeln!(
-        s,
-        "robot '{}' ({}): valid",
-        model.name,
-        model.source.display()
-    );
+    let _ = writeln!(s, "robot '{}' ({}): valid", model.name, model.source);
     let _ = writeln!(s, "bodies (N_b = n + m + 2 = {}):", model.n_bodies());
     let merged = |links: &[String]| {
         if links.is_empty() {

@@ -1,13 +1,13 @@
-//! The VDC controllers of [`aerovdc_runtime::vdc`] on a built-in robot: the generated kernels
+//! The VDC controllers of [`aerovdc_core::vdc`] on a built-in robot: the generated kernels
 //! ([`generated`]) or their interpreted reference twins ([`reference`]), with the robot's
 //! `robots/NAME.toml` configuration.
 
 use crate::robots::RobotInfo;
-use crate::twins::{reference_kernel, Twin};
-use aerovdc_codegen::Model;
-use aerovdc_runtime::control::Dims;
-use aerovdc_runtime::vdc::config::{Controller as Config, ControllerConfig, Scenario};
-use aerovdc_runtime::vdc::{GeneratedKernels, KernelId, Vdc, VdcKernels};
+use aerovdc_core::control::Dims;
+use aerovdc_core::vdc::config::{Controller as Config, ControllerConfig, Scenario};
+use aerovdc_core::vdc::{GeneratedKernels, KernelId, Vdc, VdcKernels};
+use aerovdc_model::Model;
+use aerovdc_sim::twins::{reference_kernel, Twin};
 use anyhow::{anyhow, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -59,40 +59,111 @@ impl VdcKernels for ReferenceKernels<'_> {
     }
 }
 
-/// `robots/NAME.toml` beside the robot's URDF.
-pub fn config_path(info: &RobotInfo) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("robots")
-        .join(format!("{}.toml", info.module))
+/// Where a robot's controller configuration comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ConfigSource {
+    /// A file: `--config`, `$AEROVDC_CONFIG_DIR/NAME.toml`, `./robots/NAME.toml` or
+    /// `NAME.toml` beside the URDF.
+    File(PathBuf),
+    /// The `robots/NAME.toml` of a built-in robot, compiled into the binary.
+    BuiltIn { module: String, text: &'static str },
+    /// None found: the gains the model gives by the rule of `aerovdc_core::vdc::defaults`.
+    Defaults,
 }
 
-/// The robot's configuration, optionally with another scenario or rotor form, validated
-/// against `model`.
-pub fn config(
-    info: &RobotInfo,
+impl std::fmt::Display for ConfigSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConfigSource::File(p) => write!(f, "{}", p.display()),
+            ConfigSource::BuiltIn { module, .. } => write!(f, "robots/{module}.toml (built in)"),
+            ConfigSource::Defaults => write!(f, "the model's default gains"),
+        }
+    }
+}
+
+/// The configuration of robot `module` (a URDF file stem), found at run time in this order:
+///
+/// 1. `explicit` (`--config FILE`);
+/// 2. `$AEROVDC_CONFIG_DIR/MODULE.toml`;
+/// 3. `robots/MODULE.toml` in the current directory;
+/// 4. `MODULE.toml` beside the URDF (`urdf_dir`, for `--urdf`);
+/// 5. the built-in robot's `robots/MODULE.toml`, compiled in;
+/// 6. the model's defaults.
+///
+/// No path of the build machine is involved.
+pub fn find_config(module: &str, urdf_dir: Option<&Path>, explicit: Option<&Path>) -> ConfigSource {
+    if let Some(p) = explicit {
+        return ConfigSource::File(p.to_path_buf());
+    }
+    let file = format!("{module}.toml");
+    let mut candidates = Vec::new();
+    if let Some(dir) = std::env::var_os("AEROVDC_CONFIG_DIR") {
+        candidates.push(PathBuf::from(dir).join(&file));
+    }
+    candidates.push(Path::new("robots").join(&file));
+    if let Some(dir) = urdf_dir {
+        candidates.push(dir.join(&file));
+    }
+    if let Some(p) = candidates.into_iter().find(|p| p.is_file()) {
+        return ConfigSource::File(p);
+    }
+    match crate::robots::CONFIGS.iter().find(|(m, _)| *m == module) {
+        Some((m, text)) => ConfigSource::BuiltIn {
+            module: m.to_string(),
+            text,
+        },
+        None => ConfigSource::Defaults,
+    }
+}
+
+/// The configuration of `source` for `model`, optionally with another scenario or rotor form,
+/// validated.
+pub fn load_config(
+    source: &ConfigSource,
     model: &Model,
     scenario: Option<Scenario>,
     rotor_dynamics: Option<bool>,
 ) -> Result<Config> {
-    config_from(&config_path(info), model, scenario, rotor_dynamics)
-}
-
-/// A configuration file (`robots/NAME.toml` format) for `model`, optionally with another scenario
-/// or rotor form.
-pub fn config_from(
-    path: &Path,
-    model: &Model,
-    scenario: Option<Scenario>,
-    rotor_dynamics: Option<bool>,
-) -> Result<Config> {
-    let mut c = ControllerConfig::load(path).map_err(|e| anyhow!("{e}"))?;
+    let mut c = match source {
+        ConfigSource::File(path) => ControllerConfig::load(path).map_err(|e| anyhow!("{e}"))?,
+        ConfigSource::BuiltIn { text, .. } => {
+            ControllerConfig::parse(text, source.to_string()).map_err(|e| anyhow!("{e}"))?
+        }
+        ConfigSource::Defaults => default_config(model, scenario, rotor_dynamics)?,
+    };
     if let Some(s) = scenario {
         c.scenario = s;
     }
     if let Some(r) = rotor_dynamics {
         c.rotor_dynamics = r;
     }
-    c.validate(model, path).map_err(|e| anyhow!("{e}"))
+    c.validate(model, source).map_err(|e| anyhow!("{e}"))
+}
+
+/// The configuration of a built-in robot (search order of [`find_config`]).
+pub fn config(
+    info: &RobotInfo,
+    model: &Model,
+    scenario: Option<Scenario>,
+    rotor_dynamics: Option<bool>,
+) -> Result<Config> {
+    let source = find_config(info.module, None, None);
+    load_config(&source, model, scenario, rotor_dynamics)
+}
+
+/// The model's default configuration (until `aerovdc_core::vdc::defaults` lands: an error
+/// saying what to do).
+fn default_config(
+    model: &Model,
+    _scenario: Option<Scenario>,
+    _rotor_dynamics: Option<bool>,
+) -> Result<ControllerConfig> {
+    Err(anyhow!(
+        "no controller configuration for {}: give --config FILE, or put {}.toml in \
+         $AEROVDC_CONFIG_DIR, ./robots/ or beside the URDF",
+        model.name,
+        model.name
+    ))
 }
 
 /// A VDC controller on the generated kernels of `info`, configured by `robots/NAME.toml`.
@@ -113,8 +184,8 @@ pub fn generated_with(
     scenario: Option<Scenario>,
     rotor_dynamics: Option<bool>,
 ) -> Result<Vdc<GeneratedKernels>> {
-    let path = config_file.map_or_else(|| config_path(info), Path::to_path_buf);
-    let c = config_from(&path, model, scenario, rotor_dynamics)?;
+    let source = find_config(info.module, None, config_file);
+    let c = load_config(&source, model, scenario, rotor_dynamics)?;
     Vdc::new(generated_kernels(info)?, model, &c).context("building the controller")
 }
 

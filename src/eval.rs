@@ -1,9 +1,9 @@
 //! The `aerovdc eval` JSON interface (docs/conventions.md, "The eval interface"): states in,
 //! inverse dynamics (3.31)–(3.32) out. The names are fixed because outside checks call it.
 
-use crate::codegen::Model;
 use crate::robots::RobotInfo;
-use crate::runtime::State;
+use aerovdc_model::Model;
+use aerovdc_sim::State;
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -157,7 +157,7 @@ pub fn eval_reference(
         .enumerate()
         .map(|(i, s)| {
             let (state, accel) = s.to_state(model, i)?;
-            let force = crate::runtime::reference::inverse_dynamics(model, &state, &accel, aero);
+            let force = aerovdc_sim::reference::inverse_dynamics(model, &state, &accel, aero);
             Ok(ResultJson::from_generalized_force(
                 model.joint_names(),
                 force.as_slice(),

@@ -1,7 +1,7 @@
 //! `aerovdc gen`: the Rust the compiler makes for a robot (the very text `build.rs` writes into
-//! `$OUT_DIR/robots/`), and a table of the kernels' operation counts.
+//! `$OUT_DIR/aerovdc/`), and a table of the kernels' operation counts.
 
-use crate::codegen::emit::{emit_kernel_source, emit_robot, kernel_counts, EmitError};
+use crate::codegen::emit::{emit_kernel_source, emit_robot_with, kernel_counts, EmitError};
 use crate::codegen::kernel::Kernel;
 use crate::codegen::kernels::build_kernels;
 use crate::codegen::{load_model, UrdfError};
@@ -26,8 +26,13 @@ pub enum GenerateError {
     },
 }
 
-/// Generates the robot module of `urdf`, or only the function of kernel `only`.
-pub fn generate(urdf: &Path, only: Option<&str>) -> Result<Generated, GenerateError> {
+/// Generates the robot module of `urdf` (its math from `math_path`, as the build API writes
+/// it), or only the function of kernel `only`.
+pub fn generate(
+    urdf: &Path,
+    only: Option<&str>,
+    math_path: &str,
+) -> Result<Generated, GenerateError> {
     let model = load_model(urdf)?;
     let kernels = build_kernels(&model);
     let emit_err = |err| GenerateError::Emit {
@@ -36,7 +41,7 @@ pub fn generate(urdf: &Path, only: Option<&str>) -> Result<Generated, GenerateEr
     };
     let (source, shown): (String, Vec<&Kernel>) = match only {
         None => (
-            emit_robot(&model, &kernels).map_err(emit_err)?,
+            emit_robot_with(&model, &kernels, math_path).map_err(emit_err)?,
             kernels.iter().collect(),
         ),
         Some(name) => {

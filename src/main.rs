@@ -1,7 +1,7 @@
 //! The `aerovdc` command line.
 
-use aerovdc::codegen::load_model;
 use aerovdc::eval::{eval_generated, eval_reference, StatesJson};
+use aerovdc_model::load_model;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -22,8 +22,11 @@ struct Cli {
 enum Command {
     /// Validate a URDF and print its bodies, DOFs, rotors, mass, hover thrust and under-actuation.
     Check {
-        /// The URDF file.
-        urdf: PathBuf,
+        /// The URDF file (or `--urdf FILE`, as the other commands take it).
+        #[arg(required_unless_present = "urdf_flag")]
+        urdf: Option<PathBuf>,
+        #[arg(long = "urdf", id = "urdf_flag", conflicts_with = "urdf")]
+        urdf_flag: Option<PathBuf>,
     },
     /// Inverse dynamics (3.31)-(3.32) for a list of states, as JSON (docs/conventions.md).
     Eval {
@@ -67,7 +70,7 @@ enum Command {
         #[arg(long, default_value_t = 3400)]
         cycles: usize,
         /// --loop: busy-wait this long before each deadline (µs).
-        #[arg(long, default_value_t = aerovdc::runtime::rt::DEFAULT_SPIN_MARGIN_US)]
+        #[arg(long, default_value_t = aerovdc_flight::rt::DEFAULT_SPIN_MARGIN_US)]
         spin_us: f64,
         /// --loop: ask for SCHED_FIFO and mlockall first (refusals are reported, not fatal).
         #[arg(long)]
@@ -90,6 +93,10 @@ enum Command {
         /// A compiled-in robot (robots/NAME.urdf).
         #[arg(long, default_value = "thesis_sim_octo_arm2")]
         robot: String,
+        /// Any URDF instead, without a rebuild: plant and controller on the interpreted
+        /// reference (correct, and much slower than a compiled-in robot).
+        #[arg(long, conflicts_with = "robot")]
+        urdf: Option<PathBuf>,
         #[command(flatten)]
         flight: MissionArgs,
         /// The controller's feedback: the true state, the sensors of Ch. 10 at their rates with
@@ -115,6 +122,10 @@ enum Command {
         /// Print only this kernel's function.
         #[arg(long)]
         kernel: Option<String>,
+        /// The path the module takes its math from (`super::math` is what this repository's
+        /// build compiles in).
+        #[arg(long, default_value = "aerovdc_math")]
+        math: String,
     },
 }
 
@@ -129,32 +140,45 @@ fn run(cli: Cli) -> Result<ExitCode> {
             ..
         } => {
             if realtime {
-                let request = aerovdc::runtime::rt::RealtimeRequest::flight(80);
-                println!("{}", aerovdc::runtime::rt::apply_realtime(&request));
+                let request = aerovdc_flight::rt::RealtimeRequest::flight(80);
+                println!("{}", aerovdc_flight::rt::apply_realtime(&request));
             }
-            let report = aerovdc::runtime::rt::measure_loop(rate, cycles, spin_us)
+            let report = aerovdc_flight::rt::measure_loop(rate, cycles, spin_us)
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             println!("{report}");
         }
         Command::Fly(args) => return fly(*args),
         Command::Hil(args) => {
-            let info = find_robot(&args.robot)?;
-            aerovdc::hil::run(info, &args.options())?;
+            let target = match &args.urdf {
+                Some(path) => aerovdc::sim::SimRobot::from_urdf(path)?,
+                None => aerovdc::sim::SimRobot::Compiled(find_robot(&args.robot)?),
+            };
+            aerovdc::hil::run_on(target, &args.options())?;
         }
         Command::IdentifyThrust { csv } => {
-            let id = aerovdc::runtime::actuation::identify_from_csv(&csv)
+            let id = aerovdc_flight::thrust_fit::identify_from_csv(&csv)
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             println!("{id}");
         }
         Command::Sim {
             robot,
+            urdf,
             flight,
             sensors,
             esc,
             noise,
             out,
         } => {
-            let info = find_robot(&robot)?;
+            let target = match &urdf {
+                Some(path) => {
+                    eprintln!(
+                        "{}: not compiled in; plant and controller on the interpreted reference",
+                        path.display()
+                    );
+                    aerovdc::sim::SimRobot::from_urdf(path)?
+                }
+                None => aerovdc::sim::SimRobot::Compiled(find_robot(&robot)?),
+            };
             let controller = flight
                 .scenario
                 .as_deref()
@@ -179,14 +203,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 out: out.clone(),
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
             };
-            let summary = aerovdc::sim::run(info, &opts)?;
+            let summary = aerovdc::sim::run_on(target, &opts)?;
             print!("{}", aerovdc::sim::table(&summary));
             println!("wrote {}/{{log.csv, summary.json, *.png}}", out.display());
             if summary.diverged {
                 anyhow::bail!("the run diverged");
             }
         }
-        Command::Check { urdf } => {
+        Command::Check { urdf, urdf_flag } => {
+            let urdf = urdf.or(urdf_flag).expect("clap requires one");
             let model = load_model(&urdf)?;
             print!("{}", aerovdc::check::summary(&model));
         }
@@ -228,8 +253,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             calls: None,
             ..
         } => run_bench(&robot, kernel.as_deref(), json, budget_ms)?,
-        Command::Gen { urdf, kernel } => {
-            let generated = aerovdc::generate::generate(&urdf, kernel.as_deref())?;
+        Command::Gen { urdf, kernel, math } => {
+            let generated = aerovdc::generate::generate(&urdf, kernel.as_deref(), &math)?;
             print!("{}", generated.source);
             eprint!("{}", generated.table);
         }
@@ -338,16 +363,19 @@ struct FlyArgs {
     /// A compiled-in robot (robots/NAME.urdf).
     #[arg(long, default_value = "thesis_octo_arm3")]
     robot: String,
+    /// Refused: hardware flies generated kernels only (the error says how to compile it in).
+    #[arg(long, conflicts_with = "robot")]
+    urdf: Option<PathBuf>,
     #[command(flatten)]
     flight: MissionArgs,
     /// The JSON file `aerovdc hil --ports` wrote (instead of --fc, --arm, --mocap-port).
     #[arg(long)]
     ports: Option<PathBuf>,
     /// Serial port of the flight controller.
-    #[arg(long, required_unless_present = "ports")]
+    #[arg(long, required_unless_present_any = ["ports", "urdf"])]
     fc: Option<String>,
     /// Serial port of the arm MCU.
-    #[arg(long, required_unless_present = "ports")]
+    #[arg(long, required_unless_present_any = ["ports", "urdf"])]
     arm: Option<String>,
     /// UDP port the mocap poses arrive on.
     #[arg(long, default_value_t = 1511)]
@@ -420,6 +448,9 @@ struct HilArgs {
     /// A compiled-in robot (robots/NAME.urdf).
     #[arg(long, default_value = "thesis_octo_arm3")]
     robot: String,
+    /// Any URDF instead: the emulated aircraft's plant on the interpreted reference.
+    #[arg(long, conflicts_with = "robot")]
+    urdf: Option<PathBuf>,
     /// Where to send the mocap datagrams.
     #[arg(long, default_value = "127.0.0.1:1511")]
     mocap_to: std::net::SocketAddr,
@@ -473,7 +504,20 @@ impl HilArgs {
 const EXIT_FAILSAFE: u8 = 2;
 
 fn fly(a: FlyArgs) -> Result<ExitCode> {
-    use aerovdc::flight::failsafe::FailAction;
+    use aerovdc_flight::failsafe::FailAction;
+    if let Some(urdf) = &a.urdf {
+        aerovdc_model::load_model(urdf)?;
+        let stem = urdf
+            .file_stem()
+            .map_or_else(|| "NAME".into(), |s| s.to_string_lossy());
+        anyhow::bail!(
+            "fly flies generated kernels only, never the interpreted reference: compile the robot \
+             in with `cp {} robots/{stem}.urdf && cargo install --path .` (or build your own \
+             binary on aerovdc-flight, README \"Adding your own robot\"), then `aerovdc fly \
+             --robot {stem}`",
+            urdf.display()
+        );
+    }
     let info = find_robot(&a.robot)?;
     let ports = match &a.ports {
         Some(path) => {
@@ -482,7 +526,7 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
             serde_json::from_str(&text)
                 .with_context(|| format!("{}: not a ports file", path.display()))?
         }
-        None => aerovdc::flight::Ports {
+        None => aerovdc_flight::Ports {
             fc: a.fc.clone().unwrap_or_default(),
             arm: a.arm.clone().unwrap_or_default(),
             mocap_port: a.mocap_port,
@@ -491,17 +535,19 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
     if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1000.0) {
         anyhow::bail!("--rate {}: must be in (0, 1000] Hz", a.rate);
     }
-    let opts = aerovdc::flight::FlyOptions {
-        robot: a.robot.clone(),
-        rotor_dynamics: a.flight.rotor_form(),
-        config: a.flight.config.clone(),
+    let robot = aerovdc::fly::flight_robot(
+        info,
+        a.flight.scenario.as_deref(),
+        a.flight.config.as_deref(),
+        a.flight.rotor_form(),
+    )?;
+    let opts = aerovdc_flight::FlyOptions {
         mission: a.flight.mission,
-        controller: a.flight.scenario,
         ports,
         baud: a.baud,
         mocap_format: match a.mocap.as_str() {
-            "avp1" => aerovdc::flight::mocap::MocapFormat::Avp1,
-            "natnet" => aerovdc::flight::mocap::MocapFormat::NatNet { rigid_body: 1 },
+            "avp1" => aerovdc_flight::mocap::MocapFormat::Avp1,
+            "natnet" => aerovdc_flight::mocap::MocapFormat::NatNet { rigid_body: 1 },
             other => anyhow::bail!("--mocap {other}: expected avp1 or natnet"),
         },
         rate_hz: a.rate,
@@ -527,7 +573,7 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         gyro_lsb_per_dps: a.gyro_lsb_per_dps,
         encoder_counts_per_rev: a.encoder_counts,
     };
-    let s = aerovdc::flight::run(info, &opts)?;
+    let s = aerovdc_flight::run(robot, &opts)?;
     println!(
         "{} · {} · {} · {} cycles at {} Hz, {} deadline misses · {}",
         s.robot, s.mission, s.controller, s.cycles, s.rate_hz, s.deadline_misses, s.outcome

@@ -4,13 +4,13 @@
 //!
 //! `build.rs` runs the compiler (`aerovdc_codegen::kernels::build_kernels` and
 //! `aerovdc_codegen::emit::emit_robot`) over `robots/*.urdf` and writes
-//! `$OUT_DIR/robots/NAME.rs` plus the index `$OUT_DIR/robots/all.rs` included here.
+//! `$OUT_DIR/aerovdc/NAME.rs` plus the index `$OUT_DIR/aerovdc/all.rs` included here.
 //! `aerovdc gen robots/NAME.urdf` prints the same source.
 
-/// Implements the runtime's [`crate::runtime::Robot`] trait for a generated module's `Robot`.
+/// Implements the runtime's [`aerovdc_sim::Robot`] trait for a generated module's `Robot`.
 macro_rules! impl_robot {
     ($m:ident) => {
-        impl crate::runtime::Robot<{ $m::N_JOINTS }, { $m::N_DOF }> for $m::Robot {
+        impl aerovdc_sim::Robot<{ $m::N_JOINTS }, { $m::N_DOF }> for $m::Robot {
             fn name(&self) -> &str {
                 $m::NAME
             }
@@ -60,11 +60,8 @@ macro_rules! impl_robot {
     };
 }
 
-include!(concat!(env!("OUT_DIR"), "/robots/all.rs"));
-
-/// The build script's output folder: `GENERATED_DIR/robots/NAME.rs` is the generated source of
-/// module `NAME` (for tests that compile it elsewhere, e.g. under `#![no_std]`).
-pub const GENERATED_DIR: &str = env!("OUT_DIR");
+include!(concat!(env!("OUT_DIR"), "/aerovdc/all.rs"));
+include!(concat!(env!("OUT_DIR"), "/aerovdc/configs.rs"));
 
 /// A kernel behind the uniform slice interface: inputs and outputs in argument order; false
 /// when a slice count or length does not match.
@@ -94,14 +91,22 @@ pub struct RobotInfo {
 
 impl RobotInfo {
     /// The robot's model, from the URDF text it was compiled from (for the interpreted twin).
-    pub fn model(&self) -> Result<crate::codegen::Model, crate::codegen::UrdfError> {
-        crate::codegen::parse_model(self.urdf, self.source)
+    pub fn model(&self) -> Result<aerovdc_model::Model, aerovdc_model::UrdfError> {
+        aerovdc_model::parse_model(self.urdf, self.source)
     }
 }
 
 /// The generated robot whose module is `module` (the URDF file stem).
 pub fn robot(module: &str) -> Option<&'static RobotInfo> {
     ROBOTS.iter().find(|r| r.module == module)
+}
+
+/// The model of generated robot `module`, from the URDF text it was compiled from.
+pub fn model(module: &str) -> Result<aerovdc_model::Model, String> {
+    robot(module)
+        .ok_or_else(|| format!("no generated robot `{module}`"))?
+        .model()
+        .map_err(|e| e.to_string())
 }
 
 /// Runs kernel `kernel` of robot `robot` on slices. False for an unknown robot or kernel, or
@@ -118,229 +123,4 @@ pub fn run_kernel(
 }
 
 /// The scalar functions the generated kernels call (`use super::math;` in each robot module).
-///
-/// `sin`, `cos`, `sqrt` and `abs` are std's (glibc's) on a host and libm's with the `libm`
-/// feature, as in a `#![no_std]` build for the flight controller; libm's sin and cos differ from
-/// glibc's in about 3 % of arguments, by at most 1 ulp. `sin_cos` (every joint angle's pair, see
-/// `codegen::emit`) and `mul_add` are this module's own, the same in both builds.
-pub mod math {
-    #[cfg(not(feature = "libm"))]
-    mod imp {
-        #[inline(always)]
-        pub fn sin(x: f64) -> f64 {
-            x.sin()
-        }
-        #[inline(always)]
-        pub fn cos(x: f64) -> f64 {
-            x.cos()
-        }
-        #[inline(always)]
-        pub fn sqrt(x: f64) -> f64 {
-            x.sqrt()
-        }
-        #[inline(always)]
-        pub fn abs(x: f64) -> f64 {
-            x.abs()
-        }
-    }
-
-    #[cfg(feature = "libm")]
-    mod imp {
-        #[inline(always)]
-        pub fn sin(x: f64) -> f64 {
-            libm::sin(x)
-        }
-        #[inline(always)]
-        pub fn cos(x: f64) -> f64 {
-            libm::cos(x)
-        }
-        #[inline(always)]
-        pub fn sqrt(x: f64) -> f64 {
-            libm::sqrt(x)
-        }
-        #[inline(always)]
-        pub fn abs(x: f64) -> f64 {
-            libm::fabs(x)
-        }
-    }
-
-    /// |x|.
-    pub use imp::abs;
-    /// cos x.
-    pub use imp::cos;
-    /// sin x.
-    pub use imp::sin;
-    /// √x.
-    pub use imp::sqrt;
-
-    /// `a·b + c` with one rounding: one `vfmadd` instruction where the target has FMA (the host
-    /// build, x86-64-v3), `a * b + c` elsewhere.
-    #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
-    #[inline(always)]
-    pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_fmadd_sd, _mm_set_sd};
-        // SAFETY: the `fma` target feature is enabled for the whole build (cfg above).
-        unsafe { _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c))) }
-    }
-
-    /// `a·b + c` (two roundings: this target has no FMA instruction to use).
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
-    #[inline(always)]
-    pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a * b + c
-    }
-
-    /// Beyond this |x| the argument reduction of [`sin_cos`] would lose bits (k·P1 must stay
-    /// exact: |k| < 2²⁰), so libm's full reduction takes over (as it does for NaN and ±∞).
-    const REDUCE_MAX: f64 = 1.0e6;
-    /// π/2 = P1 + P2 + P3 to about 160 bits: P1 and P2 hold 33 significant bits each.
-    const P1: f64 = 1.5707963267341256;
-    const P2: f64 = 6.077100506303966e-11;
-    const P3: f64 = 2.0222662487959506e-21;
-    /// Adding then subtracting 1.5·2⁵² rounds an |x| < 2⁵¹ to the nearest integer.
-    const ROUND: f64 = 6755399441055744.0;
-
-    /// (sin x, cos x) from one argument reduction, inline and branch-free for |x| ≤ 10⁶.
-    ///
-    /// x = k·π/2 + r with |r| ≤ π/4 (Cody–Waite, π/2 in three parts), then the Taylor series of
-    /// sin r to r¹⁵ and cos r to r¹⁶ (the first omitted terms are below 7·10⁻¹⁷ relative on
-    /// |r| ≤ π/4), and the quadrant k mod 4 swaps and negates them. Within 2 ulp of the
-    /// correctly rounded values (tested against std); about 40 instructions, against about 85
-    /// for a libm `sincos` call that the kernels' other values must be spilled around.
-    #[inline(always)]
-    pub fn sin_cos(x: f64) -> (f64, f64) {
-        if reducible(x) {
-            reduced_sin_cos(x)
-        } else {
-            libm::sincos(x)
-        }
-    }
-
-    /// [`sin_cos`] of every element: the branch-free part as one loop the compiler vectorises
-    /// (4 lanes with AVX2: the kernels pad `x` to a multiple of 4), then, only if some element
-    /// is out of range (one vectorised test), libm for those. The kernels compute the sin and
-    /// cos of all their input angles with one call.
-    #[inline(always)]
-    pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-        let (mut s, mut c) = ([0.0; N], [0.0; N]);
-        for ((s, c), &x) in s.iter_mut().zip(c.iter_mut()).zip(&x) {
-            (*s, *c) = reduced_sin_cos(x);
-        }
-        let all_reducible = x.iter().fold(true, |ok, &x| ok & reducible(x));
-        if !all_reducible {
-            for ((s, c), &x) in s.iter_mut().zip(c.iter_mut()).zip(&x) {
-                if !reducible(x) {
-                    (*s, *c) = libm::sincos(x);
-                }
-            }
-        }
-        (s, c)
-    }
-
-    /// |x| ≤ [`REDUCE_MAX`] (false for NaN).
-    #[inline(always)]
-    fn reducible(x: f64) -> bool {
-        abs(x) <= REDUCE_MAX
-    }
-
-    /// The reduction and polynomials of [`sin_cos`]; meaningless (but defined) out of range.
-    #[inline(always)]
-    fn reduced_sin_cos(x: f64) -> (f64, f64) {
-        let shifted = mul_add(x, core::f64::consts::FRAC_2_PI, ROUND);
-        let quadrant = shifted.to_bits();
-        let k = shifted - ROUND;
-        let r = mul_add(-k, P3, mul_add(-k, P2, mul_add(-k, P1, x)));
-        let r2 = r * r;
-        let ps = [
-            -1.0 / 6.0,
-            1.0 / 120.0,
-            -1.0 / 5040.0,
-            1.0 / 362880.0,
-            -1.0 / 39916800.0,
-            1.0 / 6227020800.0,
-            -1.0 / 1307674368000.0,
-        ];
-        let pc = [
-            1.0 / 24.0,
-            -1.0 / 720.0,
-            1.0 / 40320.0,
-            -1.0 / 3628800.0,
-            1.0 / 479001600.0,
-            -1.0 / 87178291200.0,
-            1.0 / 20922789888000.0,
-        ];
-        let horner = |p: &[f64; 7]| p.iter().rev().fold(0.0, |acc, &c| mul_add(acc, r2, c));
-        let s = mul_add(r * r2, horner(&ps), r);
-        let c = mul_add(r2 * r2, horner(&pc), mul_add(-0.5, r2, 1.0));
-        // k mod 4 = the low bits of the shifted sum: 1 swaps, 2 negates sin, 1 and 2 negate cos.
-        let (s, c) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
-        let sign = |negate: bool, v: f64| f64::from_bits(v.to_bits() ^ ((negate as u64) << 63));
-        (sign(quadrant & 2 != 0, s), sign((quadrant + 1) & 2 != 0, c))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::math;
-
-    /// The error of a against b in ulps of b, and of 0.5 for smaller |b|: near a zero of sin or
-    /// cos the reduction's rounding is absolute (an error of 1e-17 in a value of 1e-20 is fine).
-    fn ulps(a: f64, b: f64) -> f64 {
-        (a - b).abs() / (f64::EPSILON * b.abs().max(0.5))
-    }
-
-    #[test]
-    fn sin_cos_is_within_two_ulp_of_std() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut worst = 0.0_f64;
-        for i in 0..400_000 {
-            let span = [4.0, 100.0, 1.0e4, 1.0e6][i % 4];
-            let x = (2.0 * next() - 1.0) * span;
-            let (s, c) = math::sin_cos(x);
-            worst = worst.max(ulps(s, x.sin())).max(ulps(c, x.cos()));
-        }
-        assert!(worst <= 2.0, "worst error {worst} ulp");
-        // Quadrant edges, tiny arguments, and what goes to libm.
-        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-        for x in [
-            0.0,
-            -0.0,
-            1e-300,
-            FRAC_PI_4,
-            FRAC_PI_2,
-            PI,
-            -3.0 * FRAC_PI_4,
-            2.0 * PI,
-        ] {
-            let (s, c) = math::sin_cos(x);
-            assert!(ulps(s, x.sin()) <= 2.0 && ulps(c, x.cos()) <= 2.0, "{x}");
-        }
-        let (s, c) = math::sin_cos(f64::NAN);
-        assert!(s.is_nan() && c.is_nan());
-        let (s, c) = math::sin_cos(1.0e9);
-        assert!(ulps(s, 1.0e9_f64.sin()) <= 1.0 && ulps(c, 1.0e9_f64.cos()) <= 1.0);
-    }
-
-    #[test]
-    fn sin_cos_all_is_sin_cos_of_each() {
-        let x = [0.3, -2.0, 1.0e7, f64::NAN, 5.5];
-        let (s, c) = math::sin_cos_all(x);
-        for i in 0..x.len() {
-            let (si, ci) = math::sin_cos(x[i]);
-            assert_eq!(s[i].to_bits(), si.to_bits(), "{}", x[i]);
-            assert_eq!(c[i].to_bits(), ci.to_bits(), "{}", x[i]);
-        }
-    }
-
-    #[test]
-    fn mul_add_is_the_product_plus_the_addend() {
-        assert_eq!(math::mul_add(3.0, 4.0, -5.0), 7.0);
-        assert_eq!(math::mul_add(-0.5, 2.0, 1.0), 0.0);
-    }
-}
+pub use aerovdc_math as math;

@@ -2,12 +2,13 @@
 //! with a CSV log, PNG plots mirroring the thesis figures, `summary.json` and a table of the
 //! maximum errors beside the thesis' numbers.
 //!
-//! The plant is [`aerovdc_runtime::sim`] on the generated dynamics of the robot: rotors as
+//! The plant is [`aerovdc_sim`] on the generated dynamics of the robot (or, for a URDF that is
+//! not compiled in, on the interpreted reference): rotors as
 //! spinning bodies, dc motors behind ESCs on a sagging battery, RK4 at ≥ 2 kHz behind the
 //! controller's zero-order hold. The actuation stage is the flight runtime's:
 //!
 //! - a base-wrench controller (VDC without rotor dynamics, PID) → thrusts by the allocator of
-//!   [`aerovdc_runtime::actuation`] → rotor speeds → a speed-controlled ESC (the drag torque of
+//!   [`aerovdc_core::actuation`] → rotor speeds → a speed-controlled ESC (the drag torque of
 //!   the target speed plus a 10 ms speed loop, through the motor model (A.8)–(A.10) at the
 //!   measured battery voltage). With the open-loop steady-state map (A.12)–(A.13) instead, the
 //!   rotors' ≈ 75 ms spin-up lag (rotor inertia against the motor's back-EMF damping) is left to
@@ -15,19 +16,25 @@
 //! - a rotor-torque controller (VDC, Ch. 8) → PWM from the motor model (A.8)–(A.10) at the
 //!   measured rotor speed.
 
+use crate::controllers::ConfigSource;
 use crate::plot::{self, Figure, Panel, Series};
 use crate::robots::RobotInfo;
-use aerovdc_codegen::Model;
-use aerovdc_runtime::actuation::{
+pub use crate::sim_robot::SimRobot;
+use aerovdc_core::actuation::{
     speed_loop_torque, spin_inertias, Allocator, AllocatorConfig, SpeedObserver, ThrustLimits,
 };
-use aerovdc_runtime::control::{Actuation, Command, Controller, Measured};
-use aerovdc_runtime::sim::{
-    ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Mission, PidController, PidLoopGains, Plant,
-    PlantConfig, PlantInput, SensorConfig, SimError, Simulator,
+use aerovdc_core::control::{Actuation, Command, Controller, Measured};
+use aerovdc_core::pid::PidController;
+use aerovdc_core::pid::PidLoopGains;
+use aerovdc_core::vdc::config::Scenario;
+use aerovdc_core::vdc::{KernelId, VdcKernels};
+use aerovdc_core::SimError;
+use aerovdc_model::Model;
+use aerovdc_sim::{
+    ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Plant, PlantConfig, PlantInput,
+    SensorConfig, Simulator,
 };
-use aerovdc_runtime::vdc::config::Scenario;
-use aerovdc_runtime::Robot;
+use aerovdc_sim::{ReferenceRobot, Robot};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -201,17 +208,18 @@ struct Trace {
 }
 
 fn wrap(x: f64) -> f64 {
-    aerovdc_runtime::vdc::task::wrap(x)
+    aerovdc_core::vdc::task::wrap(x)
 }
 
-/// End-effector position of a measurement through the generated `end_effector` kernel.
-fn ee_position(info: &RobotInfo, m: &Measured) -> Result<[f64; 3]> {
-    let nl = 6 + info.n_arm;
-    let nj = info.n_arm + info.n_rotors;
-    let f = (info.kernel_fn)("end_effector").ok_or_else(|| anyhow!("no end_effector kernel"))?;
+/// End-effector position of a measurement through the `end_effector` kernel.
+fn ee_position(kernels: &dyn VdcKernels, m: &Measured) -> Result<[f64; 3]> {
+    let dims = kernels.dims();
+    let nl = dims.n_lumped();
+    let nj = dims.n_arm + dims.n_rotors;
     let (mut p, mut r) = ([0.0; 3], [0.0; 9]);
     let (mut j, mut jd) = (vec![0.0; 6 * nl], vec![0.0; 6 * nl]);
-    if !f(
+    if !kernels.call(
+        KernelId::EndEffector,
         &[&m.position, &m.euler, &m.joints[..nj], &m.velocity[..nl]],
         &mut [&mut p, &mut r, &mut j, &mut jd],
     ) {
@@ -220,17 +228,52 @@ fn ee_position(info: &RobotInfo, m: &Measured) -> Result<[f64; 3]> {
     Ok(p)
 }
 
-/// Runs the simulation and writes the outputs into `opts.out`.
+/// Runs the simulation of a built-in robot and writes the outputs into `opts.out`.
 pub fn run(info: &'static RobotInfo, opts: &SimOptions) -> Result<Summary> {
-    with_robot!(info.module, run_robot, info, opts)
-        .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?
+    run_on(SimRobot::Compiled(info), opts)
 }
 
-fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
-    info: &'static RobotInfo,
+/// Runs the simulation of a compiled-in robot or a URDF and writes the outputs into `opts.out`.
+pub fn run_on(robot: SimRobot, opts: &SimOptions) -> Result<Summary> {
+    match robot {
+        SimRobot::Compiled(info) => with_robot!(info.module, run_compiled, robot, opts)
+            .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?,
+        SimRobot::Interpreted { model, .. } => {
+            let nj = model.n_arm() + model.n_rotors();
+            with_joint_count!(nj, run_interpreted, robot, model, opts).ok_or_else(|| {
+                anyhow!(
+                    "{}: {nj} joints (arm + rotors); the interpreted path supports 5 to 20",
+                    robot.module()
+                )
+            })?
+        }
+    }
+}
+
+fn run_compiled<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    robot: SimRobot,
     opts: &SimOptions,
 ) -> Result<Summary> {
-    let model = info.model()?;
+    run_robot::<R, NJ, ND>(R::default(), robot, opts)
+}
+
+fn run_interpreted<const NJ: usize, const ND: usize>(
+    robot: SimRobot,
+    model: &Model,
+    opts: &SimOptions,
+) -> Result<Summary> {
+    let plant_robot = ReferenceRobot::<NJ, ND>::new(model.clone())?;
+    run_robot::<ReferenceRobot<NJ, ND>, NJ, ND>(plant_robot, robot, opts)
+}
+
+fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
+    plant_robot: R,
+    robot: SimRobot,
+    opts: &SimOptions,
+) -> Result<Summary> {
+    let model = robot.model()?;
+    let module = robot.module();
+    let ee_kernels = robot.kernels()?;
     let mission_name = opts.mission.clone().unwrap_or_else(|| {
         if model.n_arm() == 2 {
             "thesis-11.1".into()
@@ -238,31 +281,35 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
             "thesis-11.2-I".into()
         }
     });
-    let mission = Mission::from_name(&mission_name, &model, [0.0; 3])
-        .map_err(|e| anyhow!("mission {mission_name} on {}: {e}", info.module))?;
-    let config_file = opts
-        .config
-        .clone()
-        .unwrap_or_else(|| crate::controllers::config_path(info));
-    let config = crate::controllers::config_from(&config_file, &model, None, opts.rotor_dynamics)?;
+    let mission = aerovdc_sim::mission(&mission_name, &model, [0.0; 3])
+        .map_err(|e| anyhow!("mission {mission_name} on {module}: {e}"))?;
+    let (config_source, config) =
+        robot.config(&model, opts.config.as_deref(), None, opts.rotor_dynamics)?;
+    if config_source == ConfigSource::Defaults {
+        eprintln!("{module}: no configuration found; flying the model's default gains");
+    }
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
     let rate = config.config.control_rate_hz;
     let mut controller: Box<dyn Controller> = match choice {
-        ControllerChoice::Vdc(sc) => Box::new(crate::controllers::generated_with(
-            info,
-            &model,
-            Some(&config_file),
-            Some(sc),
-            opts.rotor_dynamics,
-        )?),
+        ControllerChoice::Vdc(sc) => {
+            let (_, config) = robot.config(
+                &model,
+                opts.config.as_deref(),
+                Some(sc),
+                opts.rotor_dynamics,
+            )?;
+            Box::new(robot.vdc(&model, &config)?)
+        }
         ControllerChoice::Pid => {
+            let m0 = robot.mass_matrix_at_zero();
             let gains = if opts.sensors != Sensors::Perfect {
-                PidLoopGains::for_estimated_feedback(&model)
+                PidLoopGains::for_estimated_feedback(&model, &m0)
             } else {
-                PidLoopGains::from_model(&model)
-            };
+                PidLoopGains::from_model(&model, &m0)
+            }
+            .map_err(|e| anyhow!("PID: {e}"))?;
             Box::new(PidController::new(&model, gains).map_err(|e| anyhow!("PID: {e}"))?)
         }
     };
@@ -272,7 +319,7 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
 
     let plant_cfg = PlantConfig::default();
     let plant =
-        Plant::new(R::default(), model.clone(), plant_cfg).map_err(|e| anyhow!("plant: {e}"))?;
+        Plant::new(plant_robot, model.clone(), plant_cfg).map_err(|e| anyhow!("plant: {e}"))?;
     let mut s0 = plant.hover_state([0.0; 3]);
     // The arm starts where the mission's references start.
     let d0 = mission
@@ -322,7 +369,7 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
         if log_error.is_some() {
             return;
         }
-        if let Err(e) = push(&mut trace, info, r, n, m) {
+        if let Err(e) = push(&mut trace, ee_kernels.as_ref(), r, n, m) {
             log_error = Some(e);
         }
         bar.inc(1);
@@ -378,7 +425,7 @@ fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
         }
     }
     let summary = Summary {
-        robot: info.module.to_string(),
+        robot: module.clone(),
         mission: mission_name.clone(),
         controller: controller_name,
         rotor_dynamics,
@@ -423,7 +470,7 @@ fn actuation(
     Ok(
         move |cmd: &Command, meas: &Measured, v_batt: f64| -> Result<PlantInput, SimError> {
             let m = rotors.len();
-            let mut pwm = [0.0; aerovdc_runtime::control::MAX_ROTORS];
+            let mut pwm = [0.0; aerovdc_core::control::MAX_ROTORS];
             // Rotor j's spin-sense speed as the ESC drive sees it: the true one or the estimate.
             let omega_of = |j: usize| match &observer {
                 Some(o) => o.speeds()[j],
@@ -477,10 +524,16 @@ fn actuation(
     )
 }
 
-fn push(trace: &mut Trace, info: &RobotInfo, r: &LoopRecord, n: usize, m: usize) -> Result<()> {
+fn push(
+    trace: &mut Trace,
+    kernels: &dyn VdcKernels,
+    r: &LoopRecord,
+    n: usize,
+    m: usize,
+) -> Result<()> {
     let x = &r.truth;
     let d = &r.desired;
-    let ee = ee_position(info, x)?;
+    let ee = ee_position(kernels, x)?;
     let ee_d = d.ee_position.value;
     let e = Errors {
         altitude_m: (x.position[2] - d.base_position.value[2]).abs(),

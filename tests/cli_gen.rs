@@ -7,9 +7,10 @@ use common::{aerovdc, text};
 #[test]
 fn gen_prints_what_the_build_compiled() {
     for name in aerovdc::robots::ALL {
-        let out = aerovdc(&["gen", &format!("robots/{name}.urdf")]);
+        let urdf = format!("robots/{name}.urdf");
+        let out = aerovdc(&["gen", &urdf, "--math", "super::math"]);
         assert!(out.status.success(), "{}", text(&out.stderr));
-        let built = std::fs::read_to_string(format!("{}/robots/{name}.rs", env!("OUT_DIR")))
+        let built = std::fs::read_to_string(format!("{}/aerovdc/{name}.rs", env!("OUT_DIR")))
             .expect("build.rs output");
         assert!(
             text(&out.stdout) == built,

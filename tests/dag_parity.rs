@@ -1,6 +1,6 @@
 //! The compiler's symbolic kernels, evaluated by the DAG interpreter (before any code is
 //! emitted), against the interpreted reference on random states of every robot: through the
-//! kernels' reference twins (`aerovdc::twins`, shared with `tests/generated_parity.rs`), plus
+//! kernels' reference twins (`aerovdc_sim::twins`, shared with `tests/generated_parity.rs`), plus
 //! a finite-difference check of 𝒥̇ and the Euler-rate matrices near the pitch singularity.
 
 mod common;
@@ -9,8 +9,8 @@ use common::{random_state, robots, worst};
 use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
 use aerovdc::codegen::sym::{eval, op_counts, Var};
-use aerovdc::runtime::reference;
-use aerovdc::twins;
+use aerovdc_sim::reference;
+use aerovdc_sim::twins;
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
 
@@ -32,7 +32,7 @@ fn eval_kernel(kernel: &Kernel, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Kernel `name`'s DAG against its reference twin (`aerovdc::twins`, which holds the mapping
+/// Kernel `name`'s DAG against its reference twin (`aerovdc_sim::twins`, which holds the mapping
 /// of every input and output to the reference) on 50 random inputs per robot; relative error
 /// `|got − want| / max(1, |want|)` below 1e-12.
 fn parity(name: &str) {

@@ -1,5 +1,5 @@
 //! The VDC kernels (required motion, regressor products, required-force recursion, constraint
-//! matrices), evaluated by the DAG interpreter, against their reference twins (`aerovdc::twins`
+//! matrices), evaluated by the DAG interpreter, against their reference twins (`aerovdc_sim::twins`
 //! over `reference::vdc_terms`) on random controller inputs of every robot; plus consistency
 //! checks that tie them to the reference inverse dynamics and to each other.
 
@@ -8,13 +8,12 @@ use common::{robots, worst};
 
 use aerovdc::codegen::kernel::Kernel;
 use aerovdc::codegen::kernels::build_kernels;
-use aerovdc::codegen::kernels::chain::lumped_base_inertia;
-use aerovdc::codegen::model::{Inertia, N_THETA};
 use aerovdc::codegen::sym::{eval, op_counts, Var};
-use aerovdc::codegen::Model;
-use aerovdc::runtime::reference::{self, Chain};
-use aerovdc::runtime::State;
-use aerovdc::twins;
+use aerovdc_model::Model;
+use aerovdc_model::{Inertia, N_THETA};
+use aerovdc_sim::reference::{self, Chain};
+use aerovdc_sim::twins;
+use aerovdc_sim::State;
 use nalgebra::{DVector, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use std::collections::HashMap;
@@ -186,7 +185,7 @@ fn reference_motion(model: &Model, chain: Chain, c: &Case) -> Motion {
     )
 }
 
-/// Kernel `name`'s DAG against its reference twin (`aerovdc::twins`, which maps every input
+/// Kernel `name`'s DAG against its reference twin (`aerovdc_sim::twins`, which maps every input
 /// and output to `reference::vdc_terms`) on `STATES` random controller inputs per robot, with
 /// the twins' scale-aware metric `|got − want| / max(1, |want|, scale)` (`twins::error_scales`:
 /// the size of the cancelling rotor terms of Y·θ̂, Yᵀ·s and of ℬ of the rotor constraints; 1
@@ -437,7 +436,7 @@ fn pipeline_with_true_parameters_is_inverse_dynamics() {
                 let want = reference::inverse_dynamics(&model, &c.s, &c.a, true);
                 w_rotors = w_rotors.max(worst(&tau, want.as_slice()));
                 // Lumped chain, rotors at rest.
-                inertias[0] = lumped_base_inertia(&model);
+                inertias[0] = model.lumped_base_inertia();
                 c.theta = inertias.iter().map(Inertia::theta).collect();
                 for j in 0..model.n_rotors() {
                     c.s.joint_positions[n + j] = 0.0;

@@ -1,5 +1,5 @@
 //! The compiled generated kernels (`aerovdc::robots::NAME`, through `kernel_fn`) against their
-//! interpreted-reference twins (`aerovdc::twins`) on random realistic inputs: every robot of
+//! interpreted-reference twins (`aerovdc_sim::twins`) on random realistic inputs: every robot of
 //! `aerovdc::robots::ALL`, every kernel of its `SIGNATURES`, `SETS` input sets each.
 //!
 //! Metric (`twins::worst_error`): `|got − want| / max(1, |want|, scale)` with `scale` from
@@ -12,7 +12,7 @@
 //! Fails when a generated kernel has no twin or the twin expects other array lengths.
 
 use aerovdc::robots::{robot, ALL};
-use aerovdc::twins::{self, call, random_inputs, reference_kernel, worst_error};
+use aerovdc_sim::twins::{self, call, random_inputs, reference_kernel, worst_error};
 use rand::SeedableRng;
 
 const SETS: usize = 1000;
@@ -33,7 +33,7 @@ fn generated_kernels_match_their_reference_twins() {
     let mut failures = Vec::new();
     for &name in ALL {
         let info = robot(name).expect("every ALL entry has a RobotInfo");
-        let model = twins::generated_model(name).expect("robots/NAME.urdf loads");
+        let model = aerovdc::robots::model(name).expect("robots/NAME.urdf loads");
         let generated: Vec<&str> = info.signatures.iter().map(|s| s.0).collect();
         assert_eq!(
             generated,

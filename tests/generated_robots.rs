@@ -4,9 +4,9 @@
 
 use aerovdc::codegen::emit::{emit_robot, kernel_counts};
 use aerovdc::codegen::kernels::build_kernels;
-use aerovdc::codegen::load_model;
 use aerovdc::codegen::sym::{eval, Var};
 use aerovdc::robots;
+use aerovdc_model::load_model;
 use rand::{Rng, SeedableRng};
 use std::path::Path;
 

@@ -7,8 +7,9 @@
 //! harness's own threads (output capture, other tests) allocate concurrently and are not
 //! counted, so this test needs no `--test-threads=1`.
 
+use aerovdc::robots::model as generated_model;
 use aerovdc::robots::ROBOTS;
-use aerovdc::twins::{generated_model, random_inputs};
+use aerovdc_sim::twins::random_inputs;
 use rand::SeedableRng;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -106,8 +107,8 @@ fn generated_kernels_do_not_allocate() {
 /// scenario and form, after construction, on a hovering state.
 #[test]
 fn controller_steps_do_not_allocate() {
-    use aerovdc::runtime::control::{Controller, Desired, Measured};
-    use aerovdc::runtime::vdc::config::Scenario;
+    use aerovdc_core::control::{Controller, Desired, Measured};
+    use aerovdc_core::vdc::config::Scenario;
     for module in ["thesis_sim_octo_arm2", "thesis_octo_arm3"] {
         let info = aerovdc::robots::robot(module).unwrap();
         let model = info.model().unwrap();

@@ -6,9 +6,9 @@
 //! directory, from there (`.ci/run` regenerates them live and points this test at them).
 //! Metric: |ours − pinocchio| / max(1, |pinocchio|) per entry, at most 1e-9.
 
-use aerovdc::codegen::{load_model, Model};
 use aerovdc::eval::{eval_reference, StateJson, StatesJson};
-use aerovdc::runtime::reference::{forward_dynamics, generalized_mass_matrix};
+use aerovdc_model::{load_model, Model};
+use aerovdc_sim::reference::{forward_dynamics, generalized_mass_matrix};
 use nalgebra::DVector;
 use serde::Deserialize;
 use std::collections::BTreeMap;

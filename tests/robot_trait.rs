@@ -5,7 +5,7 @@ mod common;
 use common::rel;
 
 use aerovdc::robots;
-use aerovdc::runtime::{ReferenceRobot, Robot};
+use aerovdc_sim::{ReferenceRobot, Robot};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
 

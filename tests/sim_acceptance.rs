@@ -3,8 +3,8 @@
 //! spinning bodies, dc motors behind ESCs, a sagging battery, the 0.5 kg ball grasped at 6 s).
 
 use aerovdc::robots::robot;
-use aerovdc::runtime::vdc::config::Scenario;
 use aerovdc::sim::{run, ControllerChoice, SimOptions, Summary};
+use aerovdc_core::vdc::config::Scenario;
 
 fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool>) -> Summary {
     let out = std::env::temp_dir().join(format!(

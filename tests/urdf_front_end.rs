@@ -2,8 +2,8 @@
 //! rejected with an error naming the file and the link or joint; merging of fixed joints checked
 //! against hand-computed inertias; order independence; RotorS motor-model blocks.
 
-use aerovdc::codegen::model::{rotation_zyx, JointKind, SpinDirection};
-use aerovdc::codegen::{parse_model, Model, UrdfError, UrdfErrorKind};
+use aerovdc_model::{parse_model, Model, UrdfError, UrdfErrorKind};
+use aerovdc_model::{rotation_zyx, JointKind, SpinDirection};
 use nalgebra::{Matrix3, Vector3};
 
 /// A valid quadrotor with a 2-link arm, a battery fixed to the base (offset and rotated), an

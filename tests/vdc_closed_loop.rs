@@ -8,8 +8,8 @@ mod perfect_plant;
 
 use aerovdc::controllers;
 use aerovdc::robots::{robot, RobotInfo};
-use aerovdc::runtime::control::{Controller, Desired};
-use aerovdc::runtime::vdc::config::Scenario;
+use aerovdc_core::control::{Controller, Desired};
+use aerovdc_core::vdc::config::Scenario;
 use perfect_plant::Plant;
 
 const DT: f64 = 1e-3;
@@ -27,7 +27,7 @@ fn ramp(t: f64, a: f64, w: f64) -> (f64, f64, f64) {
 /// References of every scenario: altitude, roll and yaw, base x, joints, end-effector x and z.
 fn desired(t: f64, amp: f64, p_ee0: [f64; 3]) -> Desired {
     let mut d = Desired::default();
-    let set = |r: &mut aerovdc::runtime::control::Ref3, i: usize, (x, v, a): (f64, f64, f64)| {
+    let set = |r: &mut aerovdc_core::control::Ref3, i: usize, (x, v, a): (f64, f64, f64)| {
         r.value[i] += x;
         r.rate[i] = v;
         r.accel[i] = a;
@@ -55,14 +55,14 @@ fn desired(t: f64, amp: f64, p_ee0: [f64; 3]) -> Desired {
 /// dependent motion).
 fn perfect_controller(
     info: &RobotInfo,
-    model: &aerovdc::codegen::Model,
+    model: &aerovdc_model::Model,
     sc: Scenario,
     rotors: Option<bool>,
-) -> anyhow::Result<aerovdc::runtime::vdc::Vdc<aerovdc::runtime::vdc::GeneratedKernels>> {
+) -> anyhow::Result<aerovdc_core::vdc::Vdc<aerovdc_core::vdc::GeneratedKernels>> {
     if sc != Scenario::IV {
         return controllers::generated(info, model, Some(sc), rotors);
     }
-    let text = std::fs::read_to_string(controllers::config_path(info))?;
+    let text = std::fs::read_to_string(format!("robots/{}.toml", info.module))?;
     let path =
         std::env::temp_dir().join(format!("aerovdc-iv-inertial-{}.toml", std::process::id()));
     std::fs::write(
@@ -154,9 +154,7 @@ fn fly(
     run
 }
 
-fn diagnostics_of<K: aerovdc::runtime::vdc::VdcKernels>(
-    c: &aerovdc::runtime::vdc::Vdc<K>,
-) -> (f64, f64) {
+fn diagnostics_of<K: aerovdc_core::vdc::VdcKernels>(c: &aerovdc_core::vdc::Vdc<K>) -> (f64, f64) {
     let d = c.diagnostics();
     (
         d.unactuated_wrench / d.wrench_scale.max(1.0),
@@ -299,7 +297,7 @@ fn generated_and_reference_controllers_agree() {
 /// References for Scenario II around the arm pose `q0`: the base position and yaw of
 /// [`desired`] (roll and pitch are II's dependent motion, so none), joint motion around `q0`, and
 /// end-effector references that are the forward kinematics of those (reachable by construction).
-fn desired_ii(model: &aerovdc::codegen::Model, q0: [f64; 2], t: f64, amp: f64) -> Desired {
+fn desired_ii(model: &aerovdc_model::Model, q0: [f64; 2], t: f64, amp: f64) -> Desired {
     let mut d = desired(t, amp, [0.0; 3]);
     d.base_euler.value[0] = 0.0;
     d.base_euler.rate[0] = 0.0;
@@ -307,7 +305,7 @@ fn desired_ii(model: &aerovdc::codegen::Model, q0: [f64; 2], t: f64, amp: f64) -
     for j in 0..2 {
         d.joints[j] += q0[j] - Q0[j];
     }
-    let (p, e) = aerovdc::runtime::sim::end_effector_reference(
+    let (p, e) = aerovdc_sim::end_effector_reference(
         model,
         &d.base_position,
         &d.base_euler,
@@ -336,7 +334,7 @@ fn fly_ii(
     let info = robot("thesis_sim_octo_arm2").unwrap();
     let model = info.model().unwrap();
     let mut c = if thesis {
-        let text = std::fs::read_to_string(controllers::config_path(info)).unwrap();
+        let text = std::fs::read_to_string(format!("robots/{}.toml", info.module)).unwrap();
         assert!(text.contains("pitch_to_ee_z = -4.0"));
         let path =
             std::env::temp_dir().join(format!("aerovdc-ii-thesis-{}.toml", std::process::id()));
@@ -445,7 +443,7 @@ fn scenario_ii_tracks_where_its_internal_dynamics_are_stable() {
 /// references are refused — never a NaN command.
 #[test]
 fn singular_and_bad_inputs() {
-    use aerovdc::runtime::control::{ControlError, Measured};
+    use aerovdc_core::control::{ControlError, Measured};
     let info = robot("thesis_octo_arm3").unwrap();
     let model = info.model().unwrap();
     let hover = (model.hover_thrust_per_rotor() / model.rotors[0].k_thrust).sqrt();

@@ -4,9 +4,9 @@
 //! `docs/links.md` asks of the firmware.
 
 use super::corrupt::CorruptIo;
-use crate::flight::arm::StreamSummary;
-use aerovdc_runtime::control::MAX_ARM;
-use aerovdc_runtime::link::{
+use aerovdc_core::control::MAX_ARM;
+use aerovdc_flight::arm::StreamSummary;
+use aerovdc_flight::link::{
     ArmFrame, ArmFraming, ArmMessage, EncoderCounts, JointEncoder, JointMode, Link,
 };
 use serde::Serialize;

@@ -4,9 +4,9 @@
 //! motors 100 ms after the last MSP_SET_MOTOR** (latched until the emulator restarts).
 
 use super::corrupt::CorruptIo;
-use crate::flight::arm::StreamSummary;
-use aerovdc_runtime::link::msp_messages::{self, MAX_MOTORS};
-use aerovdc_runtime::link::{
+use aerovdc_flight::arm::StreamSummary;
+use aerovdc_flight::link::msp_messages::{self, MAX_MOTORS};
+use aerovdc_flight::link::{
     Analog, Attitude, Direction, Link, MspFrame, MspFraming, MspMessage, MspVersion, RawImu,
     SetMotor,
 };

@@ -2,8 +2,8 @@
 //! datagrams (or NatNet 3.0 frames, rigid body 1) over loopback UDP at 120 Hz.
 
 use super::corrupt::Corrupter;
-use aerovdc_runtime::link::natnet::{self, NatNetFrame, NatNetVersion, RigidBody};
-use aerovdc_runtime::link::SimplePose;
+use aerovdc_flight::link::natnet::{self, NatNetFrame, NatNetVersion, RigidBody};
+use aerovdc_flight::link::SimplePose;
 use serde::Serialize;
 use std::net::{SocketAddr, UdpSocket};
 

@@ -20,7 +20,7 @@ pub mod mocap;
 pub mod pty;
 pub mod run;
 
-pub use run::{run, HilOptions};
+pub use run::{run, run_on, HilOptions};
 
 /// Prints one event line on stdout and flushes (the tests read them as they come).
 pub fn say(line: &str) {

@@ -14,14 +14,17 @@ use super::fc::{FcEmuStats, FcEmulator, FcView};
 use super::mocap::{MocapEmuStats, MocapSender};
 use super::pty::open_pty;
 use super::say;
-use crate::flight::{signals, Ports};
 use crate::robots::RobotInfo;
-use aerovdc_runtime::control::MAX_ARM;
-use aerovdc_runtime::link::JointEncoder;
-use aerovdc_runtime::rt::clock::now_ns;
-use aerovdc_runtime::rt::RateTimer;
-use aerovdc_runtime::sim::{Plant, PlantConfig, PlantInput, Simulator};
-use aerovdc_runtime::Robot;
+use crate::sim_robot::SimRobot;
+use aerovdc_core::control::MAX_ARM;
+use aerovdc_flight::link::JointEncoder;
+use aerovdc_flight::rt::clock::now_ns;
+use aerovdc_flight::rt::RateTimer;
+use aerovdc_flight::{signals, Ports};
+use aerovdc_model::Model;
+use aerovdc_sim::ReferenceRobot;
+use aerovdc_sim::Robot;
+use aerovdc_sim::{Plant, PlantConfig, PlantInput, Simulator};
 use anyhow::{anyhow, Context, Result};
 use serde::Serialize;
 use std::net::SocketAddr;
@@ -62,18 +65,46 @@ struct HilStats {
 
 /// Runs until SIGINT/SIGTERM or `duration`.
 pub fn run(info: &'static RobotInfo, opts: &HilOptions) -> Result<()> {
-    with_robot!(info.module, run_robot, info, opts)
-        .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?
+    run_on(SimRobot::Compiled(info), opts)
 }
 
-fn run_robot<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
-    info: &'static RobotInfo,
+/// The same for a compiled-in robot or a URDF (whose plant runs on the interpreted reference).
+pub fn run_on(robot: SimRobot, opts: &HilOptions) -> Result<()> {
+    match robot {
+        SimRobot::Compiled(info) => with_robot!(info.module, run_compiled, robot, opts)
+            .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?,
+        SimRobot::Interpreted { model, .. } => {
+            let nj = model.n_arm() + model.n_rotors();
+            with_joint_count!(nj, run_interpreted, model, opts).ok_or_else(|| {
+                anyhow!("{nj} joints (arm + rotors); the interpreted path supports 5 to 20")
+            })?
+        }
+    }
+}
+
+fn run_compiled<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    robot: SimRobot,
     opts: &HilOptions,
 ) -> Result<()> {
-    let model = info.model()?;
+    run_robot::<R, NJ, ND>(R::default(), robot.model()?, opts)
+}
+
+fn run_interpreted<const NJ: usize, const ND: usize>(
+    model: &Model,
+    opts: &HilOptions,
+) -> Result<()> {
+    let plant_robot = ReferenceRobot::<NJ, ND>::new(model.clone())?;
+    run_robot::<ReferenceRobot<NJ, ND>, NJ, ND>(plant_robot, model.clone(), opts)
+}
+
+fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
+    plant_robot: R,
+    model: Model,
+    opts: &HilOptions,
+) -> Result<()> {
     let (n, m) = (model.n_arm(), model.n_rotors());
     let cfg = PlantConfig::default();
-    let plant = Plant::new(R::default(), model.clone(), cfg).map_err(|e| anyhow!("plant: {e}"))?;
+    let plant = Plant::new(plant_robot, model.clone(), cfg).map_err(|e| anyhow!("plant: {e}"))?;
     let s0 = plant.hover_state([0.0; 3]);
     let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
     signals::install().context("installing the signal handler")?;

@@ -1,8 +1,8 @@
 //! Helpers shared by the parity tests: the built-in robots, random states, error metrics.
 #![allow(dead_code)]
 
-use aerovdc::codegen::{load_model, Model};
-use aerovdc::runtime::State;
+use aerovdc_model::{load_model, Model};
+use aerovdc_sim::State;
 use nalgebra::{DVector, Vector3};
 use rand::Rng;
 use std::process::{Command, Output};

@@ -7,7 +7,7 @@
 //!   the aerodynamic wrenches (3.28) of the spinning rotors.
 
 use aerovdc::robots::RobotInfo;
-use aerovdc::runtime::control::{Actuation, Command, Measured};
+use aerovdc_core::control::{Actuation, Command, Measured};
 use nalgebra::{DMatrix, DVector};
 
 #[derive(Clone, Debug)]
@@ -88,11 +88,11 @@ impl Plant {
     /// ξ̇ and 𝒱̇ at a state: (ṗ, Ė, q̇, 𝒱̇).
     fn derivative(&self, s: &Plant, cmd: &Command) -> (Vec<f64>, DVector<f64>) {
         let e = s.euler;
-        let r = aerovdc::codegen::model::rotation_zyx(e[0], e[1], e[2]);
+        let r = aerovdc_model::rotation_zyx(e[0], e[1], e[2]);
         let v = nalgebra::Vector3::new(s.v[0], s.v[1], s.v[2]);
         let pd = r * v;
         let w = nalgebra::Vector3::new(s.v[3], s.v[4], s.v[5]);
-        let gi = aerovdc::runtime::reference::euler::euler_rate_matrix_inverse(&e.into())
+        let gi = aerovdc_sim::reference::euler::euler_rate_matrix_inverse(&e.into())
             .expect("pitch away from ±90°");
         let ed = gi * w;
         let mut xi = vec![pd.x, pd.y, pd.z, ed.x, ed.y, ed.z];

@@ -1,0 +1,219 @@
+//! The robotic-arm thread (thesis §10.3.2): at 200 Hz it sends the newest joint torques to the
+//! arm MCU (`JointCommand`) and publishes the newest encoder counts as joint angles, stamped
+//! with the MCU's clock for differentiation.
+//!
+//! A read or write error other than a timeout means the link is lost (the pty was closed, the
+//! USB cable pulled): the thread sets `lost`, records why, and ends. Rejected frames and
+//! messages that are not encoder counts are counted, never acted on.
+
+use crate::link::{
+    ArmFraming, ArmMessage, JointCommand, JointEncoder, JointMode, Link, StreamStats,
+};
+use crate::rt::{LatestReader, LatestWriter, RateTimer};
+use aerovdc_core::control::MAX_ARM;
+use serde::Serialize;
+use std::io::{Read, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+/// The joint command the main thread publishes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ArmCommand {
+    /// Torque mode when true, drivers disabled otherwise (fail-safe).
+    pub enabled: bool,
+    pub torques: [f64; MAX_ARM],
+}
+
+/// One encoder reading as joint angles.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ArmSample {
+    /// The MCU's latch time (s), unwrapped from its u32 µs counter.
+    pub t: f64,
+    pub joints: [f64; MAX_ARM],
+}
+
+/// What the thread saw.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct ArmStats {
+    pub stream: StreamSummary,
+    pub encoder_messages: u64,
+    /// Valid frames whose message did not decode, or with the wrong joint count.
+    pub bad_messages: u64,
+    /// Valid messages other than encoder counts (heartbeats, faults, echoed commands).
+    pub other_messages: u64,
+    pub faults: u64,
+    pub commands_sent: u64,
+    /// Writes that timed out (the MCU side not reading).
+    pub write_timeouts: u64,
+    /// Missing encoder sequence numbers.
+    pub seq_gaps: u64,
+    pub lost: Option<String>,
+}
+
+/// [`StreamStats`] as JSON.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq, Eq)]
+pub struct StreamSummary {
+    pub bytes_received: u64,
+    pub bytes_in_frames: u64,
+    pub bytes_discarded: u64,
+    pub frames: u64,
+    pub bad_header: u64,
+    pub oversize: u64,
+    pub checksum: u64,
+    pub rejected: u64,
+}
+
+impl From<StreamStats> for StreamSummary {
+    fn from(s: StreamStats) -> Self {
+        StreamSummary {
+            bytes_received: s.bytes_received,
+            bytes_in_frames: s.bytes_in_frames,
+            bytes_discarded: s.bytes_discarded,
+            frames: s.frames,
+            bad_header: s.bad_header,
+            oversize: s.oversize,
+            checksum: s.checksum,
+            rejected: s.rejected(),
+        }
+    }
+}
+
+/// Whether an I/O error is only "nothing yet".
+pub fn is_quiet(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::WouldBlock
+            | std::io::ErrorKind::TimedOut
+            | std::io::ErrorKind::Interrupted
+    )
+}
+
+/// The thread's fixed inputs.
+pub struct ArmThread {
+    pub n_arm: usize,
+    pub encoder: JointEncoder,
+    pub rate_hz: f64,
+}
+
+impl ArmThread {
+    /// Starts the thread on `io`; it runs until `stop` is set or the link is lost (then `lost`
+    /// is set and `why` says so).
+    pub fn spawn<T: Read + Write + Send + 'static>(
+        self,
+        io: T,
+        mut commands: LatestReader<ArmCommand>,
+        mut out: LatestWriter<ArmSample>,
+        stop: Arc<AtomicBool>,
+        lost: Arc<AtomicBool>,
+        live: Arc<Mutex<StreamStats>>,
+    ) -> std::io::Result<JoinHandle<ArmStats>> {
+        let mut timer =
+            RateTimer::new(self.rate_hz).map_err(|e| std::io::Error::other(e.to_string()))?;
+        std::thread::Builder::new()
+            .name("arm".into())
+            .spawn(move || {
+                let mut link = Link::new(io, ArmFraming::default());
+                let mut stats = ArmStats::default();
+                let mut frames = Vec::new();
+                let mut seq: u16 = 0;
+                let mut clock: Option<(u32, f64)> = None;
+                let mut last_seq: Option<u16> = None;
+                let n = self.n_arm;
+                while !stop.load(Ordering::Relaxed) {
+                    timer.wait();
+                    frames.clear();
+                    if let Err(e) = poll_all(&mut link, &mut frames) {
+                        stats.lost = Some(format!("arm link read: {e}"));
+                        break;
+                    }
+                    for f in &frames {
+                        match ArmMessage::from_frame(f) {
+                            Ok(ArmMessage::EncoderCounts(c)) if c.counts.len() == n => {
+                                stats.encoder_messages += 1;
+                                if let Some(prev) = last_seq {
+                                    let gap = c.seq.wrapping_sub(prev).wrapping_sub(1);
+                                    if gap < u16::MAX / 2 {
+                                        stats.seq_gaps += u64::from(gap);
+                                    }
+                                }
+                                last_seq = Some(c.seq);
+                                let t = match clock {
+                                    None => 0.0,
+                                    Some((us, t)) => {
+                                        t + f64::from(c.timestamp_us.wrapping_sub(us)) * 1e-6
+                                    }
+                                };
+                                clock = Some((c.timestamp_us, t));
+                                let mut s = ArmSample {
+                                    t,
+                                    ..ArmSample::default()
+                                };
+                                for (q, &k) in s.joints.iter_mut().zip(&c.counts) {
+                                    *q = self.encoder.radians(k);
+                                }
+                                out.publish(s);
+                            }
+                            Ok(ArmMessage::EncoderCounts(_)) => stats.bad_messages += 1,
+                            Ok(ArmMessage::Fault(_)) => stats.faults += 1,
+                            Ok(_) => stats.other_messages += 1,
+                            Err(_) => stats.bad_messages += 1,
+                        }
+                    }
+                    if let Ok(mut l) = live.lock() {
+                        *l = link.stats();
+                    }
+                    let cmd = commands.read().map(|s| s.value).unwrap_or_default();
+                    let values: Vec<f32> = cmd.torques[..n].iter().map(|&x| x as f32).collect();
+                    let finite = values.iter().all(|v| v.is_finite());
+                    let message = ArmMessage::JointCommand(JointCommand {
+                        seq,
+                        mode: if cmd.enabled && finite {
+                            JointMode::Torque
+                        } else {
+                            JointMode::Disabled
+                        },
+                        values: if finite { values } else { vec![0.0; n] },
+                    });
+                    seq = seq.wrapping_add(1);
+                    let Ok(frame) = message.to_frame() else {
+                        stats.bad_messages += 1;
+                        continue;
+                    };
+                    match link.send(&frame) {
+                        Ok(()) => stats.commands_sent += 1,
+                        Err(crate::link::LinkError::Io(e)) if is_quiet(&e) => {
+                            stats.write_timeouts += 1
+                        }
+                        Err(e) => {
+                            stats.lost = Some(format!("arm link write: {e}"));
+                            break;
+                        }
+                    }
+                }
+                if stats.lost.is_some() {
+                    lost.store(true, Ordering::SeqCst);
+                }
+                stats.stream = link.stats().into();
+                stats
+            })
+    }
+}
+
+/// Reads until the port has nothing more (at most 8 reads).
+pub fn poll_all<T: Read + Write, P: crate::link::Framing>(
+    link: &mut Link<T, P>,
+    frames: &mut Vec<P::Frame>,
+) -> Result<(), crate::link::LinkError>
+where
+    P::Error: std::fmt::Display,
+{
+    for _ in 0..8 {
+        let before = link.stats().bytes_received;
+        link.poll(frames)?;
+        if link.stats().bytes_received == before {
+            break;
+        }
+    }
+    Ok(())
+}

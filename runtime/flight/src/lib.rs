@@ -1,0 +1,37 @@
+//! The flight runtime on the ground PC (thesis Ch. 10, §10.3–10.4): `aerovdc fly`.
+//!
+//! | file | what |
+//! |---|---|
+//! | [`run`] | the main thread at the IMU rate: telemetry, estimate, mission, controller, ESC pulses, log |
+//! | [`fc`] | the MSP link to the flight controller (§10.3.3) |
+//! | [`arm`] | the arm thread at 200 Hz (§10.3.2) |
+//! | [`mocap`] | the motion-capture thread, AVP1 or NatNet over UDP (§10.3.1) |
+//! | [`estimate`] | differentiation and low-pass filtering into a `Measured` (§10.3.1–10.3.2) |
+//! | [`actuate`] | command → thrusts → ESC pulses, saturation counts, the non-finite guard |
+//! | [`failsafe`] | the fail-safe states (§10.4) |
+//! | [`log`] | the CSV flight log, flushed every cycle |
+//! | [`signals`] | SIGINT/SIGTERM as the E-stop |
+//! | [`link`] | MSP v1/v2, the arm MCU protocol, NatNet, a UDP pose format, serial links (`docs/links.md`) |
+//! | [`rt`] | absolute-deadline rate timer, latency histogram, SCHED_FIFO/mlockall, latest-value exchange |
+//! | [`thrust_fit`] | least-squares identification of the thrust → PWM map (11.1) |
+//!
+//! It depends on `aerovdc-core` (controllers, missions, actuation) and on the kernels of the
+//! robot it flies ([`run::FlightRobot`]); never on the compiler or the simulator (a test runs
+//! `cargo tree` to hold that).
+//!
+//! `docs/flight.md` describes the states, the timeouts and how to run it against `aerovdc hil`.
+
+pub mod actuate;
+pub mod arm;
+pub mod estimate;
+pub mod failsafe;
+pub mod fc;
+pub mod link;
+pub mod log;
+pub mod mocap;
+pub mod rt;
+pub mod run;
+pub mod signals;
+pub mod thrust_fit;
+
+pub use run::{run, FlightRobot, FlyOptions, FlySummary, Ports};

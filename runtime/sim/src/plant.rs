@@ -1,0 +1,613 @@
+//! The multibody plant: the floating base, the arm and the rotors as spinning bodies, so the
+//! gyroscopic coupling of the rotors is part of the dynamics (thesis §3.2, (3.36)–(3.37)).
+//!
+//! # State and kinematics
+//!
+//! ξ = (ᴵP_B0, E, q) and 𝒱 = [v_B0; ω_B0 (both in B0); q̇_m; q̇_p] (3.1), (3.10), plus the charge
+//! drawn from the battery. The configuration rates are
+//!
+//! ```text
+//! ᴵṖ_B0 = R_I_B0·v_B0,     Ė = G(E)⁻¹·ω_B0 (3.16),     q̇ = 𝒱[6..]
+//! ```
+//!
+//! # Dynamics
+//!
+//! `𝓜·𝒱̇ + 𝒞·𝒱 + 𝒢 = Q + Q_aero` (3.36), with the generalized force
+//! `Q = [F_drag; τ_m; τ_p]`:
+//! - τ_m: the arm joint torques of the input;
+//! - τ_p: the motor torques on the rotor joints, given directly ([`RotorDrive::Torque`]) or by
+//!   the ESC, motor and battery models from PWM pulses ([`RotorDrive::Pwm`], [`aerovdc_core::motor`],
+//!   [`crate::battery`]);
+//! - Q_aero: thrust `kT·q̇²` and drag torque `−kQ·sgn(q̇)·q̇²` of every rotor (3.28), through the
+//!   robot's `rotor_aero_forces` (the `aero = true` part of `Robot::forward_dynamics`);
+//! - F_drag: an optional aerodynamic drag on the base, `f_i = −(c1_i·v_i + c2_i·|v_i|·v_i)`,
+//!   `m_i = −c_ω,i·ω_i` in B0 (not in the thesis, which notes drag only qualitatively in the
+//!   §9 remark; off by default).
+//!
+//! Gravity can be switched off for tests: 𝒢 = bias at 𝒱 = 0 is then added back to Q.
+//!
+//! # Held object (§11.1.1: a 0.5 kg ball grasped at 6 s)
+//!
+//! A point mass m at the origin of B(n+1), exactly: with `J_v` the translational Jacobian of that
+//! point in I (`ᴵṖ_ee = J_v·𝒱`, from 𝒥_e of (3.14) rotated by R_I_B(n+1)),
+//!
+//! ```text
+//! 𝓜' = 𝓜 + m·J_vᵀ·J_v,     bias' = bias + m·J_vᵀ·(J̇_v·𝒱 − g),    g = [0, 0, −9.81]
+//! ```
+//!
+//! and `J̇_v·𝒱 = R_I_ee·(ω_ee × v_ee + 𝒥̇_lin·𝒱)`. The grasp is an inelastic impact of a ball at
+//! rest: `𝒱⁺ = 𝓜'⁻¹·𝓜·𝒱⁻` ([`Plant::grasp`]). These terms use the interpreted kinematics of
+//! [`crate::reference`] (they allocate; only while an object is held).
+//!
+//! Every failure is an error: a non-finite state or input, a mass matrix that is not positive
+//! definite, the Euler singularity of G (|cos Θ| ≈ 0).
+
+use crate::battery::{Battery, BatteryParams};
+use crate::reference::{
+    bodies, euler_rate_matrix_inverse, generalized_jacobian, generalized_jacobian_dot,
+    object_index, poses_in_inertial,
+};
+use crate::robot::{Generalized, Robot};
+use crate::State;
+use aerovdc_core::control::{MAX_ARM, MAX_ROTORS};
+use aerovdc_core::error::SimError;
+use aerovdc_core::motor::{Esc, MotorParams};
+use aerovdc_model::{rotation_zyx, Model, GRAVITY};
+use nalgebra::{DVector, SMatrix, Vector3};
+
+/// The plant state: configuration ξ, generalized velocity 𝒱 (3.10) and the battery charge drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantState<const NJ: usize, const ND: usize> {
+    /// ᴵP_B0 (m).
+    pub position: [f64; 3],
+    /// E = [roll, pitch, yaw] (rad), `R_I_B0 = Rz·Ry·Rx`.
+    pub euler: [f64; 3],
+    /// [q_m; q_p] (rad).
+    pub joints: [f64; NJ],
+    /// 𝒱 = [v_B0; ω_B0; q̇_m; q̇_p].
+    pub velocity: [f64; ND],
+    /// Charge drawn from the battery since t = 0 (C).
+    pub charge_drawn: f64,
+}
+
+impl<const NJ: usize, const ND: usize> PlantState<NJ, ND> {
+    /// At rest at `position`, level, every joint at zero.
+    pub fn rest(position: [f64; 3]) -> Self {
+        PlantState {
+            position,
+            euler: [0.0; 3],
+            joints: [0.0; NJ],
+            velocity: [0.0; ND],
+            charge_drawn: 0.0,
+        }
+    }
+
+    /// From a [`State`] of the right sizes.
+    pub fn from_state(s: &State) -> Result<Self, SimError> {
+        if s.joint_positions.len() != NJ {
+            return Err(SimError::DimensionMismatch {
+                what: "joint positions",
+                expected: NJ,
+                got: s.joint_positions.len(),
+            });
+        }
+        if s.velocity.len() != ND {
+            return Err(SimError::DimensionMismatch {
+                what: "velocity",
+                expected: ND,
+                got: s.velocity.len(),
+            });
+        }
+        let mut out = PlantState::rest(s.base_position.into());
+        out.euler = s.base_euler.into();
+        out.joints.copy_from_slice(s.joint_positions.as_slice());
+        out.velocity.copy_from_slice(s.velocity.as_slice());
+        Ok(out)
+    }
+
+    /// The same configuration and velocity as a [`State`].
+    pub fn to_state(&self) -> State {
+        State {
+            base_position: Vector3::from(self.position),
+            base_euler: Vector3::from(self.euler),
+            joint_positions: DVector::from_column_slice(&self.joints),
+            velocity: DVector::from_column_slice(&self.velocity),
+        }
+    }
+
+    /// True when every entry is finite.
+    pub fn is_finite(&self) -> bool {
+        self.position
+            .iter()
+            .chain(&self.euler)
+            .chain(&self.joints)
+            .chain(&self.velocity)
+            .all(|x| x.is_finite())
+            && self.charge_drawn.is_finite()
+    }
+
+    /// `self + h·rate`, entry by entry (the RK4 stages).
+    fn add_scaled(&self, h: f64, rate: &Self) -> Self {
+        let mut out = *self;
+        let pairs = out
+            .position
+            .iter_mut()
+            .zip(&rate.position)
+            .chain(out.euler.iter_mut().zip(&rate.euler))
+            .chain(out.joints.iter_mut().zip(&rate.joints))
+            .chain(out.velocity.iter_mut().zip(&rate.velocity));
+        for (x, r) in pairs {
+            *x += h * r;
+        }
+        out.charge_drawn += h * rate.charge_drawn;
+        out
+    }
+}
+
+/// Aerodynamic drag on the base, per B0 axis (module doc). All zero by default.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BaseDrag {
+    /// c1 (N·s/m).
+    pub linear: [f64; 3],
+    /// c2 (N·s²/m²).
+    pub quadratic: [f64; 3],
+    /// c_ω (N·m·s/rad).
+    pub angular: [f64; 3],
+}
+
+impl BaseDrag {
+    fn validate(&self) -> Result<(), SimError> {
+        if self
+            .linear
+            .iter()
+            .chain(&self.quadratic)
+            .chain(&self.angular)
+            .all(|c| c.is_finite() && *c >= 0.0)
+        {
+            Ok(())
+        } else {
+            Err(SimError::BadConfig(format!(
+                "base drag coefficients {self:?} must be finite and ≥ 0"
+            )))
+        }
+    }
+
+    /// The drag wrench at B0 in B0 for the base twist [v; ω].
+    pub fn wrench(&self, v: &[f64]) -> [f64; 6] {
+        let mut f = [0.0; 6];
+        for i in 0..3 {
+            f[i] = -(self.linear[i] * v[i] + self.quadratic[i] * v[i].abs() * v[i]);
+            f[3 + i] = -self.angular[i] * v[3 + i];
+        }
+        f
+    }
+}
+
+/// What the plant is built with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantConfig {
+    /// Gravity on (default) or off (tests).
+    pub gravity: bool,
+    /// Rotor aerodynamics (3.28) on (default) or off.
+    pub rotor_aero: bool,
+    pub base_drag: BaseDrag,
+    pub motor: MotorParams,
+    pub esc: Esc,
+    pub battery: BatteryParams,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        PlantConfig {
+            gravity: true,
+            rotor_aero: true,
+            base_drag: BaseDrag::default(),
+            motor: MotorParams::default(),
+            esc: Esc::default(),
+            battery: BatteryParams::default(),
+        }
+    }
+}
+
+/// How the rotors are driven during one hold interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RotorDrive {
+    /// ESC pulse widths (µs), first m entries, through ESC, motor and battery.
+    Pwm([f64; MAX_ROTORS]),
+    /// Motor torques τ_p on the rotor joints (N·m, joint sense), first m entries: ideal motors.
+    Torque([f64; MAX_ROTORS]),
+}
+
+/// The plant input, held constant between control updates (zero-order hold).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantInput {
+    pub rotors: RotorDrive,
+    /// τ_m (N·m), first n entries.
+    pub joint_torques: [f64; MAX_ARM],
+}
+
+impl PlantInput {
+    /// Ideal rotor torques and arm torques (extra entries ignored, missing ones zero).
+    pub fn torques(rotor: &[f64], arm: &[f64]) -> Self {
+        let mut r = [0.0; MAX_ROTORS];
+        let mut a = [0.0; MAX_ARM];
+        r.iter_mut().zip(rotor).for_each(|(d, s)| *d = *s);
+        a.iter_mut().zip(arm).for_each(|(d, s)| *d = *s);
+        PlantInput {
+            rotors: RotorDrive::Torque(r),
+            joint_torques: a,
+        }
+    }
+
+    /// ESC pulses and arm torques.
+    pub fn pwm(pulses: &[f64], arm: &[f64]) -> Self {
+        let mut p = PlantInput::torques(&[], arm);
+        let mut r = [0.0; MAX_ROTORS];
+        r.iter_mut().zip(pulses).for_each(|(d, s)| *d = *s);
+        p.rotors = RotorDrive::Pwm(r);
+        p
+    }
+}
+
+/// The electrical operating point of the rotors (telemetry, logs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Electrical {
+    /// Battery terminal voltage (V); the open-circuit voltage for ideal torque drive.
+    pub battery_voltage: f64,
+    /// Battery current (A).
+    pub battery_current: f64,
+    pub duties: [f64; MAX_ROTORS],
+    pub motor_currents: [f64; MAX_ROTORS],
+    /// τ_p on the rotor joints (N·m, joint sense).
+    pub rotor_torques: [f64; MAX_ROTORS],
+}
+
+/// A point mass held at the origin of B(n+1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeldObject {
+    /// (kg).
+    pub mass: f64,
+}
+
+/// Mechanical energy (J).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energy {
+    /// ½·𝒱ᵀ·𝓜'·𝒱.
+    pub kinetic: f64,
+    /// Σ m·g·z of every centre of mass (held object included).
+    pub potential: f64,
+}
+
+/// The plant over any [`Robot`] (generated or [`crate::ReferenceRobot`]) and its [`Model`].
+#[derive(Clone, Debug)]
+pub struct Plant<R, const NJ: usize, const ND: usize> {
+    robot: R,
+    model: Model,
+    config: PlantConfig,
+    battery: Battery,
+    held: Option<HeldObject>,
+    n_arm: usize,
+    n_rotors: usize,
+    /// Spin sign s of every rotor (ccw +1, cw −1).
+    spin: [f64; MAX_ROTORS],
+}
+
+impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
+    /// Checks the sizes (NJ = n + m, ND = 6 + n + m, within the capacities of `control`) and
+    /// the configuration.
+    pub fn new(robot: R, model: Model, config: PlantConfig) -> Result<Self, SimError> {
+        let (n_arm, n_rotors) = (model.n_arm(), model.n_rotors());
+        let checks = [
+            ("joints (NJ)", n_arm + n_rotors, NJ),
+            ("generalized velocities (ND)", model.n_dof(), ND),
+        ];
+        for (what, expected, got) in checks {
+            if expected != got {
+                return Err(SimError::DimensionMismatch {
+                    what,
+                    expected,
+                    got,
+                });
+            }
+        }
+        if n_arm > MAX_ARM || n_rotors > MAX_ROTORS {
+            return Err(SimError::BadConfig(format!(
+                "{n_arm} arm joints and {n_rotors} rotors exceed the capacities {MAX_ARM}, {MAX_ROTORS}"
+            )));
+        }
+        config.motor.validate()?;
+        config.esc.validate()?;
+        config.base_drag.validate()?;
+        let battery = Battery::new(config.battery)?;
+        let mut spin = [0.0; MAX_ROTORS];
+        for (s, r) in spin.iter_mut().zip(&model.rotors) {
+            *s = r.direction.sign();
+        }
+        Ok(Plant {
+            robot,
+            model,
+            config,
+            battery,
+            held: None,
+            n_arm,
+            n_rotors,
+            spin,
+        })
+    }
+
+    pub fn robot(&self) -> &R {
+        &self.robot
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn config(&self) -> &PlantConfig {
+        &self.config
+    }
+
+    pub fn battery(&self) -> &Battery {
+        &self.battery
+    }
+
+    /// The object held now, if any.
+    pub fn held(&self) -> Option<HeldObject> {
+        self.held
+    }
+
+    /// Spin sign s of rotor j (ccw +1, cw −1).
+    pub fn spin(&self, j: usize) -> f64 {
+        self.spin.get(j).copied().unwrap_or(0.0)
+    }
+
+    /// The state hovering at `position`: level, joints at zero, every rotor spinning at the
+    /// speed whose thrust `kT·q̇²` carries the model's weight (in its spin sense).
+    pub fn hover_state(&self, position: [f64; 3]) -> PlantState<NJ, ND> {
+        let mut s = PlantState::rest(position);
+        let thrust = self.model.hover_thrust_per_rotor();
+        for (j, r) in self.model.rotors.iter().enumerate() {
+            s.velocity[6 + self.n_arm + j] = self.spin[j] * (thrust / r.k_thrust).sqrt();
+        }
+        s
+    }
+
+    /// The rotors' electrical operating point and motor torques for `input` in state `s`.
+    pub fn electrical(
+        &self,
+        s: &PlantState<NJ, ND>,
+        input: &PlantInput,
+    ) -> Result<Electrical, SimError> {
+        let m = self.n_rotors;
+        let mut e = Electrical {
+            battery_voltage: 0.0,
+            battery_current: 0.0,
+            duties: [0.0; MAX_ROTORS],
+            motor_currents: [0.0; MAX_ROTORS],
+            rotor_torques: [0.0; MAX_ROTORS],
+        };
+        match &input.rotors {
+            RotorDrive::Torque(t) => {
+                if !t[..m].iter().all(|x| x.is_finite()) {
+                    return Err(SimError::NonFinite("rotor torque input"));
+                }
+                e.rotor_torques[..m].copy_from_slice(&t[..m]);
+                e.battery_voltage = self
+                    .battery
+                    .open_circuit_voltage(self.battery.soc(s.charge_drawn));
+            }
+            RotorDrive::Pwm(p) => {
+                let mut omega = [0.0; MAX_ROTORS];
+                for j in 0..m {
+                    e.duties[j] = self.config.esc.duty(p[j])?;
+                    omega[j] = self.spin[j] * s.velocity[6 + self.n_arm + j];
+                }
+                let bus = self.battery.bus(
+                    s.charge_drawn,
+                    &self.config.motor,
+                    &e.duties[..m],
+                    &omega[..m],
+                );
+                e.battery_voltage = bus.voltage;
+                e.battery_current = bus.current;
+                e.motor_currents = bus.motor_currents;
+                for j in 0..m {
+                    e.rotor_torques[j] =
+                        self.spin[j] * self.config.motor.torque(bus.motor_currents[j]);
+                }
+            }
+        }
+        Ok(e)
+    }
+
+    /// 𝒱̇ of (3.36) in state `s` under `input` (object terms included while one is held).
+    pub fn accelerations(
+        &self,
+        s: &PlantState<NJ, ND>,
+        input: &PlantInput,
+    ) -> Result<Generalized<ND>, SimError> {
+        Ok(self.rates(s, input)?.0)
+    }
+
+    /// The time derivative of the whole state: `(𝒱̇, d/dt state)`.
+    fn rates(
+        &self,
+        s: &PlantState<NJ, ND>,
+        input: &PlantInput,
+    ) -> Result<(Generalized<ND>, PlantState<NJ, ND>), SimError> {
+        if !s.is_finite() {
+            return Err(SimError::NonFinite("plant state"));
+        }
+        if !input.joint_torques[..self.n_arm]
+            .iter()
+            .all(|x| x.is_finite())
+        {
+            return Err(SimError::NonFinite("joint torque input"));
+        }
+        let e = Vector3::from(s.euler);
+        let g_inv = euler_rate_matrix_inverse(&e).ok_or(SimError::GimbalLock(s.euler[1]))?;
+        let rot = rotation_zyx(s.euler[0], s.euler[1], s.euler[2]);
+        let elec = self.electrical(s, input)?;
+
+        // Generalized force Q = [F_drag; τ_m; τ_p].
+        let mut q_force = Generalized::<ND>::zeros();
+        let drag = self.config.base_drag.wrench(&s.velocity[..6]);
+        for (i, f) in drag.iter().enumerate() {
+            q_force[i] = *f;
+        }
+        for i in 0..self.n_arm {
+            q_force[6 + i] = input.joint_torques[i];
+        }
+        for j in 0..self.n_rotors {
+            q_force[6 + self.n_arm + j] = elec.rotor_torques[j];
+        }
+        if !self.config.gravity {
+            q_force += self.robot.bias_forces(&s.euler, &s.joints, &[0.0; ND]);
+        }
+
+        let mut mass = self.robot.mass_matrix(&s.joints);
+        let mut rhs = q_force - self.robot.bias_forces(&s.euler, &s.joints, &s.velocity);
+        if self.config.rotor_aero {
+            rhs += self.robot.rotor_aero_forces(&s.joints, &s.velocity);
+        }
+        if let Some(obj) = self.held {
+            let (jv, bias_acc) = self.object_terms(s);
+            mass += obj.mass * jv.transpose() * jv;
+            let mut acc = bias_acc;
+            if self.config.gravity {
+                acc.z += GRAVITY;
+            }
+            rhs -= obj.mass * jv.transpose() * acc;
+        }
+        if !(mass.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+            return Err(SimError::NonFinite("mass matrix or generalized force"));
+        }
+        let accel = mass
+            .cholesky()
+            .ok_or(SimError::SingularMassMatrix)?
+            .solve(&rhs);
+        if !accel.iter().all(|x| x.is_finite()) {
+            return Err(SimError::NonFinite("accelerations"));
+        }
+
+        let v = Vector3::new(s.velocity[0], s.velocity[1], s.velocity[2]);
+        let w = Vector3::new(s.velocity[3], s.velocity[4], s.velocity[5]);
+        let p_dot = rot * v;
+        let e_dot = g_inv * w;
+        let mut rate = PlantState::rest(p_dot.into());
+        rate.euler = e_dot.into();
+        rate.joints.copy_from_slice(&s.velocity[6..]);
+        rate.velocity.copy_from_slice(accel.as_slice());
+        rate.charge_drawn = elec.battery_current;
+        Ok((accel, rate))
+    }
+
+    /// The translational Jacobian J_v (3 × ND, in I) of the origin of B(n+1) and `J̇_v·𝒱`.
+    fn object_terms(&self, s: &PlantState<NJ, ND>) -> (SMatrix<f64, 3, ND>, Vector3<f64>) {
+        let st = s.to_state();
+        let k = object_index(&self.model);
+        let r_ee = poses_in_inertial(&self.model, &st)[k].rotation;
+        let j = generalized_jacobian(&self.model, &st.joint_positions);
+        let jd = generalized_jacobian_dot(&self.model, &st.joint_positions, &st.velocity);
+        let j_lin = SMatrix::<f64, 3, ND>::from_fn(|r, c| j[(6 * k + r, c)]);
+        let j_ang = SMatrix::<f64, 3, ND>::from_fn(|r, c| j[(6 * k + 3 + r, c)]);
+        let jd_lin = SMatrix::<f64, 3, ND>::from_fn(|r, c| jd[(6 * k + r, c)]);
+        let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
+        let v_ee = j_lin * vel;
+        let w_ee = j_ang * vel;
+        let bias = r_ee * (w_ee.cross(&v_ee) + jd_lin * vel);
+        (r_ee * j_lin, bias)
+    }
+
+    /// The generalized mass matrix with the held object, 𝓜' (module doc).
+    pub fn mass_matrix(&self, s: &PlantState<NJ, ND>) -> SMatrix<f64, ND, ND> {
+        let mut mass = self.robot.mass_matrix(&s.joints);
+        if let Some(obj) = self.held {
+            let (jv, _) = self.object_terms(s);
+            mass += obj.mass * jv.transpose() * jv;
+        }
+        mass
+    }
+
+    /// The time derivative of the state (for custom integrators).
+    pub fn derivative(
+        &self,
+        s: &PlantState<NJ, ND>,
+        input: &PlantInput,
+    ) -> Result<PlantState<NJ, ND>, SimError> {
+        Ok(self.rates(s, input)?.1)
+    }
+
+    /// One classical fourth-order Runge–Kutta step of length `h` with `input` held.
+    pub fn rk4_step(
+        &self,
+        s: &PlantState<NJ, ND>,
+        input: &PlantInput,
+        h: f64,
+    ) -> Result<PlantState<NJ, ND>, SimError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(SimError::BadStep(h));
+        }
+        let k1 = self.derivative(s, input)?;
+        let k2 = self.derivative(&s.add_scaled(0.5 * h, &k1), input)?;
+        let k3 = self.derivative(&s.add_scaled(0.5 * h, &k2), input)?;
+        let k4 = self.derivative(&s.add_scaled(h, &k3), input)?;
+        let out = s
+            .add_scaled(h / 6.0, &k1)
+            .add_scaled(h / 3.0, &k2)
+            .add_scaled(h / 3.0, &k3)
+            .add_scaled(h / 6.0, &k4);
+        if !out.is_finite() {
+            return Err(SimError::NonFinite("plant state after an RK4 step"));
+        }
+        Ok(out)
+    }
+
+    /// Attaches a point mass at rest to the origin of B(n+1): the inelastic impact
+    /// `𝒱⁺ = 𝓜'⁻¹·𝓜·𝒱⁻` (module doc), then the object is part of the dynamics.
+    pub fn grasp(&mut self, s: &mut PlantState<NJ, ND>, mass: f64) -> Result<(), SimError> {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(SimError::BadConfig(format!(
+                "held object mass {mass} kg must be finite and > 0"
+            )));
+        }
+        let before = self.mass_matrix(s);
+        self.held = Some(HeldObject { mass });
+        let after = self.mass_matrix(s);
+        let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
+        let new = after
+            .cholesky()
+            .ok_or(SimError::SingularMassMatrix)?
+            .solve(&(before * vel));
+        if !new.iter().all(|x| x.is_finite()) {
+            return Err(SimError::NonFinite("velocity after the grasp"));
+        }
+        s.velocity.copy_from_slice(new.as_slice());
+        Ok(())
+    }
+
+    /// Lets go of the held object (it keeps its own momentum; the robot's 𝒱 is unchanged).
+    pub fn release(&mut self) {
+        self.held = None;
+    }
+
+    /// Kinetic and potential energy of state `s` (held object included).
+    pub fn energy(&self, s: &PlantState<NJ, ND>) -> Result<Energy, SimError> {
+        if !s.is_finite() {
+            return Err(SimError::NonFinite("plant state"));
+        }
+        let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
+        let kinetic = 0.5 * (vel.transpose() * self.mass_matrix(s) * vel)[(0, 0)];
+        let st = s.to_state();
+        let poses = poses_in_inertial(&self.model, &st);
+        let mut potential = 0.0;
+        for (b, pose) in bodies(&self.model).iter().zip(&poses) {
+            let com = pose.rotation * b.inertia.com + pose.translation;
+            potential += b.inertia.mass * GRAVITY * com.z;
+        }
+        if let Some(obj) = self.held {
+            potential += obj.mass * GRAVITY * poses[object_index(&self.model)].translation.z;
+        }
+        Ok(Energy { kinetic, potential })
+    }
+}

@@ -1,0 +1,144 @@
+//! The robot trait: what a controller or the plant asks of a robot each cycle, with sizes fixed
+//! at compile time. Every generated robot (`aerovdc::robots::NAME::Robot`) implements it, and so
+//! does [`ReferenceRobot`], the interpreted twin over a [`Model`], so that code written against
+//! the trait runs on both and the two can be compared.
+//!
+//! `NJ = n + m` joints (arm then rotors), `ND = 6 + n + m` generalized velocities (3.10).
+//! All methods are allocation-free for generated robots.
+
+use crate::reference::{self, ReferenceError};
+use crate::State;
+use aerovdc_model::Model;
+use nalgebra::{DVector, SMatrix, SVector, Vector3};
+
+/// Generalized vector of length ND.
+pub type Generalized<const ND: usize> = SVector<f64, ND>;
+
+/// Kernels of one robot (rotors as bodies).
+pub trait Robot<const NJ: usize, const ND: usize> {
+    /// The robot's name (the URDF file stem for generated robots).
+    fn name(&self) -> &str;
+
+    /// Rigid-body inverse dynamics (3.23)–(3.32): `[F_B0; τ_m; τ_p]` realising `a` = 𝒱̇.
+    fn inverse_dynamics(
+        &self,
+        euler: &[f64; 3],
+        q: &[f64; NJ],
+        v: &[f64; ND],
+        a: &[f64; ND],
+    ) -> Generalized<ND>;
+
+    /// 𝒞·𝒱 + 𝒢 of (3.36)–(3.37), no aerodynamics.
+    fn bias_forces(&self, euler: &[f64; 3], q: &[f64; NJ], v: &[f64; ND]) -> Generalized<ND>;
+
+    /// The generalized force of the rotor aerodynamics (3.28).
+    fn rotor_aero_forces(&self, q: &[f64; NJ], v: &[f64; ND]) -> Generalized<ND>;
+
+    /// 𝓜 of (3.37).
+    fn mass_matrix(&self, q: &[f64; NJ]) -> SMatrix<f64, ND, ND>;
+
+    /// Forward dynamics of (3.36): `𝒱̇ = 𝓜⁻¹(force + aero − bias)` by Cholesky, with the
+    /// aerodynamics (3.28) when `aero`. `None` if 𝓜 is not positive definite.
+    fn forward_dynamics(
+        &self,
+        euler: &[f64; 3],
+        q: &[f64; NJ],
+        v: &[f64; ND],
+        force: &Generalized<ND>,
+        aero: bool,
+    ) -> Option<Generalized<ND>> {
+        let mut rhs = force - self.bias_forces(euler, q, v);
+        if aero {
+            rhs += self.rotor_aero_forces(q, v);
+        }
+        self.mass_matrix(q).cholesky().map(|c| c.solve(&rhs))
+    }
+}
+
+/// The interpreted reference behind the [`Robot`] trait.
+#[derive(Clone, Debug)]
+pub struct ReferenceRobot<const NJ: usize, const ND: usize> {
+    model: Model,
+}
+
+impl<const NJ: usize, const ND: usize> ReferenceRobot<NJ, ND> {
+    /// Wraps a model whose sizes are NJ and ND.
+    pub fn new(model: Model) -> Result<Self, ReferenceError> {
+        let nj = model.n_arm() + model.n_rotors();
+        if nj != NJ {
+            return Err(ReferenceError::DimensionMismatch {
+                what: "joints (NJ)",
+                expected: nj,
+                got: NJ,
+            });
+        }
+        if model.n_dof() != ND {
+            return Err(ReferenceError::DimensionMismatch {
+                what: "generalized velocities (ND)",
+                expected: model.n_dof(),
+                got: ND,
+            });
+        }
+        Ok(ReferenceRobot { model })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    fn state(&self, euler: &[f64; 3], q: &[f64; NJ], v: &[f64; ND]) -> State {
+        State {
+            base_position: Vector3::zeros(),
+            base_euler: Vector3::from(*euler),
+            joint_positions: DVector::from_column_slice(q),
+            velocity: DVector::from_column_slice(v),
+        }
+    }
+}
+
+fn fixed<const ND: usize>(x: &DVector<f64>) -> Generalized<ND> {
+    Generalized::<ND>::from_column_slice(x.as_slice())
+}
+
+impl<const NJ: usize, const ND: usize> Robot<NJ, ND> for ReferenceRobot<NJ, ND> {
+    fn name(&self) -> &str {
+        &self.model.name
+    }
+
+    fn inverse_dynamics(
+        &self,
+        euler: &[f64; 3],
+        q: &[f64; NJ],
+        v: &[f64; ND],
+        a: &[f64; ND],
+    ) -> Generalized<ND> {
+        let s = self.state(euler, q, v);
+        fixed(&reference::inverse_dynamics(
+            &self.model,
+            &s,
+            &DVector::from_column_slice(a),
+            false,
+        ))
+    }
+
+    fn bias_forces(&self, euler: &[f64; 3], q: &[f64; NJ], v: &[f64; ND]) -> Generalized<ND> {
+        fixed(&reference::bias_forces(
+            &self.model,
+            &self.state(euler, q, v),
+            false,
+        ))
+    }
+
+    fn rotor_aero_forces(&self, q: &[f64; NJ], v: &[f64; ND]) -> Generalized<ND> {
+        // The aerodynamic part is what --aero subtracts from the rigid inverse dynamics.
+        let s = self.state(&[0.0; 3], q, v);
+        let rigid = reference::bias_forces(&self.model, &s, false);
+        let aero = reference::bias_forces(&self.model, &s, true);
+        fixed(&(rigid - aero))
+    }
+
+    fn mass_matrix(&self, q: &[f64; NJ]) -> SMatrix<f64, ND, ND> {
+        let m = reference::generalized_mass_matrix(&self.model, &DVector::from_column_slice(q));
+        SMatrix::<f64, ND, ND>::from_fn(|r, c| m[(r, c)])
+    }
+}

@@ -1,0 +1,96 @@
+//! Any URDF from the command line, without a rebuild (`--urdf`): `sim` on the interpreted
+//! reference gives the compiled path's results to 1e-9 on a built-in robot; `check` takes it;
+//! `fly` refuses it with the command that compiles the robot in; the configuration is found at
+//! run time (a TOML beside the URDF, or `--config`).
+
+mod common;
+use common::{aerovdc, text};
+use std::path::Path;
+
+/// Every numeric cell of two `log.csv` files: the largest difference relative to max(1, |a|).
+fn max_relative_difference(a: &Path, b: &Path) -> (f64, String) {
+    let (a, b) = (
+        std::fs::read_to_string(a).unwrap(),
+        std::fs::read_to_string(b).unwrap(),
+    );
+    let (mut la, mut lb) = (a.lines(), b.lines());
+    let header: Vec<&str> = la.next().unwrap().split(',').collect();
+    assert_eq!(
+        la.clone().count(),
+        lb.clone().count() - 1,
+        "row counts differ"
+    );
+    assert_eq!(header.join(","), lb.next().unwrap(), "headers differ");
+    let mut worst = (0.0, String::new());
+    for (ra, rb) in la.zip(lb) {
+        for ((x, y), name) in ra.split(',').zip(rb.split(',')).zip(&header) {
+            if let (Ok(x), Ok(y)) = (x.parse::<f64>(), y.parse::<f64>()) {
+                let d = (x - y).abs() / x.abs().max(1.0);
+                if d > worst.0 || d.is_nan() {
+                    worst = (d, name.to_string());
+                }
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn sim_on_a_urdf_equals_the_compiled_robot() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_urdf_sim");
+    let (compiled, interpreted) = (dir.join("compiled"), dir.join("interpreted"));
+    let out = aerovdc(&["sim", "--out", compiled.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = aerovdc(&[
+        "sim",
+        "--urdf",
+        "robots/thesis_sim_octo_arm2.urdf",
+        "--out",
+        interpreted.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("interpreted reference"));
+    let (d, column) =
+        max_relative_difference(&compiled.join("log.csv"), &interpreted.join("log.csv"));
+    println!("largest relative difference over the whole log: {d:.2e} ({column})");
+    assert!(d <= 1e-9, "{column}: {d:e}");
+}
+
+#[test]
+fn check_takes_urdf_as_a_flag_too() {
+    for args in [
+        ["check", "robots/quad_arm6.urdf"].as_slice(),
+        ["check", "--urdf", "robots/quad_arm6.urdf"].as_slice(),
+    ] {
+        let out = aerovdc(args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        assert!(text(&out.stdout).contains("quad_arm6"));
+    }
+}
+
+#[test]
+fn fly_refuses_a_urdf_and_says_how_to_compile_it() {
+    let out = aerovdc(&["fly", "--urdf", "robots/quad_arm6.urdf"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(err.contains("generated kernels only"), "{err}");
+    assert!(err.contains("cargo install --path ."), "{err}");
+    assert!(err.contains("--robot quad_arm6"), "{err}");
+}
+
+#[test]
+fn a_bad_urdf_is_the_front_ends_error() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_urdf_bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.urdf");
+    std::fs::write(&bad, "<robot name=\"x\"><link name=\"a\"/>").unwrap();
+    for cmd in ["check", "sim", "hil"] {
+        let out = aerovdc(&[cmd, "--urdf", bad.to_str().unwrap()]);
+        assert!(!out.status.success(), "{cmd}");
+        assert!(
+            text(&out.stderr).contains("bad.urdf"),
+            "{cmd}: {}",
+            text(&out.stderr)
+        );
+    }
+}
