@@ -1,10 +1,12 @@
 //! The VDC controllers of [`aerovdc_core::vdc`] on a built-in robot: the generated kernels
 //! ([`generated`]) or their interpreted reference twins ([`reference`]), with the robot's
-//! `robots/NAME.toml` configuration.
+//! configuration as found at run time ([`find_config`]), or the gains derived from the model
+//! when it has none.
 
 use crate::robots::RobotInfo;
 use aerovdc_core::control::Dims;
 use aerovdc_core::vdc::config::{Controller as Config, ControllerConfig, Scenario};
+use aerovdc_core::vdc::defaults::default_config;
 use aerovdc_core::vdc::{GeneratedKernels, KernelId, Vdc, VdcKernels};
 use aerovdc_model::Model;
 use aerovdc_sim::twins::{reference_kernel, Twin};
@@ -76,7 +78,11 @@ impl std::fmt::Display for ConfigSource {
         match self {
             ConfigSource::File(p) => write!(f, "{}", p.display()),
             ConfigSource::BuiltIn { module, .. } => write!(f, "robots/{module}.toml (built in)"),
-            ConfigSource::Defaults => write!(f, "the model's default gains"),
+            ConfigSource::Defaults => write!(
+                f,
+                "the gains derived from the model (aerovdc_core::vdc::defaults; \
+                 `aerovdc init-config` writes them as a file)"
+            ),
         }
     }
 }
@@ -88,7 +94,7 @@ impl std::fmt::Display for ConfigSource {
 /// 3. `robots/MODULE.toml` in the current directory;
 /// 4. `MODULE.toml` beside the URDF (`urdf_dir`, for `--urdf`);
 /// 5. the built-in robot's `robots/MODULE.toml`, compiled in;
-/// 6. the model's defaults.
+/// 6. the gains derived from the model (`aerovdc_core::vdc::defaults`).
 ///
 /// No path of the build machine is involved.
 pub fn find_config(module: &str, urdf_dir: Option<&Path>, explicit: Option<&Path>) -> ConfigSource {
@@ -129,7 +135,11 @@ pub fn load_config(
         ConfigSource::BuiltIn { text, .. } => {
             ControllerConfig::parse(text, source.to_string()).map_err(|e| anyhow!("{e}"))?
         }
-        ConfigSource::Defaults => default_config(model, scenario, rotor_dynamics)?,
+        ConfigSource::Defaults => default_config(
+            model,
+            scenario.unwrap_or(Scenario::I),
+            rotor_dynamics.unwrap_or(false),
+        ),
     };
     if let Some(s) = scenario {
         c.scenario = s;
@@ -149,21 +159,6 @@ pub fn config(
 ) -> Result<Config> {
     let source = find_config(info.module, None, None);
     load_config(&source, model, scenario, rotor_dynamics)
-}
-
-/// The model's default configuration (until `aerovdc_core::vdc::defaults` lands: an error
-/// saying what to do).
-fn default_config(
-    model: &Model,
-    _scenario: Option<Scenario>,
-    _rotor_dynamics: Option<bool>,
-) -> Result<ControllerConfig> {
-    Err(anyhow!(
-        "no controller configuration for {}: give --config FILE, or put {}.toml in \
-         $AEROVDC_CONFIG_DIR, ./robots/ or beside the URDF",
-        model.name,
-        model.name
-    ))
 }
 
 /// A VDC controller on the generated kernels of `info`, configured by `robots/NAME.toml`.

@@ -36,6 +36,19 @@ pub fn controller_for(
         Some("IV") => Some(Scenario::IV),
         Some(s) => bail!("--scenario {s}: expected I, II, III, IV or pid"),
     };
+    // The gains derived from the model are checked in the simulator with true-state feedback
+    // only (tests/default_gains.rs): a real flight needs a configuration someone chose.
+    if crate::controllers::find_config(info.module, None, config)
+        == crate::controllers::ConfigSource::Defaults
+    {
+        bail!(
+            "no configuration for {} (--config, $AEROVDC_CONFIG_DIR or ./robots/{}.toml): \
+             `aerovdc init-config` writes the gains derived from the model (checked in \
+             simulation with perfect feedback only) for you to review and pass with --config",
+            info.module,
+            info.module
+        );
+    }
     Ok(Box::new(crate::controllers::generated_with(
         info,
         model,

@@ -115,6 +115,21 @@ enum Command {
         #[arg(long, default_value = "sim-out")]
         out: PathBuf,
     },
+    /// Print (or write) a controller configuration derived from a URDF's model, as a commented
+    /// TOML in the format of robots/NAME.toml (aerovdc_core::vdc::defaults).
+    InitConfig {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// I, II, III or IV.
+        #[arg(long, default_value = "I")]
+        scenario: String,
+        /// With the rotors as bodies (Ch. 8) instead of lumped into the base (Ch. 6–7).
+        #[arg(long)]
+        rotor_dynamics: bool,
+        /// Write the file here instead of printing it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print the Rust the compiler generates for a URDF (stdout) and its op counts (stderr).
     Gen {
         /// The URDF file.
@@ -208,6 +223,37 @@ fn run(cli: Cli) -> Result<ExitCode> {
             println!("wrote {}/{{log.csv, summary.json, *.png}}", out.display());
             if summary.diverged {
                 anyhow::bail!("the run diverged");
+            }
+        }
+        Command::InitConfig {
+            urdf,
+            scenario,
+            rotor_dynamics,
+            out,
+        } => {
+            use aerovdc_core::vdc::config::Scenario;
+            use aerovdc_core::vdc::defaults::{default_config, to_commented_toml};
+            let model = load_model(&urdf)?;
+            let scenario = match scenario.as_str() {
+                "I" => Scenario::I,
+                "II" => Scenario::II,
+                "III" => Scenario::III,
+                "IV" => Scenario::IV,
+                other => anyhow::bail!("--scenario {other}: expected I, II, III or IV"),
+            };
+            let config = default_config(&model, scenario, rotor_dynamics);
+            config
+                .clone()
+                .validate(&model, urdf.display())
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let text = to_commented_toml(&config, &model);
+            match out {
+                Some(path) => {
+                    std::fs::write(&path, &text)
+                        .with_context(|| format!("writing {}", path.display()))?;
+                    println!("wrote {}", path.display());
+                }
+                None => print!("{text}"),
             }
         }
         Command::Check { urdf, urdf_flag } => {
@@ -328,11 +374,11 @@ fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> R
 /// The mission and controller of `sim` and `fly`.
 #[derive(clap::Args)]
 struct MissionArgs {
-    /// thesis-11.1, thesis-11.2-I or thesis-11.2-IV (default: thesis-11.1 for a 2-joint arm,
-    /// thesis-11.2-I otherwise).
+    /// thesis-11.1, thesis-11.2-I, thesis-11.2-IV or generic (default: generic for a robot
+    /// without a configuration, else thesis-11.1 for a 2-joint arm, thesis-11.2-I otherwise).
     #[arg(long)]
     mission: Option<String>,
-    /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml).
+    /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml; I without one).
     #[arg(long)]
     scenario: Option<String>,
     /// VDC with the rotors as bodies (Ch. 8) (default: rotor_dynamics of robots/NAME.toml).

@@ -175,10 +175,13 @@ pub struct Summary {
 
 /// The phases of a built-in mission (their §11 stages).
 fn phases_of(mission: &str, duration: f64) -> Vec<(String, f64, f64)> {
-    let cuts: &[f64] = if mission == "thesis-11.1" {
-        &[0.0, 4.0, 6.0, 8.0, 10.0]
-    } else {
-        &[0.0, 5.0, 10.0, 15.0, 20.0]
+    let whole = [0.0, duration];
+    let cuts: &[f64] = match mission {
+        "thesis-11.1" => &[0.0, 4.0, 6.0, 8.0, 10.0],
+        "generic" => &aerovdc_core::generic_mission::PHASES,
+        "thesis-11.2-I" | "thesis-11.2-IV" => &[0.0, 5.0, 10.0, 15.0, 20.0],
+        // A mission file: one phase.
+        _ => &whole,
     };
     cuts.windows(2)
         .filter(|w| w[0] < duration)
@@ -274,20 +277,26 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let model = robot.model()?;
     let module = robot.module();
     let ee_kernels = robot.kernels()?;
-    let mission_name = opts.mission.clone().unwrap_or_else(|| {
-        if model.n_arm() == 2 {
-            "thesis-11.1".into()
-        } else {
-            "thesis-11.2-I".into()
-        }
-    });
+    let sc = match opts.controller {
+        Some(ControllerChoice::Vdc(sc)) => Some(sc),
+        _ => None,
+    };
+    let (config_source, config) =
+        robot.config(&model, opts.config.as_deref(), sc, opts.rotor_dynamics)?;
+    eprintln!("controller configuration: {config_source}");
+    // The thesis missions for the robots configured for them, else the generic one.
+    let mission_name =
+        opts.mission
+            .clone()
+            .unwrap_or_else(|| match (&config_source, model.n_arm()) {
+                (ConfigSource::Defaults, _) => "generic".into(),
+                (_, 2) => "thesis-11.1".into(),
+                _ => "thesis-11.2-I".into(),
+            });
     let mission = aerovdc_sim::mission(&mission_name, &model, [0.0; 3])
         .map_err(|e| anyhow!("mission {mission_name} on {module}: {e}"))?;
-    let (config_source, config) =
-        robot.config(&model, opts.config.as_deref(), None, opts.rotor_dynamics)?;
-    if config_source == ConfigSource::Defaults {
-        eprintln!("{module}: no configuration found; flying the model's default gains");
-    }
+    // A mission file's own name from here on.
+    let mission_name = mission.name().to_string();
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
@@ -326,6 +335,11 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         .desired(0.0)
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
     s0.joints[..model.n_arm()].copy_from_slice(&d0.joints[..model.n_arm()]);
+    // ... with the rotors trimmed for a level hover in that pose (equal thrusts are one only when
+    // the centre of mass is on the thrust axis).
+    let trim = aerovdc_sim::trim::trimmed_rotor_speeds(&model, &d0.joints[..model.n_arm()])
+        .map_err(|e| anyhow!("{e}"))?;
+    s0.velocity[6 + model.n_arm()..6 + model.n_arm() + model.n_rotors()].copy_from_slice(&trim);
     let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
     let sensor_cfg = match opts.sensors {
         Sensors::Perfect => None,
@@ -860,6 +874,26 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
             ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
             ("ee position 6–8 s (m)", "—".into(), ""),
         ],
+        "generic" => [
+            "altitude (m)",
+            "roll (rad)",
+            "pitch (rad)",
+            "yaw (rad)",
+            "joints (rad)",
+        ]
+        .into_iter()
+        .map(|what| {
+            (
+                what,
+                "—".to_string(),
+                "(generic mission, not in the thesis)",
+            )
+        })
+        .chain([
+            ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
+            ("ee position 6–8 s (m)", "—".into(), ""),
+        ])
+        .collect(),
         _ => vec![
             (
                 "altitude (m)",

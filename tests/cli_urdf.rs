@@ -94,3 +94,44 @@ fn a_bad_urdf_is_the_front_ends_error() {
         );
     }
 }
+
+#[test]
+fn sim_flies_a_mission_file() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_mission_file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("reach.toml");
+    std::fs::write(
+        &file,
+        "name = \"reach\"\nduration = 6.0\n[base]\nz = [[0.0, 0.0], [2.0, 0.5]]\n\
+         [arm]\njoints = [[0.0, [0.2, -0.4]], [2.0, [0.2, -0.4]], [4.0, [0.5, -0.8]]]\n\
+         [grasp]\ntime = 4.5\nmass = 0.2\n[release]\ntime = 5.5\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = aerovdc(&[
+        "sim",
+        "--mission",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let summary = std::fs::read_to_string(out_dir.join("summary.json")).unwrap();
+    assert!(summary.contains("\"mission\": \"reach\""), "{summary}");
+    assert!(summary.contains("\"diverged\": false"), "{summary}");
+    // A file written for another arm is refused, naming why.
+    std::fs::write(&file, "name = \"r\"\nduration = 2.0\narm_joints = 3\n").unwrap();
+    let out = aerovdc(&[
+        "sim",
+        "--mission",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("3-joint arm"),
+        "{}",
+        text(&out.stderr)
+    );
+}

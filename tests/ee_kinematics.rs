@@ -7,14 +7,24 @@ use aerovdc_core::ee_kinematics::kernel_ee_kinematics;
 use aerovdc_core::missions::{Mission, MissionKind};
 use aerovdc_sim::reference_ee_kinematics;
 
-fn diff(a: &Ref3, b: &Ref3) -> f64 {
-    a.value
+/// The largest relative difference; with `angles`, values are compared modulo 2π (an angle at
+/// ±π may come out as +π from one and −π from the other).
+fn diff(a: &Ref3, b: &Ref3, angles: bool) -> f64 {
+    let value = a.value.iter().zip(&b.value).map(|(x, y)| {
+        let d = x - y;
+        if angles {
+            (d - std::f64::consts::TAU * (d / std::f64::consts::TAU).round()).abs()
+        } else {
+            d.abs() / x.abs().max(1.0)
+        }
+    });
+    let rates = a
+        .rate
         .iter()
-        .chain(&a.rate)
         .chain(&a.accel)
-        .zip(b.value.iter().chain(&b.rate).chain(&b.accel))
-        .map(|(x, y)| (x - y).abs() / x.abs().max(1.0))
-        .fold(0.0, f64::max)
+        .zip(b.rate.iter().chain(&b.accel))
+        .map(|(x, y)| (x - y).abs() / x.abs().max(1.0));
+    value.chain(rates).fold(0.0, f64::max)
 }
 
 #[test]
@@ -36,8 +46,8 @@ fn generated_end_effector_references_equal_the_reference() {
                 let t = generated.duration() * k as f64 / 200.0;
                 let (g, r) = (generated.desired(t).unwrap(), reference.desired(t).unwrap());
                 worst = worst
-                    .max(diff(&g.ee_position, &r.ee_position))
-                    .max(diff(&g.ee_euler, &r.ee_euler));
+                    .max(diff(&g.ee_position, &r.ee_position, false))
+                    .max(diff(&g.ee_euler, &r.ee_euler, true));
             }
             println!("{} · {}: {worst:.2e}", info.module, kind.name());
             assert!(worst <= 1e-9, "{} {}: {worst:e}", info.module, kind.name());

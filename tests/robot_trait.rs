@@ -84,10 +84,12 @@ fn generated_robots_match_the_reference_through_the_trait() {
     compare(&robots::thesis_octo_arm3::Robot, "thesis_octo_arm3");
     compare(&robots::quad_arm6::Robot, "quad_arm6");
     compare(&robots::rotors_hex_arm2::Robot, "rotors_hex_arm2");
+    compare(&robots::hex_arm6::Robot, "hex_arm6");
+    compare(&robots::x8_arm3::Robot, "x8_arm3");
     // A robot added to robots/ must be added above.
     assert_eq!(
         robots::ALL.len(),
-        4,
+        6,
         "update this test for the new robot(s): {:?}",
         robots::ALL
     );

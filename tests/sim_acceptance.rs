@@ -1,5 +1,5 @@
 //! Acceptance of the simulated thesis missions (issue 5), on `summary.json` values, noise off.
-//! Each run flies the whole mission through the plant of `aerovdc_runtime::sim` (rotors as
+//! Each run flies the whole mission through the plant of `aerovdc_sim` (rotors as
 //! spinning bodies, dc motors behind ESCs, a sagging battery, the 0.5 kg ball grasped at 6 s).
 
 use aerovdc::robots::robot;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""MuJoCo open-loop cross-check of the plant simulator (runtime/src/sim/plant.rs).
+"""MuJoCo open-loop cross-check of the plant simulator (runtime/sim/src/plant.rs).
 
 The Rust test runtime/tests/sim_mujoco.rs integrates robots/thesis_sim_octo_arm2.urdf for 2 s
 under a fixed open-loop input (rotor motor torques balancing the drag at the hover speed,

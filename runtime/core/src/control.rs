@@ -143,6 +143,10 @@ pub enum ControlError {
     NonFinite(&'static str),
     #[error("time step dt = {0} must be finite and > 0")]
     BadDt(f64),
+    /// A kernel refused its arguments: their count or lengths do not match the robot it was
+    /// generated for (a controller built for another robot's kernels).
+    #[error("kernel {0} refused its arguments: their sizes do not match its robot")]
+    KernelSize(&'static str),
 }
 
 /// A controller run at a fixed rate: `step` is called once per cycle with the cycle time dt.

@@ -34,5 +34,5 @@ pub enum SimError {
     Control(#[from] ControlError),
     /// A mission was asked for a model it does not fit.
     #[error("mission {mission}: {why}")]
-    Mission { mission: &'static str, why: String },
+    Mission { mission: String, why: String },
 }

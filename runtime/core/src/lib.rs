@@ -8,8 +8,8 @@
 //! - [`pid`]: the per-DOF PID baseline of §11.1.2;
 //! - [`actuation`]: allocation, thrust ↔ speed, the thrust → PWM map (11.1), the speed loop;
 //! - [`motor`]: the dc motor and ESC model (A.8)–(A.13);
-//! - [`trajectory`], [`missions`], [`lateral`]: quintic schedules, the thesis missions, the
-//!   outer lateral PD of §11.2;
+//! - [`trajectory`], [`missions`], [`generic_mission`], [`lateral`]: quintic schedules, the
+//!   thesis missions and the generic one for any robot, the outer lateral PD of §11.2;
 //! - [`filter`]: low-pass filters and differentiation (§10.3);
 //! - [`euler`]: Euler-angle kinematics (3.15)–(3.16).
 //!
@@ -26,7 +26,9 @@ pub mod ee_kinematics;
 pub mod error;
 pub mod euler;
 pub mod filter;
+pub mod generic_mission;
 pub mod lateral;
+pub mod mission_file;
 pub mod missions;
 pub mod motor;
 pub mod pid;

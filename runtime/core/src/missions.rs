@@ -7,6 +7,11 @@
 //! for the scenarios that control the base position). There is no ground: "take-off" and
 //! "landing" start and end in hover at the start altitude.
 //!
+//! # `generic` (any robot)
+//!
+//! Take-off with a yaw change, an arm pose from the joint limits, a grasp of 20 % of the arm's
+//! mass, return and settle: [`crate::generic_mission`].
+//!
 //! # `thesis-11.1` (§11.1.1, the octocopter with the 2-link arm, 10 s)
 //!
 //! - 0–4 s: yaw 0 → π/2 while climbing 1.5 m; the arm hangs down, nearly "fully stretched
@@ -52,10 +57,10 @@
 use crate::control::{Desired, Measured, Ref3, MAX_ARM};
 use crate::error::SimError;
 use crate::lateral::{apply_lateral_pd, LateralPdGains};
+use crate::mission_file::{schedule, MissionFile};
 use crate::prelude::*;
 use crate::trajectory::{Point, Schedule};
 use aerovdc_model::Model;
-use core::f64::consts::PI;
 
 /// The built-in missions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,13 +71,16 @@ pub enum MissionKind {
     Thesis11_2I,
     /// `thesis-11.2-IV`.
     Thesis11_2IV,
+    /// `generic`: any arm, derived from the model ([`crate::generic_mission`]).
+    Generic,
 }
 
 impl MissionKind {
-    pub const ALL: [MissionKind; 3] = [
+    pub const ALL: [MissionKind; 4] = [
         MissionKind::Thesis11_1,
         MissionKind::Thesis11_2I,
         MissionKind::Thesis11_2IV,
+        MissionKind::Generic,
     ];
 
     pub fn name(self) -> &'static str {
@@ -80,19 +88,32 @@ impl MissionKind {
             MissionKind::Thesis11_1 => "thesis-11.1",
             MissionKind::Thesis11_2I => "thesis-11.2-I",
             MissionKind::Thesis11_2IV => "thesis-11.2-IV",
+            MissionKind::Generic => "generic",
         }
     }
 
-    /// The kind of a name (`thesis-11.1`, `thesis-11.2-I`, `thesis-11.2-IV`).
+    /// The kind of a name (`thesis-11.1`, `thesis-11.2-I`, `thesis-11.2-IV`, `generic`).
     pub fn from_name(name: &str) -> Option<Self> {
         MissionKind::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// Arm joints the mission is written for.
-    pub fn arm_joints(self) -> usize {
+    /// The mission file of a thesis mission (`runtime/core/missions/NAME.toml`); `None` for
+    /// `generic`, which is derived from the model.
+    pub fn file(self) -> Option<&'static str> {
         match self {
-            MissionKind::Thesis11_1 => 2,
-            _ => 3,
+            MissionKind::Thesis11_1 => Some(include_str!("../missions/thesis-11.1.toml")),
+            MissionKind::Thesis11_2I => Some(include_str!("../missions/thesis-11.2-I.toml")),
+            MissionKind::Thesis11_2IV => Some(include_str!("../missions/thesis-11.2-IV.toml")),
+            MissionKind::Generic => None,
+        }
+    }
+
+    /// Arm joints the mission is written for (`None`: any number, 1..=`MAX_ARM`).
+    pub fn arm_joints(self) -> Option<usize> {
+        match self {
+            MissionKind::Thesis11_1 => Some(2),
+            MissionKind::Generic => None,
+            _ => Some(3),
         }
     }
 }
@@ -106,14 +127,17 @@ pub type EeKinematics = Arc<dyn Fn(&Desired) -> Result<(Ref3, Ref3), SimError> +
 /// A mission for one model.
 #[derive(Clone)]
 pub struct Mission {
-    kind: MissionKind,
+    name: String,
+    kind: Option<MissionKind>,
     model: Model,
     position: [Schedule; 3],
     euler: [Schedule; 3],
     joints: Vec<Schedule>,
     duration: f64,
     grasp: Option<(f64, f64)>,
+    release: Option<f64>,
     lateral: Option<LateralPdGains>,
+    locked: Option<usize>,
     ee: Option<EeKinematics>,
     level_ee: bool,
 }
@@ -121,7 +145,7 @@ pub struct Mission {
 impl core::fmt::Debug for Mission {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Mission")
-            .field("kind", &self.kind)
+            .field("name", &self.name)
             .field("model", &self.model.name)
             .field("duration", &self.duration)
             .field("grasp", &self.grasp)
@@ -132,113 +156,135 @@ impl core::fmt::Debug for Mission {
     }
 }
 
-fn sched(knots: &[(f64, f64)]) -> Result<Schedule, SimError> {
-    Schedule::new(knots)
-}
-
 impl Mission {
-    /// The mission `kind` for `model`, starting in hover at `start` (ᴵP_B0 at t = 0).
+    /// The built-in mission `kind` for `model`, starting in hover at `start` (ᴵP_B0 at t = 0):
+    /// the thesis missions from their files (`runtime/core/missions/`), `generic` derived from
+    /// the model ([`crate::generic_mission`]).
+    #[cfg(feature = "std")]
     pub fn new(kind: MissionKind, model: &Model, start: [f64; 3]) -> Result<Self, SimError> {
-        if model.n_arm() != kind.arm_joints() {
+        let n = model.n_arm();
+        let why = match kind.arm_joints() {
+            Some(k) if k != n => Some(format!("written for a {k}-joint arm")),
+            None if !(1..=MAX_ARM).contains(&n) => Some(format!("needs 1 to {MAX_ARM} arm joints")),
+            _ => None,
+        };
+        if let Some(why) = why {
             return Err(SimError::Mission {
-                mission: kind.name(),
-                why: format!(
-                    "written for a {}-joint arm, robot {} has {}",
-                    kind.arm_joints(),
-                    model.name,
-                    model.n_arm()
-                ),
+                mission: kind.name().into(),
+                why: format!("{why}, robot {} has {n}", model.name),
             });
         }
-        if !start.iter().all(|x| x.is_finite()) {
-            return Err(SimError::NonFinite("mission start position"));
-        }
-        let [x0, y0, z0] = start;
-        let hover_xy = [Schedule::constant(x0)?, Schedule::constant(y0)?];
-        let mission = match kind {
-            MissionKind::Thesis11_1 => {
-                let (q1, q2) = (1.377_785_223_932_580_7, -0.945_916_269_033_587_6);
-                const H: f64 = 0.2;
-                Mission {
-                    kind,
-                    model: model.clone(),
-                    position: [
-                        hover_xy[0].clone(),
-                        hover_xy[1].clone(),
-                        sched(&[(0.0, z0), (4.0, z0 + 1.5)])?,
-                    ],
-                    euler: [
-                        sched(&[(0.0, 0.0), (8.0, 0.0), (10.0, PI / 8.0)])?,
-                        sched(&[(0.0, 0.0), (8.0, 0.0), (10.0, PI / 8.0)])?,
-                        sched(&[(0.0, 0.0), (4.0, PI / 2.0)])?,
-                    ],
-                    joints: vec![
-                        sched(&[(0.0, H), (4.0, H), (6.0, q1), (8.0, q1), (10.0, H)])?,
-                        sched(&[
-                            (0.0, -2.0 * H),
-                            (4.0, -2.0 * H),
-                            (6.0, q2),
-                            (8.0, q2),
-                            (10.0, -2.0 * H),
-                        ])?,
-                    ],
-                    duration: 10.0,
-                    grasp: Some((6.0, 0.5)),
-                    lateral: None,
-                    ee: None,
-                    level_ee: false,
-                }
+        let mut mission = match kind.file() {
+            Some(text) => {
+                let file = MissionFile::parse(text, kind.name())?;
+                Mission::from_file(&file, model, start)?
             }
-            MissionKind::Thesis11_2I | MissionKind::Thesis11_2IV => {
-                let z = sched(&[(0.0, z0), (5.0, z0 + 1.0), (15.0, z0 + 1.0), (20.0, z0)])?;
-                let yaw = sched(&[(0.0, 0.0), (5.0, PI / 4.0), (15.0, PI / 4.0), (20.0, 0.0)])?;
-                let joints = if kind == MissionKind::Thesis11_2I {
-                    let target = [PI / 6.0, -0.8, 0.4];
-                    target
-                        .iter()
-                        .map(|&q| sched(&[(0.0, 0.0), (5.0, 0.0), (10.0, q), (15.0, 0.0)]))
-                        .collect::<Result<Vec<_>, _>>()?
-                } else {
-                    // Start and end folded at a0: the stretched arm (a = 0) is a singular pose
-                    // of the end-effector Z row that Scenario IV controls.
-                    let (a0, a) = (0.3, 0.6);
-                    vec![
-                        Schedule::constant(0.0)?,
-                        sched(&[(0.0, a0), (5.0, a), (15.0, a), (20.0, a0)])?,
-                        sched(&[
-                            (0.0, -2.0 * a0),
-                            (5.0, -2.0 * a),
-                            (15.0, -2.0 * a),
-                            (20.0, -2.0 * a0),
-                        ])?,
-                    ]
-                };
+            None => {
+                let p = crate::generic_mission::plan(model, start)?;
                 Mission {
-                    kind,
+                    name: kind.name().into(),
+                    kind: None,
                     model: model.clone(),
-                    position: [hover_xy[0].clone(), hover_xy[1].clone(), z],
-                    euler: [Schedule::constant(0.0)?, Schedule::constant(0.0)?, yaw],
-                    joints,
-                    duration: 20.0,
-                    grasp: None,
+                    position: p.position,
+                    euler: p.euler,
+                    joints: p.joints,
+                    duration: p.duration,
+                    grasp: p.grasp,
+                    release: None,
                     lateral: Some(LateralPdGains::default()),
+                    locked: None,
                     ee: None,
                     level_ee: false,
                 }
             }
         };
+        mission.kind = Some(kind);
         Ok(mission)
     }
 
+    /// The mission of a file ([`MissionFile`]) for `model`, starting in hover at `start`.
+    pub fn from_file(file: &MissionFile, model: &Model, start: [f64; 3]) -> Result<Self, SimError> {
+        file.check()?;
+        let n = model.n_arm();
+        let mission_err = |why: String| SimError::Mission {
+            mission: file.name.clone(),
+            why,
+        };
+        if let Some(k) = file.arm_joints.filter(|&k| k != n) {
+            return Err(mission_err(format!(
+                "written for a {k}-joint arm, robot {} has {n}",
+                model.name
+            )));
+        }
+        if n > MAX_ARM {
+            return Err(mission_err(format!("{n} arm joints exceed {MAX_ARM}")));
+        }
+        if !start.iter().all(|x| x.is_finite()) {
+            return Err(SimError::NonFinite("mission start position"));
+        }
+        let b = &file.base;
+        let locked = match file.arm.lock.as_slice() {
+            [] => None,
+            [name] => Some(
+                model
+                    .arm
+                    .iter()
+                    .position(|l| &l.joint.name == name)
+                    .ok_or_else(|| mission_err(format!("arm.lock: no arm joint named {name:?}")))?,
+            ),
+            _ => return Err(mission_err("arm.lock: at most one joint".into())),
+        };
+        Ok(Mission {
+            name: file.name.clone(),
+            kind: None,
+            model: model.clone(),
+            position: [
+                schedule("base.x", &b.x, start[0])?,
+                schedule("base.y", &b.y, start[1])?,
+                schedule("base.z", &b.z, start[2])?,
+            ],
+            euler: [
+                schedule("base.roll", &b.roll, 0.0)?,
+                schedule("base.pitch", &b.pitch, 0.0)?,
+                schedule("base.yaw", &b.yaw, 0.0)?,
+            ],
+            joints: file.joint_schedules(n)?,
+            duration: file.duration,
+            grasp: file.grasp.map(|g| (g.time, g.mass)),
+            release: file.release.map(|r| r.time),
+            lateral: file.lateral.map(|l| l.gains()),
+            locked,
+            ee: None,
+            level_ee: false,
+        })
+    }
+
     /// The mission of a name, see [`MissionKind::from_name`].
+    #[cfg(feature = "std")]
     pub fn from_name(name: &str, model: &Model, start: [f64; 3]) -> Result<Self, SimError> {
         let kind = MissionKind::from_name(name).ok_or_else(|| SimError::Mission {
-            mission: "unknown",
+            mission: name.into(),
             why: format!(
-                "no mission named {name:?}; known: thesis-11.1, thesis-11.2-I, thesis-11.2-IV"
+                "no mission named {name:?}; known: thesis-11.1, thesis-11.2-I, thesis-11.2-IV, generic"
             ),
         })?;
         Mission::new(kind, model, start)
+    }
+
+    /// A built-in mission by name, or a mission file (TOML, [`MissionFile`]) by path: a
+    /// `name_or_path` that ends in `.toml` or names an existing file is read as a file.
+    #[cfg(feature = "std")]
+    pub fn load(name_or_path: &str, model: &Model, start: [f64; 3]) -> Result<Self, SimError> {
+        let path = std::path::Path::new(name_or_path);
+        if name_or_path.ends_with(".toml") || path.is_file() {
+            let text = std::fs::read_to_string(path).map_err(|e| SimError::Mission {
+                mission: name_or_path.into(),
+                why: format!("cannot read the mission file: {e}"),
+            })?;
+            let file = MissionFile::parse(&text, name_or_path)?;
+            return Mission::from_file(&file, model, start);
+        }
+        Mission::from_name(name_or_path, model, start)
     }
 
     /// Replaces the interpreted end-effector kinematics by `f` (e.g. a generated kernel).
@@ -261,12 +307,13 @@ impl Mission {
         self
     }
 
-    pub fn kind(&self) -> MissionKind {
+    /// The built-in mission this is, if it is one.
+    pub fn kind(&self) -> Option<MissionKind> {
         self.kind
     }
 
-    pub fn name(&self) -> &'static str {
-        self.kind.name()
+    pub fn name(&self) -> &str {
+        &self.name
     }
 
     /// Length of the mission (s).
@@ -289,9 +336,29 @@ impl Mission {
         self.lateral
     }
 
+    /// The base position schedules [x, y, z] (m, in I).
+    pub fn base_schedules(&self) -> &[Schedule; 3] {
+        &self.position
+    }
+
+    /// The base Euler-angle schedules [roll, pitch, yaw] (rad).
+    pub fn euler_schedules(&self) -> &[Schedule; 3] {
+        &self.euler
+    }
+
+    /// The arm joint schedules, one per joint.
+    pub fn joint_schedules(&self) -> &[Schedule] {
+        &self.joints
+    }
+
+    /// When the object is let go (s), if it is.
+    pub fn release_time(&self) -> Option<f64> {
+        self.release
+    }
+
     /// The arm joint locked by its reference (0-based), if any.
     pub fn locked_joint(&self) -> Option<usize> {
-        (self.kind == MissionKind::Thesis11_2IV).then_some(0)
+        self.locked
     }
 
     /// The open-loop references at `t` (roll and pitch from the schedules).
@@ -337,7 +404,7 @@ impl Mission {
             Some(f) => f(&from)?,
             None => {
                 return Err(SimError::Mission {
-                    mission: self.kind.name(),
+                    mission: self.name.clone(),
                     why: "no end-effector kinematics was given (Mission::with_ee_kinematics)"
                         .to_string(),
                 })

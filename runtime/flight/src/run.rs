@@ -260,7 +260,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     estimate.arm(&first_arm.value);
     let speeds0 = actuator.rotor_speeds();
     let measured0 = estimate.measured(&speeds0[..m]);
-    let mission = Mission::from_name(&mission_name, &model, measured0.position)
+    let mission = Mission::load(&mission_name, &model, measured0.position)
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
         .with_ee_kinematics(ee)
         .with_level_ee_reference(!controller.tracks_roll_pitch());

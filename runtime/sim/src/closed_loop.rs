@@ -115,6 +115,9 @@ impl ClosedLoop {
         if let (Some(t), Some(m)) = (mission.grasp_time(), mission.object_mass()) {
             sim.schedule_grasp(t, m)?;
         }
+        if let Some(t) = mission.release_time() {
+            sim.schedule_release(t)?;
+        }
         let n_arm = sim.plant().model().n_arm();
         let n_rot = sim.plant().model().n_rotors().min(MAX_ROTORS);
         if let Feedback::Estimated { sensors, .. } = feedback {

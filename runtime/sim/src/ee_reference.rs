@@ -161,8 +161,9 @@ pub fn reference_ee_kinematics(model: &Model) -> EeKinematics {
     })
 }
 
-/// The built-in mission `name` for `model`, starting at `start`, with the reference's
-/// end-effector kinematics.
-pub fn mission(name: &str, model: &Model, start: [f64; 3]) -> Result<Mission, SimError> {
-    Ok(Mission::from_name(name, model, start)?.with_ee_kinematics(reference_ee_kinematics(model)))
+/// The built-in mission or mission file `name_or_path` ([`Mission::load`]) for `model`,
+/// starting at `start`, with the reference's end-effector kinematics.
+pub fn mission(name_or_path: &str, model: &Model, start: [f64; 3]) -> Result<Mission, SimError> {
+    Ok(Mission::load(name_or_path, model, start)?
+        .with_ee_kinematics(reference_ee_kinematics(model)))
 }

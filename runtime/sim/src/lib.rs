@@ -18,6 +18,7 @@
 //! - [`sensors`]: OptiTrack mocap 120 Hz, IMU 340 Hz, 5000-count encoders 200 Hz (§10.2–10.3);
 //! - [`estimator`]: the thesis' velocity estimation (§10.3.1–10.3.2) into a
 //!   [`aerovdc_core::control::Measured`];
+//! - [`trim`]: the rotor speeds of a level hover at rest in a given arm pose;
 //! - [`ee_reference`]: the end-effector desired pose from the desired base and joint motion,
 //!   and the missions' [`aerovdc_core::missions::EeKinematics`] built on it.
 
@@ -33,6 +34,7 @@ pub mod robot;
 pub mod sensors;
 pub mod simulator;
 pub mod state;
+pub mod trim;
 pub mod twins;
 
 pub use battery::{Battery, BatteryParams, Bus};

@@ -22,6 +22,8 @@ pub struct Simulator<R, const NJ: usize, const ND: usize> {
     max_step: f64,
     /// (time, mass) of a pending grasp.
     grasp: Option<(f64, f64)>,
+    /// Time of a pending release.
+    release: Option<f64>,
 }
 
 impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
@@ -36,6 +38,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
             time: 0.0,
             max_step: DEFAULT_MAX_STEP,
             grasp: None,
+            release: None,
         })
     }
 
@@ -56,6 +59,18 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
             )));
         }
         self.grasp = Some((time, mass));
+        Ok(())
+    }
+
+    /// Lets go of the held object at `time` (it keeps its momentum; the robot's 𝒱 is
+    /// continuous), splitting the substep it falls in as a grasp does.
+    pub fn schedule_release(&mut self, time: f64) -> Result<(), SimError> {
+        if !time.is_finite() {
+            return Err(SimError::BadConfig(format!(
+                "release at t = {time} s must be finite"
+            )));
+        }
+        self.release = Some(time);
         Ok(())
     }
 
@@ -98,6 +113,16 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
                     self.state = self.plant.rk4_step(&self.state, input, tg - self.time)?;
                     self.time = tg;
                     self.attach(mass)?;
+                }
+            }
+            if let Some(tr) = self.release.filter(|_| self.grasp.is_none()) {
+                if tr < t_end {
+                    if tr > self.time {
+                        self.state = self.plant.rk4_step(&self.state, input, tr - self.time)?;
+                        self.time = tr;
+                    }
+                    self.release = None;
+                    self.plant.release();
                 }
             }
             self.state = self.plant.rk4_step(&self.state, input, t_end - self.time)?;

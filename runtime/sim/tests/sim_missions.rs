@@ -194,7 +194,7 @@ fn thesis_11_1_stages() {
         Mission::from_name("thesis-11.1", &model, [0.0; 3])
             .unwrap()
             .kind(),
-        MissionKind::Thesis11_1
+        Some(MissionKind::Thesis11_1)
     );
 }
 

@@ -411,7 +411,7 @@ fn call<K: VdcKernels>(
     if kernels.call(id, inputs, outputs) {
         Ok(())
     } else {
-        Err(ControlError::NonFinite(id.name()))
+        Err(ControlError::KernelSize(id.name()))
     }
 }
 

@@ -2,10 +2,12 @@
 //!
 //! - [`adaptation`]: the local adaptation law (4.3) with Zhu's projection.
 //! - [`config`]: the controller configuration `robots/NAME.toml` (gains of Tables 11.2–11.4).
+//! - [`defaults`]: a configuration derived from the model, for robots without one.
 
 pub mod adaptation;
 pub mod config;
 pub mod controller;
+pub mod defaults;
 pub mod dense;
 pub mod kernels;
 pub mod split;

@@ -1,0 +1,204 @@
+//! Missions as data: the TOML format of `aerovdc sim --mission FILE`, in which the thesis
+//! missions are written (`runtime/core/missions/*.toml`, compiled in).
+//!
+//! ```toml
+//! name = "thesis-11.1"
+//! description = "§11.1.1: yaw π/2 while climbing 1.5 m, grasp a 0.5 kg ball at 6 s"
+//! duration = 10.0           # s
+//! arm_joints = 2            # optional: the arm it is written for (checked)
+//!
+//! [base]                    # waypoints [t, value], quintic rest-to-rest between them
+//! z = [[0.0, 0.0], [4.0, 1.5]]          # x, y, z relative to the start position (m)
+//! yaw = [[0.0, 0.0], [4.0, 1.5707963267948966]]   # roll, pitch, yaw (rad); absent = 0
+//!
+//! [arm]
+//! joints = [[0.0, [0.2, -0.4]], [4.0, [0.2, -0.4]], [6.0, [1.38, -0.95]]]  # [t, [q1..qn]]
+//! lock = ["joint_1"]        # joints held at their reference by (6.8) (§11.2.3)
+//!
+//! [grasp]                   # the payload, a point mass at B(n+1), attached at rest
+//! time = 6.0
+//! mass = 0.5
+//!
+//! [release]                 # optional: let go of it
+//! time = 9.0
+//!
+//! [lateral]                 # optional: the outer lateral PD of §11.2 on the start x, y
+//! kp = 2.0                  # (s⁻²), defaults as [`LateralPdGains::default`]
+//! ```
+//!
+//! A waypoint list that is absent or empty holds 0 (the start position for x, y, z); the joint
+//! waypoints give every arm joint at each time (absent: hold 0). Every error names the field.
+
+use crate::error::SimError;
+use crate::lateral::LateralPdGains;
+use crate::prelude::*;
+use crate::trajectory::Schedule;
+use serde::Deserialize;
+
+/// A mission file, as parsed (no model checks).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionFile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Length of the mission (s).
+    pub duration: f64,
+    /// The number of arm joints the mission is written for, if it is for one arm only.
+    pub arm_joints: Option<usize>,
+    #[serde(default)]
+    pub base: BaseWaypoints,
+    #[serde(default)]
+    pub arm: ArmWaypoints,
+    pub grasp: Option<Grasp>,
+    pub release: Option<Release>,
+    pub lateral: Option<LateralFile>,
+}
+
+/// The base's waypoints `[t, value]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseWaypoints {
+    #[serde(default)]
+    pub x: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub y: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub z: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub roll: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub pitch: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub yaw: Vec<(f64, f64)>,
+}
+
+/// The arm's waypoints `[t, [q1..qn]]` and its locked joints.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmWaypoints {
+    #[serde(default)]
+    pub joints: Vec<(f64, Vec<f64>)>,
+    /// Joint names held at their reference (Scenario IV of §11.2.3).
+    #[serde(default)]
+    pub lock: Vec<String>,
+}
+
+/// The payload grasped: a point mass at the origin of B(n+1), at rest (§11.1.1's ball).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grasp {
+    pub time: f64,
+    /// (kg).
+    pub mass: f64,
+}
+
+/// When the payload is let go.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Release {
+    pub time: f64,
+}
+
+/// The lateral PD's gains; absent fields take [`LateralPdGains::default`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LateralFile {
+    pub kp: Option<f64>,
+    pub kd: Option<f64>,
+    pub max_tilt: Option<f64>,
+}
+
+impl LateralFile {
+    pub fn gains(&self) -> LateralPdGains {
+        let d = LateralPdGains::default();
+        LateralPdGains {
+            kp: self.kp.unwrap_or(d.kp),
+            kd: self.kd.unwrap_or(d.kd),
+            max_tilt: self.max_tilt.unwrap_or(d.max_tilt),
+        }
+    }
+}
+
+fn bad(field: &str, why: impl core::fmt::Display) -> SimError {
+    SimError::BadConfig(format!("mission field `{field}`: {why}"))
+}
+
+/// `offset` + the waypoints (holding `offset` when there are none).
+pub(crate) fn schedule(
+    field: &str,
+    knots: &[(f64, f64)],
+    offset: f64,
+) -> Result<Schedule, SimError> {
+    if knots.is_empty() {
+        return Schedule::constant(offset);
+    }
+    let shifted: Vec<(f64, f64)> = knots.iter().map(|&(t, x)| (t, offset + x)).collect();
+    Schedule::new(&shifted).map_err(|e| bad(field, e))
+}
+
+impl MissionFile {
+    /// Parse TOML text; `source` names the text in errors.
+    #[cfg(feature = "std")]
+    pub fn parse(text: &str, source: &str) -> Result<Self, SimError> {
+        let de = toml::Deserializer::new(text);
+        let file: MissionFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            SimError::BadConfig(format!("{source}: {}: {}", e.path(), e.inner().message()))
+        })?;
+        file.check()
+            .map_err(|e| SimError::BadConfig(format!("{source}: {e}")))?;
+        Ok(file)
+    }
+
+    /// Checks what does not need the model: finite times and values, a positive duration, a
+    /// positive payload mass, a release after the grasp.
+    pub fn check(&self) -> Result<(), SimError> {
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return Err(bad(
+                "duration",
+                format!("must be > 0, got {}", self.duration),
+            ));
+        }
+        if let Some(g) = self.grasp {
+            if !(g.time.is_finite() && g.mass.is_finite() && g.mass > 0.0) {
+                return Err(bad("grasp", "time must be finite and mass > 0"));
+            }
+        }
+        if let Some(r) = self.release {
+            let after = self.grasp.is_some_and(|g| r.time > g.time);
+            if !(r.time.is_finite() && after) {
+                return Err(bad("release", "needs a grasp before it"));
+            }
+        }
+        if let Some(l) = self.lateral {
+            let g = l.gains();
+            if ![g.kp, g.kd, g.max_tilt]
+                .iter()
+                .all(|x| x.is_finite() && *x >= 0.0)
+            {
+                return Err(bad("lateral", "gains must be finite and ≥ 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The joint schedules of an `n`-joint arm.
+    pub fn joint_schedules(&self, n: usize) -> Result<Vec<Schedule>, SimError> {
+        let w = &self.arm.joints;
+        if let Some((t, q)) = w.iter().find(|(_, q)| q.len() != n) {
+            return Err(bad(
+                "arm.joints",
+                format!(
+                    "the waypoint at t = {t} s gives {} joints, the arm has {n}",
+                    q.len()
+                ),
+            ));
+        }
+        (0..n)
+            .map(|i| {
+                let knots: Vec<(f64, f64)> = w.iter().map(|(t, q)| (*t, q[i])).collect();
+                schedule("arm.joints", &knots, 0.0)
+            })
+            .collect()
+    }
+}
