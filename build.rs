@@ -37,9 +37,11 @@ fn run() -> Result<(), String> {
          pub const CONFIGS: &[(&str, &str)] = &[\n",
     );
     for name in &names {
+        // A TOML added later is noticed through the robots/ folder the builder watches (a
+        // rerun-if-changed on a missing file would rebuild every time).
         let toml = std::path::Path::new("robots").join(format!("{name}.toml"));
-        println!("cargo::rerun-if-changed={}", toml.display());
         if toml.is_file() {
+            println!("cargo::rerun-if-changed={}", toml.display());
             let abs =
                 std::fs::canonicalize(&toml).map_err(|e| format!("{}: {e}", toml.display()))?;
             configs.push_str(&format!(

@@ -1,5 +1,5 @@
 //! The VDC controllers of [`aerovdc_core::vdc`] on a built-in robot: the generated kernels
-//! ([`generated`]) or their interpreted reference twins ([`reference`]), with the robot's
+//! ([`generated`]) or their interpreted reference twins ([`reference()`]), with the robot's
 //! configuration as found at run time ([`find_config`]), or the gains derived from the model
 //! when it has none.
 

@@ -6,7 +6,7 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | [`run`] | the real-time loop: plant, links, streams, fault options |
+//! | [`mod@run`] | the real-time loop: plant, links, streams, fault options |
 //! | [`pty`] | raw pty pairs (`openpty`) |
 //! | [`fc`] | the MSP responder with the 100 ms motor cut of §10.4 |
 //! | [`arm`] | joint torques in, encoder counts out at 200 Hz |

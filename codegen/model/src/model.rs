@@ -145,7 +145,7 @@ impl Inertia {
 
     /// Zhu's 13-entry parameter vector θ in the order of the conventions:
     /// `[m, m·rx, m·ry, m·rz, m·rx², m·ry², m·rz², m·rx·ry − Ic12, m·rx·rz − Ic13,
-    ///   m·ry·rz − Ic23, Ic11, Ic22, Ic33]` ((3.22), [20]).
+    ///   m·ry·rz − Ic23, Ic11, Ic22, Ic33]` ((3.22), \[20\]).
     pub fn theta(&self) -> [f64; N_THETA] {
         let m = self.mass;
         let r = self.com;

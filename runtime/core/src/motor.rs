@@ -43,7 +43,7 @@
 //!
 //! The thesis' fitted γ1 = −7.3 is negative, which no resistance explains; §11.2.2 attributes
 //! the fit's error to the battery voltage sag during identification. The plant uses the
-//! physical motor above and lets the battery ([`crate::battery`]) sag.
+//! physical motor above and lets the battery (`crate::battery`) sag.
 
 use crate::error::SimError;
 use crate::prelude::*;

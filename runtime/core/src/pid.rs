@@ -40,7 +40,7 @@
 //! The arm has a light coupled mode: with the other joint free, joint i sees only
 //! `1/(𝓜_arm⁻¹)_ii` (0.0136 and 0.0017 kg·m² on thesis_sim_octo_arm2, against 0.059 and
 //! 0.0074 on the diagonal), so the joint loops above close at 60+ rad/s there. Joint rates
-//! differentiated from 200 Hz encoders and filtered ([`crate::estimator`], ≈ 20 ms of lag
+//! differentiated from 200 Hz encoders and filtered (`crate::estimator`, ≈ 20 ms of lag
 //! with the default 15 Hz Butterworth) cannot damp that, and the arm goes unstable. For
 //! sensor feedback the joint loops are designed on that effective inertia with ω_n = 12 rad/s
 //! (kp 2.0 and 0.24 N·m/rad); the base loops are unchanged. The arm then sags under its load

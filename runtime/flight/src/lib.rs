@@ -2,7 +2,7 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | [`run`] | the main thread at the IMU rate: telemetry, estimate, mission, controller, ESC pulses, log |
+//! | [`mod@run`] | the main thread at the IMU rate: telemetry, estimate, mission, controller, ESC pulses, log |
 //! | [`fc`] | the MSP link to the flight controller (§10.3.3) |
 //! | [`arm`] | the arm thread at 200 Hz (§10.3.2) |
 //! | [`mocap`] | the motion-capture thread, AVP1 or NatNet over UDP (§10.3.1) |

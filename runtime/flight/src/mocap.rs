@@ -1,5 +1,5 @@
 //! The motion-capture thread (thesis §10.3.1): receives poses over UDP at 120 Hz and publishes
-//! the newest one through [`crate::rt::latest`] for the main thread to read.
+//! the newest one through [`mod@crate::rt::latest`] for the main thread to read.
 //!
 //! Two formats: the project's "AVP1" datagram (`link::simple_pose`, default) and OptiTrack
 //! NatNet frame-of-data packets (`link::natnet`, bitstream 3.0, one rigid body). Every datagram

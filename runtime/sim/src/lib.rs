@@ -3,7 +3,7 @@
 //! generated kernels. The controllers it flies are `aerovdc-core`'s.
 //!
 //! One concept per file:
-//! - [`reference`]: the thesis' kinematics and dynamics of chapter 3, interpreted (nalgebra,
+//! - [`mod@reference`]: the thesis' kinematics and dynamics of chapter 3, interpreted (nalgebra,
 //!   sizes at run time): the oracle the generated kernels are measured against;
 //! - [`robot`]: the `Robot` trait (const sizes) of generated robots and of the reference;
 //! - [`state`]: the configuration and generalized velocity (3.1), (3.10);

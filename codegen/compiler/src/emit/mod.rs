@@ -1,7 +1,7 @@
 //! `codegen::emit`: kernels → readable, formatted Rust source.
 //!
 //! The path: [`Kernel`]s (symbolic outputs in the [`crate::sym`] DAG) → tokens with `quote`
-//! ([`function`]) → checked by `syn` → formatted by `prettyplease` → section markers turned into
+//! (`function.rs`) → checked by `syn` → formatted by `prettyplease` → section markers turned into
 //! `// ---- Link 'name' ----` comments and a header comment block prepended (prettyplease drops
 //! comments, so they are added as text afterwards) → checked by `syn` once more.
 //!

@@ -4,7 +4,7 @@
 //!   identities applied as nodes are built; equal sub-expressions are shared (CSE);
 //! - [`ops`]: arithmetic on handles, so kernels read like the equations;
 //! - [`diff`]: partial derivatives and time derivatives by the chain rule;
-//! - [`eval`]: a numeric interpreter of the DAG (for the compiler's own tests);
+//! - [`mod@eval`]: a numeric interpreter of the DAG (for the compiler's own tests);
 //! - [`count`]: dead-code removal (what the outputs need) and operation counts.
 //!
 //! The graph lives in a thread-local arena: call [`reset`] before building a new set of kernels.

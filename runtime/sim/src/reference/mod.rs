@@ -2,12 +2,12 @@
 //! nalgebra, sizes at run time. It is the oracle the generated kernels are measured against.
 //!
 //! One concept per file:
-//! - [`bodies`]: the body list in the order of (3.12) — B0, B1..Bn, B(n+1), P1..Pm;
+//! - [`mod@bodies`]: the body list in the order of (3.12) — B0, B1..Bn, B(n+1), P1..Pm;
 //! - [`kinematics`]: U (3.9), twists (3.11), 𝒥_e (3.14), 𝒥̇_e and twist rates (3.18), poses;
 //! - `aerovdc_core::euler`: G(E) (3.16), its inverse and derivative (re-exported here);
 //! - [`rigid_body`]: M_α, C_α(ω), G_α (3.21) and the hand-typed regressor Y (3.22);
-//! - [`inverse_dynamics`]: the backward recursion (3.23)–(3.32);
-//! - [`forward_dynamics`]: 𝓜 (3.37) and the Cholesky solve of (3.36);
+//! - [`mod@inverse_dynamics`]: the backward recursion (3.23)–(3.32);
+//! - [`mod@forward_dynamics`]: 𝓜 (3.37) and the Cholesky solve of (3.36);
 //! - [`vdc_terms`]: VDC's required motion, Y·θ̂ and Yᵀ·s, required-force recursion (6.18),
 //!   (8.4) and constraint matrices (6.26), (8.11).
 
