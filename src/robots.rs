@@ -7,58 +7,8 @@
 //! `$OUT_DIR/aerovdc/NAME.rs` plus the index `$OUT_DIR/aerovdc/all.rs` included here.
 //! `aerovdc gen robots/NAME.urdf` prints the same source.
 
-/// Implements the runtime's [`aerovdc_sim::Robot`] trait for a generated module's `Robot`.
-macro_rules! impl_robot {
-    ($m:ident) => {
-        impl aerovdc_sim::Robot<{ $m::N_JOINTS }, { $m::N_DOF }> for $m::Robot {
-            fn name(&self) -> &str {
-                $m::NAME
-            }
-
-            fn inverse_dynamics(
-                &self,
-                euler: &[f64; 3],
-                q: &[f64; $m::N_JOINTS],
-                v: &[f64; $m::N_DOF],
-                a: &[f64; $m::N_DOF],
-            ) -> nalgebra::SVector<f64, { $m::N_DOF }> {
-                let mut tau = [0.0; $m::N_DOF];
-                $m::inverse_dynamics(euler, q, v, a, &mut tau);
-                tau.into()
-            }
-
-            fn bias_forces(
-                &self,
-                euler: &[f64; 3],
-                q: &[f64; $m::N_JOINTS],
-                v: &[f64; $m::N_DOF],
-            ) -> nalgebra::SVector<f64, { $m::N_DOF }> {
-                let mut out = [0.0; $m::N_DOF];
-                $m::bias_forces(euler, q, v, &mut out);
-                out.into()
-            }
-
-            fn rotor_aero_forces(
-                &self,
-                q: &[f64; $m::N_JOINTS],
-                v: &[f64; $m::N_DOF],
-            ) -> nalgebra::SVector<f64, { $m::N_DOF }> {
-                let mut out = [0.0; $m::N_DOF];
-                $m::rotor_aero_forces(q, v, &mut out);
-                out.into()
-            }
-
-            fn mass_matrix(
-                &self,
-                q: &[f64; $m::N_JOINTS],
-            ) -> nalgebra::SMatrix<f64, { $m::N_DOF }, { $m::N_DOF }> {
-                let mut m = [0.0; $m::N_DOF * $m::N_DOF];
-                $m::mass_matrix(q, &mut m);
-                nalgebra::SMatrix::from_row_slice(&m)
-            }
-        }
-    };
-}
+// Each generated module's `Robot` implements the runtime's `aerovdc_sim::Robot` trait.
+use aerovdc_sim::impl_robot;
 
 include!(concat!(env!("OUT_DIR"), "/aerovdc/all.rs"));
 include!(concat!(env!("OUT_DIR"), "/aerovdc/configs.rs"));

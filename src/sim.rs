@@ -20,19 +20,14 @@ use crate::controllers::ConfigSource;
 use crate::plot::{self, Figure, Panel, Series};
 use crate::robots::RobotInfo;
 pub use crate::sim_robot::SimRobot;
-use aerovdc_core::actuation::{
-    speed_loop_torque, spin_inertias, Allocator, AllocatorConfig, SpeedObserver, ThrustLimits,
-};
-use aerovdc_core::control::{Actuation, Command, Controller, Measured};
+use aerovdc_core::control::{Actuation, Controller, Measured};
 use aerovdc_core::pid::PidController;
 use aerovdc_core::pid::PidLoopGains;
 use aerovdc_core::vdc::config::Scenario;
 use aerovdc_core::vdc::{KernelId, VdcKernels};
-use aerovdc_core::SimError;
 use aerovdc_model::Model;
 use aerovdc_sim::{
-    ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Plant, PlantConfig, PlantInput,
-    SensorConfig, Simulator,
+    ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Plant, PlantConfig, SensorConfig, Simulator,
 };
 use aerovdc_sim::{ReferenceRobot, Robot};
 use anyhow::{anyhow, bail, Context, Result};
@@ -95,7 +90,7 @@ pub enum Sensors {
     Noisy,
 }
 
-/// The rotor drive (module doc).
+/// The rotor drive (module doc), [`aerovdc_sim::EscMode`] with the CLI's names.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum EscMode {
@@ -343,7 +338,8 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         .map_err(|e| anyhow!("sensors: {e}"))?,
         None => Feedback::Perfect,
     };
-    let mut actuate = actuation(&model, plant_cfg, opts.esc, 1.0 / rate)?;
+    let mut actuate = aerovdc_sim::esc_drive(&model, plant_cfg, opts.esc.into(), 1.0 / rate)
+        .map_err(|e| anyhow!("actuation: {e}"))?;
     let closed = ClosedLoop {
         control_rate_hz: rate,
         duration: mission.duration(),
@@ -449,79 +445,14 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     Ok(summary)
 }
 
-/// The actuation stage (module doc): command → plant input.
-fn actuation(
-    model: &Model,
-    cfg: PlantConfig,
-    esc: EscMode,
-    dt: f64,
-) -> Result<impl FnMut(&Command, &Measured, f64) -> Result<PlantInput, SimError>> {
-    let limits = ThrustLimits::from_model(model)
-        .ok_or_else(|| anyhow!("the robot's rotors have no max_speed: no thrust limits"))?;
-    let allocator = Allocator::new(model, &AllocatorConfig::new(limits))
-        .map_err(|e| anyhow!("allocator: {e}"))?;
-    let rotors = model.rotors.clone();
-    let spin_inertia = spin_inertias(model);
-    // The simulated missions start in hover.
-    let mut observer = (esc == EscMode::Observer)
-        .then(|| SpeedObserver::hovering(model, cfg.motor, cfg.esc))
-        .flatten();
-    let n = model.n_arm();
-    Ok(
-        move |cmd: &Command, meas: &Measured, v_batt: f64| -> Result<PlantInput, SimError> {
-            let m = rotors.len();
-            let mut pwm = [0.0; aerovdc_core::control::MAX_ROTORS];
-            // Rotor j's spin-sense speed as the ESC drive sees it: the true one or the estimate.
-            let omega_of = |j: usize| match &observer {
-                Some(o) => o.speeds()[j],
-                None => rotors[j].direction.sign() * meas.velocity[6 + n + j],
-            };
-            match cmd.actuation {
-                Actuation::BaseWrench => {
-                    let a = allocator
-                        .allocate(&cmd.base_wrench)
-                        .map_err(|_| SimError::NonFinite("allocation of the base wrench"))?;
-                    for (j, r) in rotors.iter().enumerate() {
-                        if esc == EscMode::OpenLoop {
-                            pwm[j] = cfg.esc.pwm_for_thrust(
-                                &cfg.motor,
-                                r.k_thrust,
-                                r.k_drag,
-                                a.thrusts()[j],
-                                v_batt,
-                            )?;
-                            continue;
-                        }
-                        // The speed loop, on the true speed or on the estimate.
-                        let target = (a.thrusts()[j].max(0.0) / r.k_thrust).sqrt();
-                        let omega = omega_of(j);
-                        let tau = speed_loop_torque(r.k_drag, spin_inertia[j], target, omega);
-                        pwm[j] = cfg.esc.pwm_for_torque(&cfg.motor, tau, omega, v_batt)?;
-                    }
-                }
-                Actuation::RotorTorques => {
-                    for (j, r) in rotors.iter().enumerate() {
-                        // The ESC drives the motor in its spin sense: torque and speed in it.
-                        let s = r.direction.sign();
-                        pwm[j] = cfg.esc.pwm_for_torque(
-                            &cfg.motor,
-                            s * cmd.rotor_torques[j],
-                            omega_of(j),
-                            v_batt,
-                        )?;
-                    }
-                }
-            }
-            if esc != EscMode::SpeedLoop {
-                // MSP_SET_MOTOR carries whole microseconds.
-                pwm[..m].iter_mut().for_each(|p| *p = p.round());
-            }
-            if let Some(o) = observer.as_mut() {
-                o.advance(&pwm[..m], v_batt, dt);
-            }
-            Ok(PlantInput::pwm(&pwm[..m], &cmd.joint_torques[..n]))
-        },
-    )
+impl From<EscMode> for aerovdc_sim::EscMode {
+    fn from(e: EscMode) -> Self {
+        match e {
+            EscMode::SpeedLoop => aerovdc_sim::EscMode::SpeedLoop,
+            EscMode::Observer => aerovdc_sim::EscMode::Observer,
+            EscMode::OpenLoop => aerovdc_sim::EscMode::OpenLoop,
+        }
+    }
 }
 
 fn push(

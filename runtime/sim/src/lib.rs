@@ -12,6 +12,7 @@
 //!   base drag and a held object, integrated by RK4;
 //! - [`simulator`]: fixed-step substepping behind a zero-order hold, the grasp event;
 //! - [`closed_loop`]: sensors → estimator → controller → actuation → plant at the control rate;
+//! - [`rotor_drive`]: the actuation stage, command → plant input ([`esc_drive`]);
 //! - [`battery`]: a 6S LiPo with open-circuit voltage vs charge and internal resistance;
 //! - [`noise`]: seeded Gaussian noise (Box–Muller);
 //! - [`delay`]: the fixed-capacity latency line of every sensor;
@@ -30,6 +31,7 @@ pub mod noise;
 pub mod plant;
 pub mod reference;
 pub mod robot;
+pub mod rotor_drive;
 pub mod sensors;
 pub mod simulator;
 pub mod state;
@@ -46,9 +48,14 @@ pub use plant::{
     RotorDrive,
 };
 pub use robot::{ReferenceRobot, Robot};
+pub use rotor_drive::{esc_drive, EscMode};
 pub use sensors::{
     EncoderReading, Encoders, Imu, ImuReading, Mocap, MocapReading, SensorConfig, SensorSpec,
     SensorSuite,
 };
 pub use simulator::Simulator;
 pub use state::State;
+
+/// The nalgebra of [`Robot`]'s signatures, for [`impl_robot!`].
+#[doc(hidden)]
+pub use nalgebra;

@@ -142,3 +142,67 @@ impl<const NJ: usize, const ND: usize> Robot<NJ, ND> for ReferenceRobot<NJ, ND> 
         SMatrix::<f64, ND, ND>::from_fn(|r, c| m[(r, c)])
     }
 }
+
+/// Implements [`Robot`] for a generated robot module (the build API's, `include_robot!`'s or
+/// `robot!`'s output), so that the plant and the simulator run on its kernels:
+///
+/// - `impl_robot!(module, Type)` implements it for `Type` (a unit struct of the caller's);
+/// - `impl_robot!(module)` for `module::Robot` (the root crate's generated index declares one).
+///
+/// `module` is an identifier in scope (e.g. `aerovdc_math::include_robot!(quad_pick);` then
+/// `impl_robot!(quad_pick, QuadPick);`). The caller needs no nalgebra of its own.
+#[macro_export]
+macro_rules! impl_robot {
+    ($m:ident) => {
+        $crate::impl_robot!($m, $m::Robot);
+    };
+    ($m:ident, $ty:ty) => {
+        impl $crate::Robot<{ $m::N_JOINTS }, { $m::N_DOF }> for $ty {
+            fn name(&self) -> &str {
+                $m::NAME
+            }
+
+            fn inverse_dynamics(
+                &self,
+                euler: &[f64; 3],
+                q: &[f64; $m::N_JOINTS],
+                v: &[f64; $m::N_DOF],
+                a: &[f64; $m::N_DOF],
+            ) -> $crate::nalgebra::SVector<f64, { $m::N_DOF }> {
+                let mut tau = [0.0; $m::N_DOF];
+                $m::inverse_dynamics(euler, q, v, a, &mut tau);
+                tau.into()
+            }
+
+            fn bias_forces(
+                &self,
+                euler: &[f64; 3],
+                q: &[f64; $m::N_JOINTS],
+                v: &[f64; $m::N_DOF],
+            ) -> $crate::nalgebra::SVector<f64, { $m::N_DOF }> {
+                let mut out = [0.0; $m::N_DOF];
+                $m::bias_forces(euler, q, v, &mut out);
+                out.into()
+            }
+
+            fn rotor_aero_forces(
+                &self,
+                q: &[f64; $m::N_JOINTS],
+                v: &[f64; $m::N_DOF],
+            ) -> $crate::nalgebra::SVector<f64, { $m::N_DOF }> {
+                let mut out = [0.0; $m::N_DOF];
+                $m::rotor_aero_forces(q, v, &mut out);
+                out.into()
+            }
+
+            fn mass_matrix(
+                &self,
+                q: &[f64; $m::N_JOINTS],
+            ) -> $crate::nalgebra::SMatrix<f64, { $m::N_DOF }, { $m::N_DOF }> {
+                let mut m = [0.0; $m::N_DOF * $m::N_DOF];
+                $m::mass_matrix(q, &mut m);
+                $crate::nalgebra::SMatrix::from_row_slice(&m)
+            }
+        }
+    };
+}
