@@ -66,6 +66,8 @@ pub enum MissionKind {
     Thesis11_2I,
     /// `thesis-11.2-IV`.
     Thesis11_2IV,
+    /// A mission of explicit schedules ([`Mission::from_schedules`]); not in [`Self::ALL`].
+    Custom,
 }
 
 impl MissionKind {
@@ -80,6 +82,7 @@ impl MissionKind {
             MissionKind::Thesis11_1 => "thesis-11.1",
             MissionKind::Thesis11_2I => "thesis-11.2-I",
             MissionKind::Thesis11_2IV => "thesis-11.2-IV",
+            MissionKind::Custom => "custom",
         }
     }
 
@@ -88,9 +91,10 @@ impl MissionKind {
         MissionKind::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// Arm joints the mission is written for.
+    /// Arm joints the mission is written for (`Custom`: 0, its schedules say).
     pub fn arm_joints(self) -> usize {
         match self {
+            MissionKind::Custom => 0,
             MissionKind::Thesis11_1 => 2,
             _ => 3,
         }
@@ -107,6 +111,7 @@ pub type EeKinematics = Arc<dyn Fn(&Desired) -> Result<(Ref3, Ref3), SimError> +
 #[derive(Clone)]
 pub struct Mission {
     kind: MissionKind,
+    name: &'static str,
     model: Model,
     position: [Schedule; 3],
     euler: [Schedule; 3],
@@ -139,6 +144,12 @@ fn sched(knots: &[(f64, f64)]) -> Result<Schedule, SimError> {
 impl Mission {
     /// The mission `kind` for `model`, starting in hover at `start` (ᴵP_B0 at t = 0).
     pub fn new(kind: MissionKind, model: &Model, start: [f64; 3]) -> Result<Self, SimError> {
+        if kind == MissionKind::Custom {
+            return Err(SimError::Mission {
+                mission: kind.name(),
+                why: "a custom mission is built by Mission::from_schedules".to_string(),
+            });
+        }
         if model.n_arm() != kind.arm_joints() {
             return Err(SimError::Mission {
                 mission: kind.name(),
@@ -161,6 +172,7 @@ impl Mission {
                 const H: f64 = 0.2;
                 Mission {
                     kind,
+                    name: kind.name(),
                     model: model.clone(),
                     position: [
                         hover_xy[0].clone(),
@@ -189,6 +201,7 @@ impl Mission {
                     level_ee: false,
                 }
             }
+            MissionKind::Custom => unreachable!("refused above"),
             MissionKind::Thesis11_2I | MissionKind::Thesis11_2IV => {
                 let z = sched(&[(0.0, z0), (5.0, z0 + 1.0), (15.0, z0 + 1.0), (20.0, z0)])?;
                 let yaw = sched(&[(0.0, 0.0), (5.0, PI / 4.0), (15.0, PI / 4.0), (20.0, 0.0)])?;
@@ -215,6 +228,7 @@ impl Mission {
                 };
                 Mission {
                     kind,
+                    name: kind.name(),
                     model: model.clone(),
                     position: [hover_xy[0].clone(), hover_xy[1].clone(), z],
                     euler: [Schedule::constant(0.0)?, Schedule::constant(0.0)?, yaw],
@@ -239,6 +253,48 @@ impl Mission {
             ),
         })?;
         Mission::new(kind, model, start)
+    }
+
+    /// A mission of explicit schedules for any robot: base position ᴵP_B0 and Euler angles
+    /// (roll, pitch, yaw) and one schedule per arm joint (`model.n_arm()` of them), for
+    /// `duration` s, named `name`; no grasp, no lateral PD (add one with
+    /// [`Self::with_lateral_gains`]). Kind [`MissionKind::Custom`]. Like every mission it needs
+    /// [`Self::with_ee_kinematics`] before [`Self::desired`].
+    pub fn from_schedules(
+        name: &'static str,
+        model: &Model,
+        position: [Schedule; 3],
+        euler: [Schedule; 3],
+        joints: Vec<Schedule>,
+        duration: f64,
+    ) -> Result<Self, SimError> {
+        if joints.len() != model.n_arm() {
+            return Err(SimError::Mission {
+                mission: name,
+                why: format!(
+                    "{} joint schedules, robot {} has {} arm joints",
+                    joints.len(),
+                    model.name,
+                    model.n_arm()
+                ),
+            });
+        }
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(SimError::BadStep(duration));
+        }
+        Ok(Mission {
+            kind: MissionKind::Custom,
+            name,
+            model: model.clone(),
+            position,
+            euler,
+            joints,
+            duration,
+            grasp: None,
+            lateral: None,
+            ee: None,
+            level_ee: false,
+        })
     }
 
     /// Replaces the interpreted end-effector kinematics by `f` (e.g. a generated kernel).
@@ -266,7 +322,7 @@ impl Mission {
     }
 
     pub fn name(&self) -> &'static str {
-        self.kind.name()
+        self.name
     }
 
     /// Length of the mission (s).
@@ -337,7 +393,7 @@ impl Mission {
             Some(f) => f(&from)?,
             None => {
                 return Err(SimError::Mission {
-                    mission: self.kind.name(),
+                    mission: self.name,
                     why: "no end-effector kinematics was given (Mission::with_ee_kinematics)"
                         .to_string(),
                 })
