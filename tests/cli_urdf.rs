@@ -135,3 +135,25 @@ fn sim_flies_a_mission_file() {
         text(&out.stderr)
     );
 }
+
+/// No path of the build machine is compiled into the binary, and it runs from any directory
+/// (the built-in robots' configurations are compiled in as text).
+#[test]
+fn the_binary_needs_no_build_path() {
+    let bin = std::fs::read(env!("CARGO_BIN_EXE_aerovdc")).unwrap();
+    let root = env!("CARGO_MANIFEST_DIR").as_bytes();
+    assert!(
+        !bin.windows(root.len()).any(|w| w == root),
+        "the binary contains {}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("elsewhere");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_aerovdc"))
+        .args(["sim", "--robot", "thesis_octo_arm3", "--out", "o"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("robots/thesis_octo_arm3.toml (built in)"));
+}
