@@ -72,7 +72,7 @@ def rotation_angle(ra, rb, np):
 
 def produce_csv(path):
     env = dict(os.environ, AEROVDC_MUJOCO_OUT=path)
-    cmd = ["cargo", "test", "-p", "aerovdc-runtime", "--release", "--test", "sim_mujoco",
+    cmd = ["cargo", "test", "-p", "aerovdc-sim", "--release", "--test", "sim_mujoco",
            "--", "--ignored"]
     print("running:", " ".join(cmd), file=sys.stderr)
     subprocess.run(cmd, cwd=REPO, env=env, check=True, stdout=subprocess.DEVNULL)
