@@ -61,22 +61,12 @@ pub fn end_effector_reference<K: VdcKernels>(
     if !finite {
         return Err(SimError::NonFinite("desired base or joint trajectory"));
     }
-    let e = v3(&d.base_euler.value);
-    let ed = v3(&d.base_euler.rate);
-    let r = rotation_zyx(e.x, e.y, e.z);
-    let g = euler_rate_matrix(&e);
-    let v = r.transpose() * v3(&d.base_position.rate);
-    let w = g * ed;
-    let vd = r.transpose() * v3(&d.base_position.accel) - w.cross(&v);
-    let wd = euler_rate_matrix_dot(&e, &ed) * ed + g * v3(&d.base_euler.accel);
-
+    let (base, base_rate) = base_twist(&d.base_position, &d.base_euler);
     let mut q = [0.0; MAX_ARM + MAX_ROTORS];
     q[..n].copy_from_slice(&d.joints[..n]);
     let (mut vel, mut acc) = ([0.0; MAX_LUMPED], [0.0; MAX_LUMPED]);
-    for k in 0..3 {
-        (vel[k], vel[3 + k]) = (v[k], w[k]);
-        (acc[k], acc[3 + k]) = (vd[k], wd[k]);
-    }
+    vel[..6].copy_from_slice(&base);
+    acc[..6].copy_from_slice(&base_rate);
     vel[6..nl].copy_from_slice(&d.joint_rates[..n]);
     acc[6..nl].copy_from_slice(&d.joint_accels[..n]);
 
@@ -111,17 +101,48 @@ pub fn end_effector_reference<K: VdcKernels>(
             twist_dot[i] += jac_dot[i * nl + c] * vel[c] + jac[i * nl + c] * acc[c];
         }
     }
+    references_from_twist(p_ee, &Matrix3::from_row_slice(&r_ee), &twist, &twist_dot)
+}
+
+/// B0's twist `[v; ω]` and its rate `[v̇; ω̇]`, both in B0, of the desired base motion:
+/// `v = Rᵀ·Ṗ`, `ω = G(E)·Ė`, `v̇ = Rᵀ·P̈ − ω × v`, `ω̇ = Ġ·Ė + G·Ë` (3.16).
+pub fn base_twist(base_position: &Ref3, base_euler: &Ref3) -> ([f64; 6], [f64; 6]) {
+    let e = v3(&base_euler.value);
+    let ed = v3(&base_euler.rate);
+    let r = rotation_zyx(e.x, e.y, e.z);
+    let g = euler_rate_matrix(&e);
+    let v = r.transpose() * v3(&base_position.rate);
+    let w = g * ed;
+    let vd = r.transpose() * v3(&base_position.accel) - w.cross(&v);
+    let wd = euler_rate_matrix_dot(&e, &ed) * ed + g * v3(&base_euler.accel);
+    let (mut twist, mut rate) = ([0.0; 6], [0.0; 6]);
+    for k in 0..3 {
+        (twist[k], twist[3 + k]) = (v[k], w[k]);
+        (rate[k], rate[3 + k]) = (vd[k], wd[k]);
+    }
+    (twist, rate)
+}
+
+/// `(ee_position, ee_euler)` with rates and accelerations of B(n+1) at `p_ee` (in I) with
+/// orientation `r_ee` (R_I_B(n+1)), twist `twist` and twist rate `twist_dot` (both in B(n+1)):
+/// `ᴵṖ = R·v`, `ᴵP̈ = R·(ω × v + v̇)`, `Ė = G⁻¹·ω`, `Ë = G⁻¹·(ω̇ − Ġ·Ė)`; the Euler rates are
+/// zero where the angles are singular (module doc).
+pub fn references_from_twist(
+    p_ee: [f64; 3],
+    r_ee: &Matrix3<f64>,
+    twist: &[f64; 6],
+    twist_dot: &[f64; 6],
+) -> Result<(Ref3, Ref3), SimError> {
     let v_ee = Vector3::new(twist[0], twist[1], twist[2]);
     let w_ee = Vector3::new(twist[3], twist[4], twist[5]);
     let vd_ee = Vector3::new(twist_dot[0], twist_dot[1], twist_dot[2]);
     let wd_ee = Vector3::new(twist_dot[3], twist_dot[4], twist_dot[5]);
-    let rot = Matrix3::from_row_slice(&r_ee);
     let position = Ref3 {
         value: p_ee,
-        rate: (rot * v_ee).into(),
-        accel: (rot * (w_ee.cross(&v_ee) + vd_ee)).into(),
+        rate: (r_ee * v_ee).into(),
+        accel: (r_ee * (w_ee.cross(&v_ee) + vd_ee)).into(),
     };
-    let e_ee = euler_zyx(&rot);
+    let e_ee = euler_zyx(r_ee);
     let mut euler = Ref3 {
         value: e_ee,
         ..Ref3::default()

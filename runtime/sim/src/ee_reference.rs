@@ -19,20 +19,18 @@
 //! (§11.1.2, §11.2.3).
 
 use crate::reference::{
-    euler_rate_matrix, euler_rate_matrix_dot, euler_rate_matrix_inverse, generalized_jacobian,
-    generalized_jacobian_dot, object_index, poses_in_inertial,
+    generalized_jacobian, generalized_jacobian_dot, object_index, poses_in_inertial,
 };
 use crate::State;
 use aerovdc_core::control::{Desired, Ref3, MAX_ARM};
+use aerovdc_core::ee_kinematics::{base_twist, references_from_twist};
 use aerovdc_core::error::SimError;
-use aerovdc_core::euler::euler_zyx;
 use aerovdc_core::missions::{EeKinematics, Mission};
-use aerovdc_model::{rotation_zyx, Model};
+use aerovdc_model::Model;
 use nalgebra::{DVector, Vector3};
 use std::sync::Arc;
 
-/// Below this |cos pitch| the end-effector Euler rates are reported as zero.
-pub const EE_EULER_SINGULAR: f64 = 1e-6;
+pub use aerovdc_core::ee_kinematics::EE_EULER_SINGULAR;
 
 fn v3(x: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(x[0], x[1], x[2])
@@ -71,23 +69,13 @@ pub fn end_effector_reference(
     if !inputs.into_iter().all(|x| x.is_finite()) {
         return Err(SimError::NonFinite("desired base or joint trajectory"));
     }
-    let e = v3(&base_euler.value);
-    let ed = v3(&base_euler.rate);
-    let r = rotation_zyx(e.x, e.y, e.z);
-    let g = euler_rate_matrix(&e);
-    let v = r.transpose() * v3(&base_position.rate);
-    let w = g * ed;
-    let vd = r.transpose() * v3(&base_position.accel) - w.cross(&v);
-    let wd = euler_rate_matrix_dot(&e, &ed) * ed + g * v3(&base_euler.accel);
-
+    let (base, base_rate) = base_twist(base_position, base_euler);
     let mut joints = DVector::zeros(model.n_arm() + model.n_rotors());
     let mut vel = DVector::zeros(nd);
     let mut acc = DVector::zeros(nd);
-    for k in 0..3 {
-        vel[k] = v[k];
-        vel[3 + k] = w[k];
-        acc[k] = vd[k];
-        acc[3 + k] = wd[k];
+    for k in 0..6 {
+        vel[k] = base[k];
+        acc[k] = base_rate[k];
     }
     for i in 0..n {
         joints[i] = q[i];
@@ -96,7 +84,7 @@ pub fn end_effector_reference(
     }
     let state = State {
         base_position: v3(&base_position.value),
-        base_euler: e,
+        base_euler: v3(&base_euler.value),
         joint_positions: joints,
         velocity: vel,
     };
@@ -106,43 +94,9 @@ pub fn end_effector_reference(
     let jac_dot = generalized_jacobian_dot(model, &state.joint_positions, &state.velocity);
     let twist = jac.rows(6 * k, 6) * &state.velocity;
     let twist_dot = jac_dot.rows(6 * k, 6) * &state.velocity + jac.rows(6 * k, 6) * &acc;
-    let v_ee = Vector3::new(twist[0], twist[1], twist[2]);
-    let w_ee = Vector3::new(twist[3], twist[4], twist[5]);
-    let vd_ee = Vector3::new(twist_dot[0], twist_dot[1], twist_dot[2]);
-    let wd_ee = Vector3::new(twist_dot[3], twist_dot[4], twist_dot[5]);
-    let r_ee = pose.rotation;
-
-    let position = Ref3 {
-        value: pose.translation.into(),
-        rate: (r_ee * v_ee).into(),
-        accel: (r_ee * (w_ee.cross(&v_ee) + vd_ee)).into(),
-    };
-    let e_ee = euler_zyx(&r_ee);
-    let mut euler = Ref3 {
-        value: e_ee,
-        ..Ref3::default()
-    };
-    let ev = v3(&e_ee);
-    if ev.y.cos().abs() >= EE_EULER_SINGULAR {
-        if let Some(g_inv) = euler_rate_matrix_inverse(&ev) {
-            let e_dot = g_inv * w_ee;
-            let e_ddot = g_inv * (wd_ee - euler_rate_matrix_dot(&ev, &e_dot) * e_dot);
-            euler.rate = e_dot.into();
-            euler.accel = e_ddot.into();
-        }
-    }
-    let all = position
-        .value
-        .iter()
-        .chain(&position.rate)
-        .chain(&position.accel)
-        .chain(&euler.value)
-        .chain(&euler.rate)
-        .chain(&euler.accel);
-    if !all.into_iter().all(|x| x.is_finite()) {
-        return Err(SimError::NonFinite("end-effector reference"));
-    }
-    Ok((position, euler))
+    let twist: [f64; 6] = std::array::from_fn(|i| twist[i]);
+    let twist_dot: [f64; 6] = std::array::from_fn(|i| twist_dot[i]);
+    references_from_twist(pose.translation.into(), &pose.rotation, &twist, &twist_dot)
 }
 
 /// The missions' end-effector kinematics on the interpreted reference of `model` (it allocates:
