@@ -526,6 +526,12 @@ struct HilArgs {
     /// Encoder counts per joint revolution.
     #[arg(long, default_value_t = 5000.0)]
     encoder_counts: f64,
+    /// The emulated firmware cuts the motors this long after the last MSP_SET_MOTOR (ms).
+    #[arg(long, default_value_t = 100.0)]
+    motor_cut_ms: f64,
+    /// No motor cut at all, as in stock Betaflight/MultiWii: `fly` alone must stop the motors.
+    #[arg(long)]
+    no_motor_cut: bool,
 }
 
 impl HilArgs {
@@ -542,6 +548,7 @@ impl HilArgs {
             close_fc_after: self.close_fc_after,
             gyro_lsb_per_dps: self.gyro_lsb_per_dps,
             encoder_counts_per_rev: self.encoder_counts,
+            motor_cut_ms: (!self.no_motor_cut).then_some(self.motor_cut_ms),
         }
     }
 }

@@ -1,7 +1,9 @@
 //! The emulated flight controller (thesis §10.2.2, §10.3.3): an MSP responder on a pty master.
 //! It answers MSP_ATTITUDE, MSP_RAW_IMU and MSP_ANALOG from the simulated plant, applies
 //! MSP_SET_MOTOR pulses to the plant's ESCs, and, like the thesis' firmware (§10.4), **cuts the
-//! motors 100 ms after the last MSP_SET_MOTOR** (latched until the emulator restarts).
+//! motors 100 ms after the last MSP_SET_MOTOR** (latched until the emulator restarts). Stock
+//! firmware has no such cut: `hil --no-motor-cut` disables it, so that tests show `fly` stops
+//! the motors on every exit path by itself.
 
 use super::corrupt::CorruptIo;
 use aerovdc_flight::arm::StreamSummary;
@@ -54,7 +56,8 @@ pub struct FcEmulator {
     link: Link<CorruptIo<File>, MspFraming>,
     frames: Vec<MspFrame>,
     gyro_lsb_per_dps: f64,
-    pub timeout_ns: u64,
+    /// The motor cut after this long without MSP_SET_MOTOR; `None`: no cut (stock firmware).
+    pub timeout_ns: Option<u64>,
     pub pwm: [f64; MAX_MOTORS],
     pub stop_us: f64,
     pub last_command_ns: Option<u64>,
@@ -76,7 +79,7 @@ impl FcEmulator {
             link: Link::new(io, MspFraming::default()),
             frames: Vec::new(),
             gyro_lsb_per_dps,
-            timeout_ns: 100_000_000,
+            timeout_ns: Some(100_000_000),
             pwm: [stop_us; MAX_MOTORS],
             stop_us,
             last_command_ns: None,
@@ -189,7 +192,7 @@ impl FcEmulator {
         self.frames = frames;
         if let Some(last) = self.last_command_ns {
             let age = now.saturating_sub(last);
-            if !self.cut && age > self.timeout_ns {
+            if !self.cut && self.timeout_ns.is_some_and(|limit| age > limit) {
                 self.cut = true;
                 self.pwm = [self.stop_us; MAX_MOTORS];
                 let cut = MotorCut {

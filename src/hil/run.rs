@@ -46,6 +46,9 @@ pub struct HilOptions {
     pub close_fc_after: Option<f64>,
     pub gyro_lsb_per_dps: f64,
     pub encoder_counts_per_rev: f64,
+    /// The emulated firmware's motor cut after this long without MSP_SET_MOTOR (ms); `None`:
+    /// no cut, as in stock firmware.
+    pub motor_cut_ms: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -125,6 +128,9 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         opts.gyro_lsb_per_dps,
         1000.0,
     ));
+    if let Some(fc) = fc.as_mut() {
+        fc.timeout_ns = opts.motor_cut_ms.map(|ms| (ms.max(0.0) * 1e6) as u64);
+    }
     let _fc_slave = fc_pty.slave;
     let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
         .map_err(|e| anyhow!("encoder: {e}"))?;
