@@ -7,6 +7,11 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Counts the allocations of `fly`'s real-time threads (`summary.json` `allocations`).
+#[global_allocator]
+static ALLOCATOR: aerovdc_flight::rt::alloc_count::CountingAlloc =
+    aerovdc_flight::rt::alloc_count::CountingAlloc;
+
 #[derive(Parser)]
 #[command(
     name = "aerovdc",
@@ -455,26 +460,70 @@ struct FlyArgs {
     /// Fail-safe when a joint error exceeds this (rad).
     #[arg(long, default_value_t = 1.0)]
     max_joint_error: f64,
-    /// descent (controlled descent, then stop) or stop.
-    #[arg(long, default_value = "descent")]
-    failsafe: String,
-    /// Length of the controlled descent (s).
-    #[arg(long, default_value_t = 2.0)]
-    descent_s: f64,
-    /// Thrust of the controlled descent, as a fraction of hover.
-    #[arg(long, default_value_t = 0.9)]
-    descent_fraction: f64,
-    /// Motor stop is sent this long before exiting (s).
+    /// What the descend-class fail-safes do (docs/flight.md, escalation table).
+    #[arg(long, value_enum, default_value_t = FailsafeArg::Descent)]
+    failsafe: FailsafeArg,
+    /// How the flight is armed: the operator types `arm` on standard input, or (`--arming
+    /// auto`, scripted tests) as soon as every pre-arm check passes.
+    #[arg(long, value_enum, default_value_t = ArmArg::Operator)]
+    arming: ArmArg,
+    /// Pre-arm: the battery voltage needed to arm (V).
+    #[arg(long, default_value_t = 0.0)]
+    min_battery_v: f64,
+    /// Pre-arm: mocap and flight-controller roll/pitch must agree within this (rad).
+    #[arg(long, default_value_t = 0.1)]
+    prearm_attitude_tol: f64,
+    /// Pre-arm: joints within this of the mission's start pose (rad).
+    #[arg(long, default_value_t = 0.2)]
+    prearm_joint_tol: f64,
+    /// Take-off: climb this high before the mission (m); 0 starts the mission where armed.
+    #[arg(long, default_value_t = 1.0)]
+    takeoff_height: f64,
+    /// Take-off duration (s).
+    #[arg(long, default_value_t = 4.0)]
+    takeoff_s: f64,
+    /// Descent rate of the landing after the mission (m/s).
+    #[arg(long, default_value_t = 0.3)]
+    landing_rate: f64,
+    /// Descent rate of the fail-safe descent (m/s).
+    #[arg(long, default_value_t = 0.5)]
+    descent_rate: f64,
+    /// A landing or descent not on the ground after this long stops the motors (s).
+    #[arg(long, default_value_t = 30.0)]
+    max_descent_s: f64,
+    /// Warn below this battery voltage (V).
+    #[arg(long, default_value_t = 0.0)]
+    low_battery_v: f64,
+    /// Land below this battery voltage (V).
+    #[arg(long, default_value_t = 0.0)]
+    critical_battery_v: f64,
+    /// Battery readings older than this are the stale_battery fail-safe (s).
+    #[arg(long, default_value_t = 1.0)]
+    battery_timeout: f64,
+    /// In flight, mocap and flight-controller roll/pitch disagreeing by more than this for
+    /// 0.5 s is a fail-safe (rad).
+    #[arg(long, default_value_t = 0.2)]
+    attitude_disagree: f64,
+    /// Motor stop (or the landed state) is held this long before exiting (s).
     #[arg(long, default_value_t = 0.1)]
     stop_hold: f64,
+    /// The watchdog stops the motors when the main loop stalls this long (ms).
+    #[arg(long, default_value_t = 50.0)]
+    watchdog_ms: f64,
+    /// The arm drivers are disabled when the newest torque command is older than this (ms).
+    #[arg(long, default_value_t = 20.0)]
+    arm_command_timeout_ms: f64,
+    /// Test only: inject a fault, `panic@S`, `stall[:D]@S` or `log-error@S` (S s after arming).
+    #[arg(long, hide = true)]
+    inject_fault: Option<aerovdc_flight::inject::Fault>,
     /// SCHED_FIFO and mlockall (refusals are reported, not fatal).
     #[arg(long)]
     realtime: bool,
     /// E-stop as soon as this file exists.
     #[arg(long)]
     estop_file: Option<PathBuf>,
-    /// E-stop on any line on standard input (the Enter key); always on when stdin is a
-    /// terminal.
+    /// Read standard input: `arm` arms, any other line (the Enter key) is the E-stop. Always
+    /// on when stdin is a terminal, and with `--arming operator`.
     #[arg(long)]
     estop_stdin: bool,
     /// MSP_RAW_IMU gyro scale (LSB per °/s).
@@ -553,8 +602,30 @@ impl HilArgs {
     }
 }
 
-/// Exit code of a flight ended by a fail-safe or E-stop.
-const EXIT_FAILSAFE: u8 = 2;
+/// `--failsafe`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum FailsafeArg {
+    /// Controlled descent, then touchdown and disarm.
+    Descent,
+    /// Motor stop.
+    Stop,
+}
+
+/// `--arming`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum ArmArg {
+    Operator,
+    Auto,
+}
+
+/// Exit codes of `fly` (docs/flight.md): 0 mission complete and landed, 1 an error (the
+/// motors were stopped), 2 a usage error (clap), 3 landed after a fail-safe, 4 ended in
+/// MotorStop (E-stop, signal, lost flight-controller link, watchdog, descent timeout). A
+/// panic exits with 101, after the panic hook stopped the motors.
+mod exit {
+    pub const LANDED_AFTER_FAILSAFE: u8 = 3;
+    pub const MOTOR_STOP: u8 = 4;
+}
 
 fn fly(a: FlyArgs) -> Result<ExitCode> {
     use aerovdc_flight::failsafe::FailAction;
@@ -585,9 +656,6 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
             mocap_port: a.mocap_port,
         },
     };
-    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1000.0) {
-        anyhow::bail!("--rate {}: must be in (0, 1000] Hz", a.rate);
-    }
     let robot = aerovdc::fly::flight_robot(
         info,
         a.flight.scenario.as_deref(),
@@ -611,18 +679,40 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         max_position_error: a.max_position_error,
         max_attitude_error: a.max_attitude_error,
         max_joint_error: a.max_joint_error,
-        fail_action: match a.failsafe.as_str() {
-            "descent" => FailAction::Descent,
-            "stop" => FailAction::Stop,
-            other => anyhow::bail!("--failsafe {other}: expected descent or stop"),
+        fail_action: match a.failsafe {
+            FailsafeArg::Descent => FailAction::Descent,
+            FailsafeArg::Stop => FailAction::Stop,
         },
-        descent_s: a.descent_s,
-        descent_fraction: a.descent_fraction,
+        arm: match a.arming {
+            ArmArg::Operator => aerovdc_flight::ArmMode::Operator,
+            ArmArg::Auto => aerovdc_flight::ArmMode::Auto,
+        },
+        prearm: aerovdc_flight::prearm::PrearmLimits {
+            min_battery_v: a.min_battery_v,
+            attitude_tolerance: a.prearm_attitude_tol,
+            max_joint_error: a.prearm_joint_tol,
+            ..Default::default()
+        },
+        takeoff_height: a.takeoff_height,
+        takeoff_s: a.takeoff_s,
+        landing_rate: a.landing_rate,
+        descent_rate: a.descent_rate,
+        max_descent_s: a.max_descent_s,
+        touchdown: Default::default(),
+        low_battery_v: a.low_battery_v,
+        critical_battery_v: a.critical_battery_v,
+        battery_timeout_s: a.battery_timeout,
+        attitude_disagree_rad: a.attitude_disagree,
         stop_hold_s: a.stop_hold,
+        watchdog_s: a.watchdog_ms * 1e-3,
+        arm_command_timeout_s: a.arm_command_timeout_ms * 1e-3,
+        inject: a.inject_fault,
         out: a.out,
         realtime: a.realtime,
         estop_file: a.estop_file,
-        estop_stdin: a.estop_stdin || std::io::IsTerminal::is_terminal(&std::io::stdin()),
+        estop_stdin: a.estop_stdin
+            || a.arming == ArmArg::Operator
+            || std::io::IsTerminal::is_terminal(&std::io::stdin()),
         gyro_lsb_per_dps: a.gyro_lsb_per_dps,
         encoder_counts_per_rev: a.encoder_counts,
     };
@@ -648,10 +738,14 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         "wrote {}/{{log.csv, summary.json, cycle_latency.csv, wake_lateness.csv}}",
         opts.out.display()
     );
-    Ok(if s.failsafe.is_some() {
-        ExitCode::from(EXIT_FAILSAFE)
-    } else {
-        ExitCode::SUCCESS
+    Ok(match s.final_state {
+        aerovdc_flight::failsafe::FlightState::Landed { .. } if s.failsafe.is_none() => {
+            ExitCode::SUCCESS
+        }
+        aerovdc_flight::failsafe::FlightState::Landed { .. } => {
+            ExitCode::from(exit::LANDED_AFTER_FAILSAFE)
+        }
+        _ => ExitCode::from(exit::MOTOR_STOP),
     })
 }
 

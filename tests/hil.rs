@@ -143,6 +143,13 @@ fn start_fly(dir: &Path, ports: &Path, extra: &[&str]) -> Proc {
     if !extra.contains(&"--scenario") {
         args.extend_from_slice(&["--scenario", "pid"]);
     }
+    if !extra.contains(&"--arming") {
+        args.extend_from_slice(&["--arming", "auto"]);
+    }
+    if !extra.contains(&"--takeoff-height") {
+        // The emulator starts in hover: the mission starts where `fly` arms.
+        args.extend_from_slice(&["--takeoff-height", "0"]);
+    }
     args.extend_from_slice(extra);
     Proc::spawn(&args)
 }
@@ -185,9 +192,10 @@ fn check_log(dir: &Path, last_state: &str) {
             assert_eq!(b, a + 1, "cycles without gaps");
         }
     }
-    assert_eq!(rows.len() as u64, s["log_rows"].as_u64().unwrap());
+    assert_eq!(rows.len() as u64, s["log"]["rows_written"].as_u64().unwrap());
+    assert_eq!(s["log"]["rows_dropped"], 0);
     assert_eq!(rows.len() as u64, s["cycles"].as_u64().unwrap());
-    assert_eq!(rows.last().unwrap()[2], last_state, "state of the last row");
+    assert_eq!(rows.last().unwrap()[3], last_state, "state of the last row");
 }
 
 /// How a flight's errors are compared with the simulation's, and the factor.
@@ -440,7 +448,7 @@ fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tmp("mocap");
     let (hil, ports) = start_hil(&dir, &["--stop-mocap-after", "2.0"]);
-    let fly = start_fly(&dir, &ports, &["--duration", "20", "--descent-s", "0.5"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "20", "--max-descent-s", "0.5"]);
     let (code, lines) = fly.finish(Duration::from_secs(20));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
@@ -595,4 +603,129 @@ fn fly_flies_on_the_natnet_stream() {
         "{s}"
     );
     check_log(&dir, "2");
+}
+
+/// Stop pulse of the emulated ESCs (µs).
+const STOP_US: f64 = 1000.0;
+
+/// Flies against `hil --no-motor-cut` (stock firmware: the last pulses stay applied forever),
+/// lets `act` end the flight, and returns fly's exit code and lines, and the pulses the
+/// emulated flight controller applied when it stopped.
+fn exit_path(
+    name: &str,
+    hil_extra: &[&str],
+    fly_extra: &[&str],
+    act: impl FnOnce(&mut Proc, &Path),
+) -> (Option<i32>, Vec<String>, Value) {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp(&format!("exit-{name}"));
+    let mut hargs = vec!["--no-motor-cut"];
+    hargs.extend_from_slice(hil_extra);
+    let (hil, ports) = start_hil(&dir, &hargs);
+    let mut fargs = vec!["--max-descent-s", "2"];
+    if !fly_extra.contains(&"--duration") {
+        fargs.extend_from_slice(&["--duration", "20"]);
+    }
+    fargs.extend_from_slice(fly_extra);
+    let mut fly = start_fly(&dir, &ports, &fargs);
+    fly.wait_for("ARMED", Duration::from_secs(20));
+    act(&mut fly, &dir);
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    // The emulator keeps running a moment after fly is gone: whatever fly last sent stays.
+    std::thread::sleep(Duration::from_millis(300));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    let h = hil_stats(&hl);
+    assert!(h["motor_cuts"].is_null() || h["fc"]["motor_cuts"].as_array().unwrap().is_empty());
+    let pwm: Vec<f64> = h["final_pwm"]
+        .as_array()
+        .expect("final_pwm")
+        .iter()
+        .map(|p| p.as_f64().unwrap())
+        .collect();
+    assert!(
+        pwm.iter().all(|&p| p <= STOP_US),
+        "{name}: the motors still run after fly exited: {pwm:?}; fly: {lines:?}"
+    );
+    println!("{name}: fly exited {code:?}, motors at {pwm:?}");
+    (code, lines, h)
+}
+
+/// Every signal ends the flight in MotorStop with stop frames sent: exit 4 (docs/flight.md).
+#[test]
+fn every_signal_stops_the_motors_without_the_firmware_cut() {
+    for (name, sig) in [
+        ("sigint", libc::SIGINT),
+        ("sigterm", libc::SIGTERM),
+        ("sighup", libc::SIGHUP),
+        ("sigquit", libc::SIGQUIT),
+    ] {
+        let (code, lines, _) = exit_path(name, &[], &[], |fly, _| {
+            std::thread::sleep(Duration::from_millis(800));
+            fly.signal(sig);
+        });
+        assert_eq!(code, Some(4), "{name}: {lines:?}");
+        assert!(lines.iter().any(|l| l.contains("trigger=e_stop")), "{lines:?}");
+    }
+}
+
+/// A panic in the main loop: the panic hook sends the stop frames; exit 101.
+#[test]
+fn a_panic_in_fly_stops_the_motors() {
+    let (code, _, _) = exit_path("panic", &[], &["--inject-fault", "panic@0.8"], |_, _| {});
+    assert_eq!(code, Some(101));
+}
+
+/// A stalled main loop: the watchdog trips the guard within its limit; the loop, once it
+/// resumes, sends only stop pulses and exits 4.
+#[test]
+fn the_watchdog_stops_the_motors_when_the_loop_stalls() {
+    let (code, lines, _) = exit_path(
+        "stall",
+        &[],
+        &["--inject-fault", "stall:0.6@0.8", "--watchdog-ms", "50"],
+        |_, _| {},
+    );
+    assert_eq!(code, Some(4), "{lines:?}");
+    let fs = lines
+        .iter()
+        .find(|l| l.starts_with("FAILSAFE"))
+        .expect("FAILSAFE");
+    assert!(fs.contains("trigger=guard_tripped"), "{fs}");
+}
+
+/// A log disk that fails mid-flight: the flight lands (here, with no ground under the
+/// emulator, until the descent timeout), never blocking, and the motors end stopped.
+#[test]
+fn a_failing_log_disk_lands_and_stops_the_motors() {
+    let (code, lines, _) =
+        exit_path("logerror", &[], &["--inject-fault", "log-error@0.8"], |_, _| {});
+    assert!(lines.iter().any(|l| l.starts_with("LOG_ERROR")), "{lines:?}");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("trigger=log_write_failed") && l.contains("Landing")),
+        "{lines:?}"
+    );
+    assert_eq!(code, Some(4), "{lines:?}");
+}
+
+/// The E-stop key and file, a lost mocap stream (fail-safe descent) and the mission's end
+/// (landing): each ends with the motors stopped.
+#[test]
+fn estop_failsafe_and_mission_end_leave_the_motors_stopped() {
+    let (code, lines, _) = exit_path("estop-key", &[], &["--estop-stdin"], |fly, _| {
+        std::thread::sleep(Duration::from_millis(500));
+        let stdin = fly.child.stdin.as_mut().expect("piped stdin");
+        stdin.write_all(b"\n").unwrap();
+        stdin.flush().unwrap();
+    });
+    assert_eq!(code, Some(4), "{lines:?}");
+    let (code, lines, _) =
+        exit_path("failsafe", &["--stop-mocap-after", "1.5"], &[], |_, _| {});
+    assert!(lines.iter().any(|l| l.contains("trigger=stale_mocap") && l.contains("ControlledDescent")), "{lines:?}");
+    assert!(matches!(code, Some(3) | Some(4)), "{lines:?}");
+    let (code, lines, _) = exit_path("end", &[], &["--duration", "1"], |_, _| {});
+    assert!(lines.iter().any(|l| l.starts_with("COMPLETE")), "{lines:?}");
+    assert!(matches!(code, Some(0) | Some(4)), "{lines:?}");
 }

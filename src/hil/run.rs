@@ -58,6 +58,8 @@ struct HilStats {
     plant_error: Option<String>,
     final_position: [f64; 3],
     final_euler: [f64; 3],
+    /// The pulses applied when the emulator stopped (µs).
+    final_pwm: [f64; 8],
     fc: FcEmuStats,
     fc_injected: Injected,
     arm: ArmEmuStats,
@@ -162,6 +164,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let mut next_encoder = 0.0;
     let mut fc_stats: Option<(FcEmuStats, Injected)> = None;
     let mut mocap_stopped = false;
+    let mut last_pwm = [1000.0; 8];
     loop {
         let tick = timer.wait();
         let now = tick.start_ns;
@@ -198,10 +201,13 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             }
         }
         arm.service(now);
-        let pwm = match (&fc, &fc_stats) {
+        // A closed link leaves the firmware applying the last pulses, unless it cuts them.
+        let pwm = match (&fc, opts.motor_cut_ms) {
             (Some(f), _) => f.pwm,
-            _ => [1000.0; 8],
+            (None, None) => last_pwm,
+            (None, Some(_)) => [1000.0; 8],
         };
+        last_pwm = pwm;
         if armed && plant_error.is_none() {
             let mut torques = [0.0; MAX_ARM];
             torques[..n].copy_from_slice(&arm.torques[..n]);
@@ -245,6 +251,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         plant_error,
         final_position: s.position,
         final_euler: s.euler,
+        final_pwm: last_pwm,
         fc: fc_final,
         fc_injected,
         arm: arm.final_stats(),

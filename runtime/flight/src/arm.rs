@@ -3,8 +3,14 @@
 //! with the MCU's clock for differentiation.
 //!
 //! A read or write error other than a timeout means the link is lost (the pty was closed, the
-//! USB cable pulled): the thread sets `lost`, records why, and ends. Rejected frames and
-//! messages that are not encoder counts are counted, never acted on.
+//! USB cable pulled): the thread sets `lost`, records why, and ends. A fault message of the MCU
+//! (driver or encoder) sets `fault`, which the main loop turns into the `arm_fault` trigger.
+//! Other rejected frames and messages are counted, never acted on.
+//!
+//! **Stale commands.** The thread sends the drivers a torque only while the newest command of
+//! the main thread is younger than `max_command_age` (`fly --arm-command-timeout-ms`, default
+//! 20 ms); after that it sends "disabled" (the drivers off) until a fresh command arrives. A
+//! stalled main loop thus never leaves the arm pushing its last torque.
 
 use crate::link::{
     ArmFraming, ArmMessage, JointCommand, JointEncoder, JointMode, Link, StreamStats,
@@ -44,6 +50,8 @@ pub struct ArmStats {
     pub other_messages: u64,
     pub faults: u64,
     pub commands_sent: u64,
+    /// Cycles the newest command was older than the limit: the drivers were disabled.
+    pub stale_commands: u64,
     /// Writes that timed out (the MCU side not reading).
     pub write_timeouts: u64,
     /// Missing encoder sequence numbers.
@@ -94,6 +102,17 @@ pub struct ArmThread {
     pub n_arm: usize,
     pub encoder: JointEncoder,
     pub rate_hz: f64,
+    /// Commands older than this disable the drivers (ns).
+    pub max_command_age_ns: u64,
+}
+
+/// Flags the arm thread raises for the main loop.
+#[derive(Clone, Default)]
+pub struct ArmFlags {
+    /// The link is lost (the thread ended).
+    pub lost: Arc<AtomicBool>,
+    /// The MCU reported a fault.
+    pub fault: Arc<AtomicBool>,
 }
 
 impl ArmThread {
@@ -105,7 +124,7 @@ impl ArmThread {
         mut commands: LatestReader<ArmCommand>,
         mut out: LatestWriter<ArmSample>,
         stop: Arc<AtomicBool>,
-        lost: Arc<AtomicBool>,
+        flags: ArmFlags,
         live: Arc<Mutex<StreamStats>>,
     ) -> std::io::Result<JoinHandle<ArmStats>> {
         let mut timer =
@@ -120,6 +139,9 @@ impl ArmThread {
                 let mut clock: Option<(u32, f64)> = None;
                 let mut last_seq: Option<u16> = None;
                 let n = self.n_arm;
+                crate::rt::alloc_count::watch_this_thread(Some(
+                    crate::rt::alloc_count::Watched::Arm,
+                ));
                 while !stop.load(Ordering::Relaxed) {
                     timer.wait();
                     frames.clear();
@@ -155,7 +177,10 @@ impl ArmThread {
                                 out.publish(s);
                             }
                             Ok(ArmMessage::EncoderCounts(_)) => stats.bad_messages += 1,
-                            Ok(ArmMessage::Fault(_)) => stats.faults += 1,
+                            Ok(ArmMessage::Fault(_)) => {
+                                stats.faults += 1;
+                                flags.fault.store(true, Ordering::SeqCst);
+                            }
                             Ok(_) => stats.other_messages += 1,
                             Err(_) => stats.bad_messages += 1,
                         }
@@ -163,7 +188,15 @@ impl ArmThread {
                     if let Ok(mut l) = live.lock() {
                         *l = link.stats();
                     }
-                    let cmd = commands.read().map(|s| s.value).unwrap_or_default();
+                    let now = crate::rt::clock::now_ns();
+                    let cmd = match commands.read() {
+                        Some(c) if c.age_ns(now) <= self.max_command_age_ns => c.value,
+                        Some(_) => {
+                            stats.stale_commands += 1;
+                            ArmCommand::default()
+                        }
+                        None => ArmCommand::default(),
+                    };
                     let values: Vec<f32> = cmd.torques[..n].iter().map(|&x| x as f32).collect();
                     let finite = values.iter().all(|v| v.is_finite());
                     let message = ArmMessage::JointCommand(JointCommand {
@@ -192,7 +225,7 @@ impl ArmThread {
                     }
                 }
                 if stats.lost.is_some() {
-                    lost.store(true, Ordering::SeqCst);
+                    flags.lost.store(true, Ordering::SeqCst);
                 }
                 stats.stream = link.stats().into();
                 stats

@@ -8,9 +8,15 @@
 //! | [`mocap`] | the motion-capture thread, AVP1 or NatNet over UDP (§10.3.1) |
 //! | [`estimate`] | differentiation and low-pass filtering into a `Measured` (§10.3.1–10.3.2) |
 //! | [`actuate`] | command → thrusts → ESC pulses, saturation counts, the non-finite guard |
-//! | [`failsafe`] | the fail-safe states (§10.4) |
-//! | [`log`] | the CSV flight log, flushed every cycle |
-//! | [`signals`] | SIGINT/SIGTERM as the E-stop |
+//! | [`failsafe`] | the flight states and the escalation table, as a pure type (§10.4) |
+//! | [`prearm`] | the pre-arm checks |
+//! | [`maneuver`] | take-off, landing and fail-safe descent references |
+//! | [`touchdown`] | the land detector |
+//! | [`guard`] | stop frames on every exit: drop, panic hook |
+//! | [`watchdog`] | stops the motors when the main loop stalls |
+//! | [`log`] | the CSV flight log and events, on a writer thread |
+//! | [`inject`] | faults injected for the exit-path tests |
+//! | [`signals`] | SIGINT, SIGTERM, SIGHUP, SIGQUIT and standard input: E-stop and arm command |
 //! | [`link`] | MSP v1/v2, the arm MCU protocol, NatNet, a UDP pose format, serial links (`docs/links.md`) |
 //! | [`rt`] | absolute-deadline rate timer, latency histogram, SCHED_FIFO/mlockall, latest-value exchange |
 //! | [`thrust_fit`] | least-squares identification of the thrust → PWM map (11.1) |
@@ -26,12 +32,18 @@ pub mod arm;
 pub mod estimate;
 pub mod failsafe;
 pub mod fc;
+pub mod guard;
+pub mod inject;
 pub mod link;
 pub mod log;
+pub mod maneuver;
 pub mod mocap;
+pub mod prearm;
 pub mod rt;
 pub mod run;
 pub mod signals;
 pub mod thrust_fit;
+pub mod touchdown;
+pub mod watchdog;
 
-pub use run::{run, FlightRobot, FlyOptions, FlySummary, Ports};
+pub use run::{run, ArmMode, FlightRobot, FlyOptions, FlySummary, Ports};

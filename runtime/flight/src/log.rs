@@ -1,84 +1,294 @@
-//! The flight log: one CSV row per cycle of the main loop, written and flushed in the cycle
-//! itself, so that the file is complete up to the last cycle whatever ends the flight
-//! (fail-safe, SIGINT, SIGTERM; a SIGKILL loses at most the row being written).
+//! The flight log, off the control loop: the loop pushes fixed-size [`Row`]s and [`Event`]s
+//! into a bounded channel preallocated at start-up ([`LOG_CAPACITY`] entries, about 12 s at
+//! 340 Hz) and never waits; the writer thread formats them, writes `log.csv`, prints the
+//! events to standard output, and flushes whenever it has caught up.
+//!
+//! - **A slow disk** fills the channel; the loop then drops rows and counts them
+//!   (`log.rows_dropped` in `summary.json`). It never blocks.
+//! - **A failing disk** (full, I/O error): the writer stops writing, keeps draining, and raises
+//!   [`LogSender::failed`]; the loop turns that into the `log_write_failed` trigger, which lands.
+//! - Every row carries `mono_ns`, the CLOCK_MONOTONIC time of its cycle start: the log's time
+//!   origin is the first row's `mono_ns − t·1e9`.
+//!
+//! Columns: `cycle, t, mono_ns, state, lateness_us, compute_us`, then `{x,y,z,roll,pitch,yaw}`
+//! each with `_d`, then per joint `qJ, qJ_d, tauJ`, per rotor `pwmI`, then `vbat,
+//! imu_age_ms, mocap_age_ms, arm_age_ms` (`docs/flight.md`).
 
+use crate::failsafe::{Detail, FlightState, Trigger};
+use aerovdc_core::control::MAX_ARM;
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 
-/// One cycle.
-#[derive(Clone, Debug, Default)]
-pub struct Row<'a> {
+/// Entries the channel holds.
+pub const LOG_CAPACITY: usize = 4096;
+
+/// One cycle, by value.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Row {
     pub cycle: u64,
     pub t: f64,
+    pub mono_ns: u64,
     pub state: u8,
     pub lateness_us: f64,
     pub compute_us: f64,
     /// [x, y, z, roll, pitch, yaw] measured and desired.
     pub base: [f64; 6],
     pub base_d: [f64; 6],
-    pub joints: &'a [f64],
-    pub joints_d: &'a [f64],
-    pub joint_torques: &'a [f64],
-    pub pwm: &'a [u16],
+    pub joints: [f64; MAX_ARM],
+    pub joints_d: [f64; MAX_ARM],
+    pub joint_torques: [f64; MAX_ARM],
+    pub pwm: [u16; 8],
     pub vbat: f64,
     /// Ages (ms) of the newest IMU, mocap and encoder samples.
     pub ages_ms: [f64; 3],
 }
 
-/// The CSV writer.
-pub struct FlightLog {
-    out: BufWriter<File>,
-    line: String,
-    pub rows: u64,
+/// Something the operator reads on standard output (and tests parse), one line each.
+#[derive(Clone, Copy, Debug)]
+pub enum Event {
+    /// `ARMED ...`, with the names given to [`spawn`].
+    Armed { mono_ns: u64 },
+    /// `FAILSAFE trigger=... state=... detail=...`: a trigger changed the state.
+    Failsafe {
+        trigger: Trigger,
+        detail: Detail,
+        state: FlightState,
+        t: f64,
+        mono_ns: u64,
+        cycle: u64,
+    },
+    /// `COMPLETE`: the mission ended; landing follows.
+    Complete { t: f64, mono_ns: u64 },
+    /// `TOUCHDOWN`: the land detector fired; disarmed.
+    Touchdown { t: f64, mono_ns: u64 },
+    /// `WARNING ...`: e.g. low battery.
+    Warning {
+        detail: Detail,
+        t: f64,
+        mono_ns: u64,
+    },
 }
 
-impl FlightLog {
-    pub fn create(path: &Path, n_arm: usize, n_rotors: usize) -> std::io::Result<Self> {
-        let mut out = BufWriter::new(File::create(path)?);
-        let mut h = String::from("cycle,t,state,lateness_us,compute_us");
-        for a in ["x", "y", "z", "roll", "pitch", "yaw"] {
-            let _ = write!(h, ",{a},{a}_d");
+enum Entry {
+    Row(Row),
+    Event(Event),
+}
+
+/// What the writer thread reports when joined.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct LogStats {
+    pub rows_written: u64,
+    /// Rows the loop dropped because the channel was full.
+    pub rows_dropped: u64,
+    pub events_dropped: u64,
+    /// The first write error, if any.
+    pub write_error: Option<String>,
+}
+
+/// The loop's end of the log.
+pub struct LogSender {
+    tx: SyncSender<Entry>,
+    failed: Arc<AtomicBool>,
+    rows_dropped: u64,
+    events_dropped: u64,
+}
+
+impl LogSender {
+    /// Queues a row; never blocks (a full channel drops it, counted).
+    pub fn row(&mut self, row: Row) {
+        if let Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) =
+            self.tx.try_send(Entry::Row(row))
+        {
+            self.rows_dropped += 1;
         }
-        for j in 1..=n_arm {
-            let _ = write!(h, ",q{j},q{j}_d,tau{j}");
-        }
-        for i in 1..=n_rotors {
-            let _ = write!(h, ",pwm{i}");
-        }
-        h.push_str(",vbat,imu_age_ms,mocap_age_ms,arm_age_ms\n");
-        out.write_all(h.as_bytes())?;
-        out.flush()?;
-        Ok(FlightLog {
-            out,
-            line: String::with_capacity(512),
-            rows: 0,
-        })
     }
 
-    /// Writes and flushes one row.
-    pub fn write(&mut self, r: &Row) -> std::io::Result<()> {
-        let l = &mut self.line;
-        l.clear();
+    /// Queues an event; never blocks.
+    pub fn event(&mut self, event: Event) {
+        if self.tx.try_send(Entry::Event(event)).is_err() {
+            self.events_dropped += 1;
+        }
+    }
+
+    /// The writer could not write (the loop should land).
+    pub fn failed(&self) -> bool {
+        self.failed.load(Ordering::Relaxed)
+    }
+
+    /// Closes the channel and waits for the writer to finish.
+    pub fn finish(self, writer: JoinHandle<LogStats>) -> LogStats {
+        let (rows_dropped, events_dropped) = (self.rows_dropped, self.events_dropped);
+        drop(self.tx);
+        let mut stats = writer.join().unwrap_or_else(|_| LogStats {
+            write_error: Some("the log writer panicked".into()),
+            ..LogStats::default()
+        });
+        stats.rows_dropped = rows_dropped;
+        stats.events_dropped = events_dropped;
+        stats
+    }
+}
+
+/// Names printed with the `ARMED` event.
+#[derive(Clone, Debug)]
+pub struct Header {
+    pub robot: String,
+    pub mission: String,
+    pub controller: String,
+    pub rate_hz: f64,
+}
+
+/// Creates `path` (header written) and starts the writer thread.
+pub fn spawn(
+    path: &Path,
+    n_arm: usize,
+    n_rotors: usize,
+    header: Header,
+) -> std::io::Result<(LogSender, JoinHandle<LogStats>)> {
+    spawn_to(Box::new(File::create(path)?), n_arm, n_rotors, header)
+}
+
+/// [`spawn`] on any writer (tests: a disk that fills up).
+pub fn spawn_to(
+    out: Box<dyn Write + Send>,
+    n_arm: usize,
+    n_rotors: usize,
+    header: Header,
+) -> std::io::Result<(LogSender, JoinHandle<LogStats>)> {
+    let mut out = BufWriter::new(out);
+    out.write_all(csv_header(n_arm, n_rotors).as_bytes())?;
+    out.flush()?;
+    let (tx, rx) = sync_channel(LOG_CAPACITY);
+    let failed = Arc::new(AtomicBool::new(false));
+    let writer = Writer {
+        out,
+        n_arm,
+        n_rotors,
+        header,
+        failed: failed.clone(),
+        error: Arc::new(Mutex::new(None)),
+    };
+    let handle = std::thread::Builder::new()
+        .name("log-writer".into())
+        .spawn(move || writer.run(rx))?;
+    Ok((
+        LogSender {
+            tx,
+            failed,
+            rows_dropped: 0,
+            events_dropped: 0,
+        },
+        handle,
+    ))
+}
+
+fn csv_header(n_arm: usize, n_rotors: usize) -> String {
+    let mut h = String::from("cycle,t,mono_ns,state,lateness_us,compute_us");
+    for a in ["x", "y", "z", "roll", "pitch", "yaw"] {
+        let _ = write!(h, ",{a},{a}_d");
+    }
+    for j in 1..=n_arm {
+        let _ = write!(h, ",q{j},q{j}_d,tau{j}");
+    }
+    for i in 1..=n_rotors {
+        let _ = write!(h, ",pwm{i}");
+    }
+    h.push_str(",vbat,imu_age_ms,mocap_age_ms,arm_age_ms\n");
+    h
+}
+
+struct Writer {
+    out: BufWriter<Box<dyn Write + Send>>,
+    n_arm: usize,
+    n_rotors: usize,
+    header: Header,
+    failed: Arc<AtomicBool>,
+    error: Arc<Mutex<Option<String>>>,
+}
+
+impl Writer {
+    fn run(mut self, rx: Receiver<Entry>) -> LogStats {
+        let mut stats = LogStats::default();
+        let mut line = String::with_capacity(1024);
+        let mut pending = false;
+        loop {
+            let entry = match rx.try_recv() {
+                Ok(e) => e,
+                Err(TryRecvError::Empty) => {
+                    if pending {
+                        pending = false;
+                        let r = self.out.flush();
+                        self.check(r, &mut stats);
+                    }
+                    match rx.recv() {
+                        Ok(e) => e,
+                        Err(_) => break,
+                    }
+                }
+                Err(TryRecvError::Disconnected) => break,
+            };
+            match entry {
+                Entry::Row(r) => {
+                    if self.failed.load(Ordering::Relaxed) {
+                        continue;
+                    }
+                    line.clear();
+                    self.format(&r, &mut line);
+                    let w = self.out.write_all(line.as_bytes());
+                    if self.check(w, &mut stats) {
+                        stats.rows_written += 1;
+                        pending = true;
+                    }
+                }
+                Entry::Event(e) => say(&self.event_line(&e)),
+            }
+        }
+        let r = self.out.flush();
+        self.check(r, &mut stats);
+        stats.write_error = self.error.lock().ok().and_then(|e| e.clone());
+        stats
+    }
+
+    /// Records the first error; true when `r` is fine.
+    fn check(&mut self, r: std::io::Result<()>, _stats: &mut LogStats) -> bool {
+        match r {
+            Ok(()) => true,
+            Err(e) => {
+                if !self.failed.swap(true, Ordering::Relaxed) {
+                    if let Ok(mut slot) = self.error.lock() {
+                        *slot = Some(e.to_string());
+                    }
+                    say(&format!("LOG_ERROR {e}"));
+                }
+                false
+            }
+        }
+    }
+
+    fn format(&self, r: &Row, l: &mut String) {
         let _ = write!(
             l,
-            "{},{:.6},{},{:.1},{:.1}",
-            r.cycle, r.t, r.state, r.lateness_us, r.compute_us
+            "{},{:.6},{},{},{:.1},{:.1}",
+            r.cycle, r.t, r.mono_ns, r.state, r.lateness_us, r.compute_us
         );
         for k in 0..6 {
             let _ = write!(l, ",{},{}", r.base[k], r.base_d[k]);
         }
-        for j in 0..r.joints.len() {
+        for j in 0..self.n_arm.min(MAX_ARM) {
             let _ = write!(
                 l,
                 ",{},{},{}",
-                r.joints[j],
-                r.joints_d.get(j).copied().unwrap_or(f64::NAN),
-                r.joint_torques.get(j).copied().unwrap_or(0.0)
+                r.joints[j], r.joints_d[j], r.joint_torques[j]
             );
         }
-        for p in r.pwm {
+        for p in &r.pwm[..self.n_rotors.min(8)] {
             let _ = write!(l, ",{p}");
         }
         let _ = writeln!(
@@ -86,9 +296,123 @@ impl FlightLog {
             ",{},{:.2},{:.2},{:.2}",
             r.vbat, r.ages_ms[0], r.ages_ms[1], r.ages_ms[2]
         );
-        self.out.write_all(l.as_bytes())?;
-        self.out.flush()?;
-        self.rows += 1;
-        Ok(())
+    }
+
+    fn event_line(&self, e: &Event) -> String {
+        let h = &self.header;
+        match *e {
+            Event::Armed { mono_ns } => format!(
+                "ARMED robot={} mission={} controller={} rate={} Hz mono_ns={mono_ns}",
+                h.robot, h.mission, h.controller, h.rate_hz
+            ),
+            Event::Failsafe {
+                trigger,
+                detail,
+                state,
+                t,
+                mono_ns,
+                cycle,
+            } => format!(
+                "FAILSAFE trigger={} state={state:?} t={t:.4} mono_ns={mono_ns} cycle={cycle} detail={detail}",
+                trigger.name()
+            ),
+            Event::Complete { t, mono_ns } => format!("COMPLETE t={t:.4} mono_ns={mono_ns}"),
+            Event::Touchdown { t, mono_ns } => format!("TOUCHDOWN t={t:.4} mono_ns={mono_ns}"),
+            Event::Warning { detail, t, mono_ns } => {
+                format!("WARNING t={t:.4} mono_ns={mono_ns} detail={detail}")
+            }
+        }
+    }
+}
+
+/// One line on standard output, flushed; errors (a closed terminal after SIGHUP) ignored.
+pub fn say(line: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{line}");
+    let _ = out.flush();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header() -> Header {
+        Header {
+            robot: "r".into(),
+            mission: "m".into(),
+            controller: "c".into(),
+            rate_hz: 340.0,
+        }
+    }
+
+    #[test]
+    fn rows_arrive_in_order_with_the_header() {
+        let dir = std::env::temp_dir().join(format!("aerovdc-log-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("log.csv");
+        let (mut tx, h) = spawn(&path, 2, 4, header()).unwrap();
+        for c in 0..100 {
+            tx.row(Row {
+                cycle: c,
+                ..Row::default()
+            });
+        }
+        let stats = tx.finish(h);
+        assert_eq!(stats.rows_written, 100);
+        assert_eq!(stats.rows_dropped, 0);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<_> = text.lines().collect();
+        assert_eq!(lines.len(), 101);
+        assert!(lines[0].starts_with("cycle,t,mono_ns,state"));
+        assert_eq!(lines[0].split(',').count(), lines[100].split(',').count());
+        assert!(lines[100].starts_with("99,"));
+        std::fs::remove_dir_all(dir).ok();
+    }
+
+    /// Fails every write after `ok` bytes, like a disk that fills up.
+    struct FillsUp {
+        ok: usize,
+    }
+
+    impl Write for FillsUp {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            if b.len() > self.ok {
+                return Err(std::io::Error::from_raw_os_error(libc::ENOSPC));
+            }
+            self.ok -= b.len();
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_full_disk_raises_the_flag_and_the_loop_never_blocks() {
+        let (mut tx, h) = spawn_to(Box::new(FillsUp { ok: 20_000 }), 2, 4, header()).unwrap();
+        let mut waited = 0;
+        for c in 0..(10 * LOG_CAPACITY as u64) {
+            tx.row(Row {
+                cycle: c,
+                ..Row::default()
+            });
+            if c % 1000 == 0 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+                waited += 1;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        assert!(tx.failed());
+        let stats = tx.finish(h);
+        assert!(stats.write_error.unwrap().contains("space"), "ENOSPC reported");
+        assert!(stats.rows_written < 400, "{}", stats.rows_written);
+        assert!(waited > 0);
+    }
+
+    #[test]
+    fn a_disk_full_at_creation_is_an_error() {
+        if Path::new("/dev/full").exists() {
+            assert!(spawn(Path::new("/dev/full"), 2, 4, header()).is_err());
+        }
     }
 }

@@ -1,24 +1,39 @@
 //! `aerovdc fly`: the main thread of the flight runtime (thesis §10.3.3). It runs at the IMU
 //! rate on a [`RateTimer`] (absolute deadlines, sleep then spin), reads the flight controller's
 //! telemetry and the latest mocap and encoder samples, runs the estimator, the mission and the
-//! controller, and sends the ESC pulses every cycle; the mocap (§10.3.1) and arm (§10.3.2)
-//! threads run beside it. The fail-safes of §10.4 are in [`super::failsafe`].
+//! controller, and sends the ESC pulses every cycle; the mocap (§10.3.1), arm (§10.3.2),
+//! watchdog and log-writer threads run beside it.
+//!
+//! A flight: **disarmed** (stop pulses, streams measured, pre-arm checks, [`crate::prearm`])
+//! → the operator's arm command → **take-off** ([`crate::maneuver`]) → the **mission** →
+//! **landing** → touchdown ([`crate::touchdown`]) → **disarmed on the ground**. The fail-safes
+//! and their escalation are [`crate::failsafe`]; the exits, [`crate::guard`]. After arming the
+//! loop does no blocking I/O: log rows and events go to the writer thread ([`crate::log`]).
 
-use super::actuate::{Actuator, SaturationCounts};
-use super::arm::{ArmCommand, ArmSample, ArmStats, ArmThread};
-use super::estimate::{is_finite, Estimate, EstimateConfig};
-use super::failsafe::{Cause, FailAction, FailSafe, FlightState, Trigger};
-use super::fc::{FcLink, FcStats};
-use super::log::{FlightLog, Row};
-use super::mocap::{self, MocapFormat, MocapSample, MocapStats};
-use super::signals;
-use crate::link::{open_serial, JointEncoder, StreamStats};
+use crate::actuate::{Actuator, SaturationCounts};
+use crate::arm::{ArmCommand, ArmFlags, ArmSample, ArmStats, ArmThread};
+use crate::estimate::{is_finite, Estimate, EstimateConfig};
+use crate::failsafe::{
+    reaction, Cause, Detail, FailAction, FailSafe, FlightState, Input, Reaction, Trigger,
+};
+use crate::fc::{FcLink, FcStats};
+use crate::guard::{self, MotorGuard};
+use crate::inject::{FailingDisk, Fault, FaultKind};
+use crate::link::{open_serial, Direction, JointEncoder, MspMessage, MspVersion, SetMotor, StreamStats};
+use crate::log::{self, say, Event, LogStats, Row};
+use crate::maneuver::{self, Maneuver, Vertical};
+use crate::mocap::{self, MocapFormat, MocapSample, MocapStats};
+use crate::prearm::{self, PrearmInputs, PrearmLimits, Rate};
+use crate::rt::alloc_count::{self, AllocationCounts, Watched};
 use crate::rt::clock::now_ns;
 use crate::rt::{
     apply_realtime, latest, LatencyHistogram, LatencySummary, RateTimer, RealtimeRequest,
 };
+use crate::signals;
+use crate::touchdown::{Touchdown, TouchdownConfig, TouchdownInput};
+use crate::watchdog::{Heartbeat, Watchdog, WatchdogReport};
 use aerovdc_core::actuation::EscRange;
-use aerovdc_core::control::{Actuation, Command, Controller, Measured, MAX_ARM};
+use aerovdc_core::control::{Command, Controller, Measured, MAX_ARM};
 use aerovdc_core::missions::{EeKinematics, Mission};
 use aerovdc_core::vdc::task::wrap;
 use aerovdc_model::Model;
@@ -52,7 +67,16 @@ pub struct FlightRobot {
     pub ee: EeKinematics,
 }
 
-/// Everything `aerovdc fly` is told.
+/// How the flight is armed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArmMode {
+    /// The operator types `arm` (and Enter) on standard input.
+    Operator,
+    /// As soon as every pre-arm check passes (`fly --arm`, for scripted tests).
+    Auto,
+}
+
+/// Everything `aerovdc fly` is told. [`FlyOptions::validate`] checks every number.
 #[derive(Clone, Debug)]
 pub struct FlyOptions {
     /// A built-in mission name; default `thesis-11.1` for a 2-joint arm, else `thesis-11.2-I`.
@@ -62,37 +86,150 @@ pub struct FlyOptions {
     pub mocap_format: MocapFormat,
     pub rate_hz: f64,
     pub spin_us: f64,
-    /// Fly only the first seconds of the mission.
+    /// Fly only the first seconds of the mission (then land).
     pub duration: Option<f64>,
     /// Per-stream staleness limit (s).
     pub timeout_s: f64,
+    /// How long to wait for the streams and the arm command (s).
     pub startup_timeout_s: f64,
+    pub arm: ArmMode,
+    pub prearm: PrearmLimits,
     pub max_position_error: f64,
     pub max_attitude_error: f64,
     pub max_joint_error: f64,
     pub fail_action: FailAction,
-    pub descent_s: f64,
-    pub descent_fraction: f64,
-    /// Motor stop is held this long before exiting.
+    /// Take-off: climb this high (m) in `takeoff_s` before the mission; 0: the mission starts
+    /// where the aircraft was armed (already in the air, e.g. a hover start in `hil`).
+    pub takeoff_height: f64,
+    pub takeoff_s: f64,
+    /// Descent rates of the landing and of the fail-safe descent (m/s).
+    pub landing_rate: f64,
+    pub descent_rate: f64,
+    /// A landing or descent not on the ground by then (s) ends in MotorStop.
+    pub max_descent_s: f64,
+    pub touchdown: TouchdownConfig,
+    /// Battery: warn below `low`, land below `critical` (V); readings older than
+    /// `battery_timeout_s` are the `stale_battery` trigger.
+    pub low_battery_v: f64,
+    pub critical_battery_v: f64,
+    pub battery_timeout_s: f64,
+    /// In flight, mocap and flight-controller roll/pitch disagreeing by more than this (rad)
+    /// for 0.5 s is the `attitude_disagree` trigger.
+    pub attitude_disagree_rad: f64,
+    /// Motor stop is held this long before exiting (s).
     pub stop_hold_s: f64,
+    /// The watchdog's stall limit (s).
+    pub watchdog_s: f64,
+    /// The arm thread disables the drivers when its newest command is older (s).
+    pub arm_command_timeout_s: f64,
     pub out: PathBuf,
     pub realtime: bool,
     pub estop_file: Option<PathBuf>,
-    /// E-stop on a line on standard input (also when stdin is a terminal).
+    /// Read standard input: `arm`, and any other line as the E-stop.
     pub estop_stdin: bool,
     pub gyro_lsb_per_dps: f64,
     pub encoder_counts_per_rev: f64,
+    /// A fault to inject (tests).
+    pub inject: Option<Fault>,
+}
+
+impl FlyOptions {
+    /// Every number finite and in range; the error names the option.
+    pub fn validate(&self) -> Result<()> {
+        let checks: [(&str, f64, f64, f64); 20] = [
+            ("--rate", self.rate_hz, 1.0, 1000.0),
+            ("--spin-us", self.spin_us, 0.0, 5000.0),
+            ("--timeout-ms", self.timeout_s * 1e3, 1.0, 10_000.0),
+            ("--startup-timeout", self.startup_timeout_s, 0.1, 3600.0),
+            ("--max-position-error", self.max_position_error, 1e-3, 100.0),
+            ("--max-attitude-error", self.max_attitude_error, 1e-3, 3.2),
+            ("--max-joint-error", self.max_joint_error, 1e-3, 10.0),
+            ("--takeoff-height", self.takeoff_height, 0.0, 20.0),
+            ("--takeoff-s", self.takeoff_s, 0.5, 60.0),
+            ("--landing-rate", self.landing_rate, 0.05, 2.0),
+            ("--descent-rate", self.descent_rate, 0.05, 2.0),
+            ("--max-descent-s", self.max_descent_s, 1.0, 600.0),
+            ("--low-battery-v", self.low_battery_v, 0.0, 100.0),
+            ("--critical-battery-v", self.critical_battery_v, 0.0, 100.0),
+            ("--battery-timeout", self.battery_timeout_s, 0.05, 60.0),
+            ("--attitude-disagree", self.attitude_disagree_rad, 1e-3, 3.2),
+            ("--stop-hold", self.stop_hold_s, 0.0, 60.0),
+            ("--watchdog-ms", self.watchdog_s * 1e3, 5.0, 10_000.0),
+            ("--arm-command-timeout-ms", self.arm_command_timeout_s * 1e3, 1.0, 10_000.0),
+            ("--min-battery-v", self.prearm.min_battery_v, 0.0, 100.0),
+        ];
+        for (name, v, lo, hi) in checks {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                bail!("{name} {v}: must be a number in [{lo}, {hi}]");
+            }
+        }
+        if let Some(d) = self.duration {
+            if !(d.is_finite() && d > 0.0) {
+                bail!("--duration {d}: must be a number > 0");
+            }
+        }
+        if self.critical_battery_v > self.low_battery_v {
+            bail!(
+                "--critical-battery-v {} is above --low-battery-v {}",
+                self.critical_battery_v,
+                self.low_battery_v
+            );
+        }
+        if self.watchdog_s * self.rate_hz < 3.0 {
+            bail!(
+                "--watchdog-ms {}: must cover at least 3 cycles at {} Hz",
+                self.watchdog_s * 1e3,
+                self.rate_hz
+            );
+        }
+        Ok(())
+    }
 }
 
 /// Maximum |measured − desired| over the cycles flown in normal state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Tracking {
+    altitude_m: f64,
+    roll_rad: f64,
+    pitch_rad: f64,
+    yaw_rad: f64,
+    joints_rad: [f64; MAX_ARM],
+    base_xy_drift_m: f64,
+}
+
+/// [`Tracking`] in `summary.json`.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
-pub struct Tracking {
+pub struct TrackingJson {
     pub altitude_m: f64,
     pub roll_rad: f64,
     pub pitch_rad: f64,
     pub yaw_rad: f64,
     pub joints_rad: Vec<f64>,
     pub base_xy_drift_m: f64,
+}
+
+impl Tracking {
+    fn json(&self, n: usize) -> TrackingJson {
+        TrackingJson {
+            altitude_m: self.altitude_m,
+            roll_rad: self.roll_rad,
+            pitch_rad: self.pitch_rad,
+            yaw_rad: self.yaw_rad,
+            joints_rad: self.joints_rad[..n].to_vec(),
+            base_xy_drift_m: self.base_xy_drift_m,
+        }
+    }
+}
+
+/// Times of the flight's phases (s after arming).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Phases {
+    pub mission_start_s: Option<f64>,
+    pub mission_end_s: Option<f64>,
+    pub landing_s: Option<f64>,
+    pub descent_s: Option<f64>,
+    pub touchdown_s: Option<f64>,
+    pub motor_stop_s: Option<f64>,
 }
 
 /// `summary.json` of a flight.
@@ -102,20 +239,29 @@ pub struct FlySummary {
     pub mission: String,
     pub controller: String,
     pub rate_hz: f64,
+    /// CLOCK_MONOTONIC (ns) of t = 0 (the arming cycle): the log's time origin.
+    pub t0_mono_ns: u64,
     pub cycles: u64,
-    pub log_rows: u64,
     pub flown_s: f64,
     pub deadline_misses: u64,
     pub skipped_deadlines: u64,
+    /// `complete` (landed and disarmed after the mission), `landed` (after a fail-safe),
+    /// `failsafe: TRIGGER` (ended in MotorStop), `stopped`.
     pub outcome: String,
     pub failsafe: Option<Cause>,
     pub final_state: FlightState,
-    pub max_abs_error: Tracking,
+    pub phases: Phases,
+    pub max_abs_error: TrackingJson,
     pub saturation: SaturationCounts,
     pub nonfinite_commands: u64,
     pub fc: FcStats,
     pub arm: ArmStats,
     pub mocap: MocapStats,
+    pub log: LogStats,
+    pub watchdog: WatchdogReport,
+    /// Stop frames the guard sent (its `Drop` adds more after this summary).
+    pub guard_stop_frames: u64,
+    pub allocations: AllocationCounts,
     pub wake_lateness: LatencySummaryJson,
     pub cycle_compute: LatencySummaryJson,
     pub realtime: Option<String>,
@@ -143,16 +289,74 @@ impl From<LatencySummary> for LatencySummaryJson {
     }
 }
 
-fn say(line: &str) {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{line}");
-    let _ = out.flush();
+/// The triggers of one cycle, without allocation.
+struct Triggers {
+    list: [(Trigger, Detail); 24],
+    len: usize,
 }
 
-/// Flies; returns the summary (also written to `out/summary.json`). The flight ended by a
-/// fail-safe or E-stop when `summary.failsafe` is set.
+impl Triggers {
+    fn new() -> Self {
+        Triggers {
+            list: [(Trigger::EStop, Detail::default()); 24],
+            len: 0,
+        }
+    }
+    fn push(&mut self, t: Trigger, d: Detail) {
+        if self.len < self.list.len() {
+            self.list[self.len] = (t, d);
+            self.len += 1;
+        }
+    }
+    fn iter(&self) -> impl Iterator<Item = &(Trigger, Detail)> {
+        self.list[..self.len].iter()
+    }
+    fn any_stop(&self) -> bool {
+        self.iter()
+            .any(|(t, _)| reaction(*t, FailAction::Descent) == Reaction::Stop)
+    }
+}
+
+/// Counts new samples over one-second windows (the pre-arm stream rates).
+#[derive(Clone, Copy, Debug, Default)]
+struct RateMeter {
+    since_ns: u64,
+    count: u64,
+    hz: f64,
+}
+
+impl RateMeter {
+    fn tick(&mut self, new: bool, now: u64) {
+        if self.since_ns == 0 {
+            self.since_ns = now;
+        }
+        self.count += u64::from(new);
+        let span = now.saturating_sub(self.since_ns);
+        if span >= 1_000_000_000 {
+            self.hz = self.count as f64 / (span as f64 * 1e-9);
+            self.since_ns = now;
+            self.count = 0;
+        }
+    }
+}
+
+/// Vertical and horizontal speed in I, from the body-frame velocity and ZYX Euler angles.
+fn inertial_speeds(m: &Measured) -> (f64, f64) {
+    let [r, p, _] = m.euler;
+    let v = [m.velocity[0], m.velocity[1], m.velocity[2]];
+    let vz = -p.sin() * v[0] + r.sin() * p.cos() * v[1] + r.cos() * p.cos() * v[2];
+    let total = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (vz, (total * total - vz * vz).max(0.0).sqrt())
+}
+
+fn body_rate(m: &Measured) -> f64 {
+    (m.velocity[3].powi(2) + m.velocity[4].powi(2) + m.velocity[5].powi(2)).sqrt()
+}
+
+/// Flies; returns the summary (also written to `out/summary.json`). Whatever ends it, the
+/// motor guard has sent the stop frames before this returns (module [`crate::guard`]).
 pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
+    opts.validate()?;
     let FlightRobot {
         name: robot_name,
         model,
@@ -170,27 +374,41 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             "thesis-11.2-I".into()
         }
     });
-    let rotor_torques = controller.actuation() == Actuation::RotorTorques;
     let mut actuator = Actuator::new(&model, EscRange::default())?;
     let mut estimate = Estimate::new(EstimateConfig::default(), n).map_err(|e| anyhow!("{e}"))?;
     let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
         .map_err(|e| anyhow!("encoder: {e}"))?;
-    signals::install().context("installing the SIGINT/SIGTERM handler")?;
+    signals::install().context("installing the signal handlers")?;
+    guard::install_panic_hook();
     if opts.estop_stdin {
         signals::watch_stdin();
     }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
 
-    // Links.
+    // Links. The guard exists from the moment the flight-controller port is open.
     let fc_port = open_serial(&opts.ports.fc, opts.baud, Duration::ZERO)?;
+    let stop_frame = SetMotor {
+        pwm: actuator.stop(),
+    }
+    .to_frame(MspVersion::V1, Direction::Request)
+    .encode()
+    .map_err(|e| anyhow!("encoding the stop frame: {e}"))?;
+    let guard = MotorGuard::new(
+        Box::new(
+            fc_port
+                .try_clone()
+                .context("a second handle of the flight-controller port for the motor guard")?,
+        ),
+        stop_frame,
+    );
     let arm_port = open_serial(&opts.ports.arm, opts.baud, Duration::ZERO)?;
     let socket = UdpSocket::bind(("127.0.0.1", opts.ports.mocap_port))
         .or_else(|_| UdpSocket::bind(("0.0.0.0", opts.ports.mocap_port)))
         .with_context(|| format!("binding the mocap UDP port {}", opts.ports.mocap_port))?;
     let mut fc = FcLink::new(fc_port, opts.gyro_lsb_per_dps);
     let stop = Arc::new(AtomicBool::new(false));
-    let arm_lost = Arc::new(AtomicBool::new(false));
+    let arm_flags = ArmFlags::default();
     let (mocap_w, mut mocap_r) = latest::<MocapSample>();
     let (arm_w, mut arm_r) = latest::<ArmSample>();
     let (mut cmd_w, cmd_r) = latest::<ArmCommand>();
@@ -199,99 +417,235 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         n_arm: n,
         encoder,
         rate_hz: 200.0,
+        max_command_age_ns: (opts.arm_command_timeout_s * 1e9) as u64,
     }
     .spawn(
         arm_port,
         cmd_r,
         arm_w,
         stop.clone(),
-        arm_lost.clone(),
+        arm_flags.clone(),
         Arc::new(Mutex::new(StreamStats::default())),
+    )?;
+    let heartbeat = Heartbeat::default();
+    let watchdog = Watchdog::new(Duration::from_secs_f64(opts.watchdog_s)).spawn(
+        heartbeat.clone(),
+        guard.handle(),
+        stop.clone(),
     )?;
     let realtime = opts.realtime.then(|| {
         let r = apply_realtime(&RealtimeRequest::flight(80)).to_string();
         say(&format!("realtime: {r}"));
         r
     });
-
     let mut timer = RateTimer::new(opts.rate_hz)
         .and_then(|t| t.with_spin_margin_us(opts.spin_us))
         .map_err(|e| anyhow!("{e}"))?;
     let timeout_ns = (opts.timeout_s * 1e9) as u64;
     let dt = 1.0 / opts.rate_hz;
 
-    // Start-up: wait for every stream before arming.
+    // Disarmed: stop pulses every cycle, the streams measured, the pre-arm checks judged on
+    // the operator's arm command (or as soon as they pass, with --arm).
     let started = now_ns();
-    let mut cycle = 0u64;
-    let (first_mocap, first_arm) = loop {
-        timer.wait();
-        fc.poll()
-            .context("flight-controller link during start-up")?;
-        fc.request()
-            .context("flight-controller link during start-up")?;
-        cycle += 1;
-        let t = fc.telemetry;
-        if let (Some(a), Some(g), Some(mo), Some(ar)) =
-            (t.attitude, t.gyro, mocap_r.read(), arm_r.read())
-        {
+    let mut rates = [RateMeter::default(); 3];
+    let (mut seq_mocap, mut seq_arm, mut seq_imu) = (0u64, 0u64, 0u64);
+    let mut last_mocap_sample: Option<MocapSample> = None;
+    let mut reported: Vec<&'static str> = Vec::new();
+    let mut pwm_stop = actuator.stop();
+    let (mission, measured0) = loop {
+        let tick = timer.wait();
+        let now = tick.start_ns;
+        fc.poll().context("flight-controller link before arming")?;
+        fc.command(&pwm_stop)
+            .context("flight-controller link before arming")?;
+        let tel = fc.telemetry;
+        let imu_new = tel.attitude.is_some_and(|a| a.1 != seq_imu);
+        if let (Some(a), Some(g)) = (tel.attitude, tel.gyro) {
+            seq_imu = a.1;
             estimate.imu(a.0, g.0);
-            break (mo, ar);
         }
-        if signals::stop_requested() {
-            stop.store(true, Ordering::SeqCst);
+        let mut mocap_new = false;
+        if let Some(s) = mocap_r.read() {
+            if s.sequence != seq_mocap {
+                seq_mocap = s.sequence;
+                mocap_new = true;
+                estimate.mocap(&s.value);
+                last_mocap_sample = Some(s.value);
+            }
+        }
+        let mut arm_new = false;
+        if let Some(s) = arm_r.read() {
+            if s.sequence != seq_arm {
+                seq_arm = s.sequence;
+                arm_new = true;
+                estimate.arm(&s.value);
+            }
+        }
+        for (r, new) in rates.iter_mut().zip([imu_new, mocap_new, arm_new]) {
+            r.tick(new, now);
+        }
+        if signals::stop_requested() || signals::stdin_requested() {
             bail!(
                 "stopped by {} before arming",
-                signals::signal_name().unwrap_or("signal")
+                signals::signal_name().unwrap_or("the operator")
             );
         }
-        if now_ns() - started > (opts.startup_timeout_s * 1e9) as u64 {
-            stop.store(true, Ordering::SeqCst);
+        if now - started > (opts.startup_timeout_s * 1e9) as u64 {
             bail!(
-                "no data within {} s of start-up: attitude {}, gyro {}, mocap {}, encoders {}",
+                "not armed within {} s of start-up (pre-arm: {})",
                 opts.startup_timeout_s,
-                t.attitude.is_some(),
-                t.gyro.is_some(),
-                mocap_r.read().is_some(),
-                arm_r.read().is_some()
+                if reported.is_empty() {
+                    "no arm command".to_string()
+                } else {
+                    reported.join(", ")
+                }
             );
+        }
+        let wants = match opts.arm {
+            ArmMode::Auto => true,
+            ArmMode::Operator => signals::arm_requested(),
+        };
+        let (Some(mo), true) = (last_mocap_sample, tel.attitude.is_some() && seq_arm > 0) else {
+            continue;
+        };
+        // The stream rates need one full window.
+        if !wants || now - started < 1_100_000_000 {
+            continue;
+        }
+        let speeds = actuator.rotor_speeds();
+        let measured = estimate.measured(&speeds[..m]);
+        let mission = Mission::load(&mission_name, &model, {
+            let mut p = measured.position;
+            p[2] += opts.takeoff_height;
+            p
+        })
+        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
+        .with_ee_kinematics(ee.clone())
+        .with_level_ee_reference(!controller.tracks_roll_pitch());
+        let first = mission.desired(0.0);
+        let configuration_ok = first.as_ref().is_ok_and(|d| {
+            controller.reset(&measured);
+            controller
+                .step(0.0, dt, &measured, d)
+                .is_ok_and(|c| c.is_finite())
+        });
+        let d0 = first.unwrap_or_default();
+        let inputs = PrearmInputs {
+            imu: Rate {
+                measured: rates[0].hz,
+                nominal: opts.rate_hz,
+            },
+            mocap: Rate {
+                measured: rates[1].hz,
+                nominal: EstimateConfig::default().mocap_rate_hz,
+            },
+            arm: Rate {
+                measured: rates[2].hz,
+                nominal: 200.0,
+            },
+            fc_attitude: tel.attitude.map(|a| a.0).unwrap_or([f64::NAN; 3]),
+            mocap_attitude: mo.euler,
+            battery_v: tel.vbat.map(|v| v.0),
+            speed: (measured.velocity[..3].iter().map(|v| v * v).sum::<f64>()).sqrt(),
+            body_rate: body_rate(&measured),
+            start_yaw: d0.base_euler.value[2],
+            joints: measured.joints[..MAX_ARM].try_into().unwrap_or([0.0; MAX_ARM]),
+            start_joints: d0.joints,
+            n_arm: n,
+            configuration_ok,
+        };
+        let failures = prearm::check(&inputs, &opts.prearm);
+        if failures.is_empty() {
+            break (mission, measured);
+        }
+        let names: Vec<&'static str> = failures.iter().map(|f| f.check).collect();
+        if names != reported {
+            for f in &failures {
+                say(&format!("PREARM check={} detail={}", f.check, f.detail));
+            }
+            reported = names;
+        }
+        if opts.arm == ArmMode::Operator {
+            say("ARM_REFUSED: fix the checks above, then type arm again");
+            signals::clear_arm_request();
         }
     };
-    estimate.mocap(&first_mocap.value);
-    estimate.arm(&first_arm.value);
-    let speeds0 = actuator.rotor_speeds();
-    let measured0 = estimate.measured(&speeds0[..m]);
-    let mission = Mission::load(&mission_name, &model, measured0.position)
-        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
-        .with_ee_kinematics(ee)
-        .with_level_ee_reference(!controller.tracks_roll_pitch());
-    let duration = opts
+    let d_start = mission
+        .desired(0.0)
+        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+    let takeoff = (opts.takeoff_height > 0.0)
+        .then(|| {
+            Maneuver::new(
+                0.0,
+                measured0.position,
+                d_start.base_euler.value[2],
+                Vertical::Climb {
+                    height: opts.takeoff_height,
+                    duration: opts.takeoff_s,
+                },
+                &measured0.joints[..n],
+                &d_start.joints[..n],
+                opts.takeoff_s,
+                ee.clone(),
+            )
+        })
+        .transpose()
+        .map_err(|e| anyhow!("take-off: {e}"))?;
+    // The mission starts one second after the climb.
+    let t_mission = takeoff.as_ref().map_or(0.0, |k| k.end() + 1.0);
+    let mission_duration = opts
         .duration
         .unwrap_or(f64::INFINITY)
         .min(mission.duration());
+    let ground_z = measured0.position[2];
+    let inject_log = Arc::new(AtomicBool::new(false));
     controller.reset(&measured0);
-    let mut log = FlightLog::create(&opts.out.join("log.csv"), n, m)?;
-    say(&format!(
-        "ARMED robot={} mission={mission_name} controller={} rate={} Hz mono_ns={}",
-        robot_name,
-        controller.name(),
-        opts.rate_hz,
-        now_ns()
-    ));
-
-    let mut failsafe = FailSafe::new(opts.fail_action, opts.descent_s);
-    let mut tracking = Tracking {
-        joints_rad: vec![0.0; n],
-        ..Default::default()
+    let (mut log, log_thread) = {
+        let header = log::Header {
+            robot: robot_name.clone(),
+            mission: mission_name.clone(),
+            controller: controller.name().to_string(),
+            rate_hz: opts.rate_hz,
+        };
+        let path = opts.out.join("log.csv");
+        match opts.inject.map(|f| f.kind) {
+            Some(FaultKind::LogError) => {
+                let file = std::fs::File::create(&path)
+                    .with_context(|| format!("creating {}", path.display()))?;
+                log::spawn_to(
+                    Box::new(FailingDisk {
+                        inner: file,
+                        fail: inject_log.clone(),
+                    }),
+                    n,
+                    m,
+                    header,
+                )
+            }
+            _ => log::spawn(&path, n, m, header),
+        }
+        .with_context(|| format!("creating {}", path.display()))?
     };
+
+    let mut failsafe = FailSafe::new(opts.fail_action);
+    let mut tracking = Tracking::default();
     let mut compute = LatencyHistogram::new();
     let mut nonfinite = 0u64;
-    let (mut last_mocap, mut last_arm) = (first_mocap.sequence, first_arm.sequence);
     let mut fc_lost = false;
-    let mut complete = false;
+    let mut phases = Phases::default();
+    let mut maneuver: Option<Maneuver> = None;
+    let mut touchdown = Touchdown::new(opts.touchdown);
+    let mut disagree_s = 0.0;
+    let mut low_battery_warned = false;
+    let mut injected = false;
     let mut timer_cycles = 0u64;
+    let mut cycle = 0u64;
     let mut t;
     timer.reset();
     let t0 = now_ns();
+    failsafe.apply(Input::Arm, Detail::text("arm"), 0.0, t0, 0);
+    log.event(Event::Armed { mono_ns: t0 });
+    alloc_count::watch_this_thread(Some(Watched::Main));
     // The pulses last sent, the battery voltage then, and the time the rotor-speed estimate has
     // been advanced to under them: it follows the time they were actually applied (late cycles
     // included), at most 100 ms per step.
@@ -306,29 +660,37 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         let tick = timer.wait();
         timer_cycles += 1;
         let now = tick.start_ns;
+        heartbeat.beat(now);
         t = (now - t0) as f64 * 1e-9;
-        // Advance the estimate to the start of this cycle under the pulses last sent (the rest,
-        // to this cycle's send, follows before it).
+        if let Some(f) = opts.inject.filter(|f| !injected && t >= f.at_s) {
+            injected = true;
+            match f.kind {
+                FaultKind::Panic => panic!("injected fault: panic in the main loop at t = {t:.3} s"),
+                FaultKind::Stall(s) => std::thread::sleep(Duration::from_secs_f64(s)),
+                FaultKind::LogError => inject_log.store(true, Ordering::Relaxed),
+            }
+        }
         advance_to(&mut actuator, &mut last_sent, now);
-        let mut triggers: Vec<(Trigger, String)> = Vec::new();
+        let mut triggers = Triggers::new();
 
         if !fc_lost {
-            if let Err(e) = fc.poll() {
+            if let Err(_e) = fc.poll() {
                 fc_lost = true;
-                triggers.push((Trigger::FcLinkLost, format!("read: {e}")));
+                triggers.push(Trigger::FcLinkLost, Detail::text("read error"));
             }
         }
         let mut ages = [f64::NAN; 3];
         if let Some(s) = mocap_r.read() {
-            if s.sequence != last_mocap {
-                last_mocap = s.sequence;
+            if s.sequence != seq_mocap {
+                seq_mocap = s.sequence;
                 estimate.mocap(&s.value);
+                last_mocap_sample = Some(s.value);
             }
             ages[1] = s.age_ns(now) as f64 * 1e-6;
         }
         if let Some(s) = arm_r.read() {
-            if s.sequence != last_arm {
-                last_arm = s.sequence;
+            if s.sequence != seq_arm {
+                seq_arm = s.sequence;
                 estimate.arm(&s.value);
             }
             ages[2] = s.age_ns(now) as f64 * 1e-6;
@@ -338,37 +700,116 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             estimate.imu(a.0, g.0);
             ages[0] = now.saturating_sub(a.1.min(g.1)) as f64 * 1e-6;
         }
-        for (k, trigger) in [Trigger::StaleImu, Trigger::StaleMocap, Trigger::StaleArm]
-            .into_iter()
-            .enumerate()
+        let limit_ms = timeout_ns as f64 * 1e-6;
+        let mocap_fresh = ages[1] <= limit_ms;
+        for (k, (trigger, what)) in [
+            (Trigger::StaleImu, "imu age ms"),
+            (Trigger::StaleMocap, "mocap age ms"),
+            (Trigger::StaleArm, "encoder age ms"),
+        ]
+        .into_iter()
+        .enumerate()
         {
-            if ages[k] * 1e6 > timeout_ns as f64 {
-                triggers.push((trigger, format!("newest sample {:.1} ms old", ages[k])));
+            if !(ages[k] <= limit_ms) {
+                triggers.push(trigger, Detail::new(what, ages[k], limit_ms));
             }
         }
-        if arm_lost.load(Ordering::SeqCst) {
-            triggers.push((Trigger::ArmLinkLost, "arm link read/write error".into()));
+        if arm_flags.lost.load(Ordering::SeqCst) {
+            triggers.push(Trigger::ArmLinkLost, Detail::text("arm link read/write error"));
+        }
+        if arm_flags.fault.load(Ordering::SeqCst) {
+            triggers.push(Trigger::ArmFault, Detail::text("the arm MCU reported a fault"));
         }
         if signals::stop_requested() {
             let s = signals::signal_name().unwrap_or("signal");
-            triggers.push((Trigger::EStop, s.into()));
+            triggers.push(Trigger::EStop, Detail::text(s));
         }
         if let Some(f) = &opts.estop_file {
             if cycle.is_multiple_of(17) && f.exists() {
-                triggers.push((Trigger::EStop, format!("file {}", f.display())));
+                triggers.push(Trigger::EStop, Detail::text("E-stop file"));
             }
         }
         if signals::stdin_requested() {
-            triggers.push((Trigger::EStop, "line on standard input".into()));
+            triggers.push(Trigger::EStop, Detail::text("line on standard input"));
+        }
+        if guard.tripped().is_some() {
+            triggers.push(Trigger::GuardTripped, Detail::text("panic or watchdog"));
+        }
+        if log.failed() {
+            triggers.push(Trigger::LogWriteFailed, Detail::text("log write error"));
+        }
+        let vbat = match tel.vbat {
+            Some((v, at)) => {
+                let age = now.saturating_sub(at) as f64 * 1e-9;
+                if age > opts.battery_timeout_s {
+                    triggers.push(
+                        Trigger::StaleBattery,
+                        Detail::new("battery age s", age, opts.battery_timeout_s),
+                    );
+                }
+                if v < opts.critical_battery_v {
+                    triggers.push(
+                        Trigger::BatteryCritical,
+                        Detail::new("battery V below", v, opts.critical_battery_v),
+                    );
+                } else if v < opts.low_battery_v && !low_battery_warned {
+                    low_battery_warned = true;
+                    log.event(Event::Warning {
+                        detail: Detail::new("battery low V", v, opts.low_battery_v),
+                        t,
+                        mono_ns: now,
+                    });
+                }
+                v
+            }
+            None => NOMINAL_VBAT,
+        };
+        if let (Some(a), Some(mo), true) = (tel.attitude, last_mocap_sample, mocap_fresh) {
+            let d = (0..2)
+                .map(|k| wrap(a.0[k] - mo.euler[k]).abs())
+                .fold(0.0, f64::max);
+            disagree_s = if d > opts.attitude_disagree_rad {
+                disagree_s + dt
+            } else {
+                0.0
+            };
+            if disagree_s >= 0.5 {
+                triggers.push(
+                    Trigger::AttitudeDisagree,
+                    Detail::new("|mocap − fc| roll/pitch rad", d, opts.attitude_disagree_rad),
+                );
+            }
         }
 
-        let vbat = tel.vbat.map(|v| v.0).unwrap_or(NOMINAL_VBAT);
         let speeds = actuator.rotor_speeds();
-        let measured = estimate.measured(&speeds[..m]);
-        let desired = mission.desired_with_feedback(t.min(mission.duration()), &measured);
+        let mut measured = estimate.measured(&speeds[..m]);
+        let state = failsafe.state;
+        let descending = matches!(
+            state,
+            FlightState::Landing { .. } | FlightState::ControlledDescent { .. }
+        );
+        let desired = match (&maneuver, state) {
+            (Some(k), _) if descending => k.desired(t),
+            (_, FlightState::Flying) => match &takeoff {
+                Some(k) if t < t_mission => k.desired(t),
+                _ => mission.desired_with_feedback((t - t_mission).min(mission.duration()), &measured),
+            },
+            _ => mission.desired(0.0),
+        };
+        // The fail-safe descent without fresh mocap: position and velocity from the
+        // reference, so that the controller holds attitude on the flight controller's and its
+        // model-based feed-forward is the thrust schedule of the descent (docs/flight.md).
+        let blind = matches!(state, FlightState::ControlledDescent { .. }) && !mocap_fresh;
+        if let (true, Ok(d)) = (blind, &desired) {
+            measured.position = d.base_position.value;
+            let rot_t = body_from_inertial(&measured.euler);
+            for i in 0..3 {
+                measured.velocity[i] = (0..3).map(|k| rot_t[i][k] * d.base_position.rate[k]).sum();
+            }
+        }
         let mut command = Command::zero(controller.actuation());
-        let mut pwm = actuator.stop();
-        if failsafe.state == FlightState::Normal && triggers.is_empty() {
+        let mut pwm = pwm_stop;
+        if state.is_armed() && !triggers.any_stop() && guard.tripped().is_none() {
             match step(
                 controller.as_mut(),
                 &mut actuator,
@@ -380,83 +821,161 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 vbat,
             ) {
                 Ok((c, p)) => {
-                    let errs = errors(
-                        &measured,
-                        desired.as_ref().unwrap_or(&Default::default()),
-                        n,
-                    );
-                    if let Some(why) = beyond(&errs, opts) {
-                        triggers.push((Trigger::TrackingDeviation, why));
-                    } else {
-                        update(&mut tracking, &errs);
-                        command = c;
-                        pwm = p;
+                    if state == FlightState::Flying && t >= t_mission {
+                        let errs = errors(
+                            &measured,
+                            desired.as_ref().unwrap_or(&Default::default()),
+                            n,
+                        );
+                        match beyond(&errs, opts, n) {
+                            Some(why) => triggers.push(Trigger::TrackingDeviation, why),
+                            None => update(&mut tracking, &errs, n),
+                        }
+                    }
+                    command = c;
+                    pwm = p;
+                }
+                Err(_) => {
+                    nonfinite += 1;
+                    triggers.push(Trigger::NonFinite, Detail::text("measurement, reference or command"));
+                }
+            }
+        }
+        for &(trigger, detail) in triggers.iter() {
+            if failsafe.apply(Input::Trigger(trigger), detail, t, now, cycle) {
+                log.event(Event::Failsafe {
+                    trigger,
+                    detail,
+                    state: failsafe.state,
+                    t,
+                    mono_ns: now,
+                    cycle,
+                });
+            }
+        }
+        if failsafe.state == FlightState::Flying && t - t_mission >= mission_duration {
+            failsafe.apply(Input::MissionEnd, Detail::text("mission end"), t, now, cycle);
+            phases.mission_end_s = Some(t);
+            log.event(Event::Complete { t, mono_ns: now });
+        }
+        if phases.mission_start_s.is_none() && t >= t_mission {
+            phases.mission_start_s = Some(t);
+        }
+        // A state change into a descent starts its manoeuvre from here.
+        let new_state = failsafe.state;
+        if std::mem::discriminant(&new_state) != std::mem::discriminant(&state) {
+            let rate = match new_state {
+                FlightState::Landing { .. } => {
+                    phases.landing_s = Some(t);
+                    Some(opts.landing_rate)
+                }
+                FlightState::ControlledDescent { .. } => {
+                    phases.descent_s = Some(t);
+                    Some(opts.descent_rate)
+                }
+                FlightState::MotorStop { .. } => {
+                    phases.motor_stop_s = Some(t);
+                    None
+                }
+                _ => None,
+            };
+            if let Some(rate) = rate {
+                let from = match &desired {
+                    Ok(d) if !mocap_fresh => d.base_position.value,
+                    _ => measured.position,
+                };
+                maneuver = Maneuver::new(
+                    t,
+                    from,
+                    measured.euler[2],
+                    Vertical::Descend { rate },
+                    &measured.joints[..n],
+                    &d_start.joints[..n],
+                    2.0,
+                    ee.clone(),
+                )
+                .ok();
+                touchdown = Touchdown::new(opts.touchdown);
+                if maneuver.is_none() {
+                    failsafe.apply(Input::Trigger(Trigger::NonFinite), Detail::text("descent reference"), t, now, cycle);
+                }
+            }
+        }
+        // Touchdown, or a descent that never reaches the ground.
+        match failsafe.state {
+            FlightState::Landing { since_ns } | FlightState::ControlledDescent { since_ns } => {
+                let (vz, vh) = inertial_speeds(&measured);
+                let thrust = thrust_fraction(&model, &actuator.rotor_speeds());
+                let x = TouchdownInput {
+                    vertical_speed: if mocap_fresh { vz } else { 0.0 },
+                    horizontal_speed: if mocap_fresh { vh } else { 0.0 },
+                    body_rate: body_rate(&measured),
+                    thrust_fraction: thrust,
+                };
+                let below = measured.position[2] - ground_z;
+                let blind_done = blind && (t - (since_ns.saturating_sub(t0) as f64 * 1e-9)) > blind_descent_s(opts, below);
+                if touchdown.update(&x, dt) || blind_done {
+                    failsafe.apply(Input::Touchdown, Detail::text("touchdown"), t, now, cycle);
+                    phases.touchdown_s = Some(t);
+                    log.event(Event::Touchdown { t, mono_ns: now });
+                } else if now.saturating_sub(since_ns) as f64 * 1e-9 > opts.max_descent_s {
+                    let detail = Detail::new("descent s", opts.max_descent_s, opts.max_descent_s);
+                    if failsafe.apply(Input::Trigger(Trigger::DescentTimeout), detail, t, now, cycle) {
+                        phases.motor_stop_s = Some(t);
+                        log.event(Event::Failsafe {
+                            trigger: Trigger::DescentTimeout,
+                            detail,
+                            state: failsafe.state,
+                            t,
+                            mono_ns: now,
+                            cycle,
+                        });
                     }
                 }
-                Err(e) => {
-                    nonfinite += 1;
-                    triggers.push((Trigger::NonFinite, format!("{e:#}")));
-                }
             }
+            _ => {}
         }
-        for (trigger, detail) in triggers {
-            let name = serde_json::to_string(&trigger).unwrap_or_default();
-            if failsafe.trigger(trigger, detail.clone(), t, now, cycle) {
-                say(&format!(
-                    "FAILSAFE trigger={} state={:?} t={t:.4} mono_ns={now} cycle={cycle} detail={detail}",
-                    name.trim_matches('"'),
-                    failsafe.state
-                ));
-            }
-        }
-        if failsafe.state == FlightState::Normal && t >= duration {
-            complete = true;
-            failsafe.state = FlightState::MotorStop { since_ns: now };
-            say(&format!("COMPLETE t={t:.4} mono_ns={now}"));
-        }
-        failsafe.tick(now);
-        let enabled = failsafe.state == FlightState::Normal;
-        if let FlightState::ControlledDescent { .. } = failsafe.state {
-            pwm = match actuator.fixed_thrust(opts.descent_fraction, vbat) {
-                Ok(p) => p,
-                Err(_) => actuator.stop(),
-            };
-        }
-        if let FlightState::MotorStop { .. } = failsafe.state {
+        let armed = failsafe.state.is_armed() && guard.tripped().is_none();
+        if !armed {
             pwm = actuator.stop();
         }
         if !fc_lost {
-            if let Err(e) = fc.command(&pwm) {
+            if let Err(_e) = fc.command(&pwm) {
                 fc_lost = true;
-                let detail = format!("write: {e}");
-                if failsafe.trigger(Trigger::FcLinkLost, detail.clone(), t, now, cycle) {
-                    say(&format!(
-                        "FAILSAFE trigger=fc_link_lost state={:?} t={t:.4} mono_ns={now} cycle={cycle} detail={detail}",
-                        failsafe.state
-                    ));
+                let detail = Detail::text("write error");
+                if failsafe.apply(Input::Trigger(Trigger::FcLinkLost), detail, t, now, cycle) {
+                    log.event(Event::Failsafe {
+                        trigger: Trigger::FcLinkLost,
+                        detail,
+                        state: failsafe.state,
+                        t,
+                        mono_ns: now,
+                        cycle,
+                    });
                 }
                 pwm = actuator.stop();
             }
         }
+        pwm_stop = actuator.stop();
         // Until now the previous pulses were applied; from now on these.
         let sent_ns = now_ns();
         advance_to(&mut actuator, &mut last_sent, sent_ns);
         last_sent = Some((pwm, vbat, sent_ns));
         cmd_w.publish(ArmCommand {
-            enabled,
-            torques: if enabled {
+            enabled: armed,
+            torques: if armed {
                 command.joint_torques
             } else {
                 [0.0; MAX_ARM]
             },
         });
-        let d = desired.clone().unwrap_or_default();
+        let d = desired.unwrap_or_default();
         let compute_ns = now_ns().saturating_sub(now);
         compute.record(compute_ns);
-        let torques = command.joint_torques;
-        log.write(&Row {
+        let mut row = Row {
             cycle,
             t,
+            mono_ns: now,
             state: failsafe.state.code(),
             lateness_us: tick.lateness_ns as f64 * 1e-3,
             compute_us: compute_ns as f64 * 1e-3,
@@ -476,27 +995,37 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 d.base_euler.value[1],
                 d.base_euler.value[2],
             ],
-            joints: &measured.joints[..n],
-            joints_d: &d.joints[..n],
-            joint_torques: &torques[..n],
-            pwm: &pwm[..m],
+            joints_d: d.joints,
+            joint_torques: command.joint_torques,
+            pwm,
             vbat,
             ages_ms: ages,
-        })
-        .context("writing the flight log")?;
+            ..Row::default()
+        };
+        row.joints.copy_from_slice(&measured.joints[..MAX_ARM]);
+        log.row(row);
         cycle += 1;
-        let stopped_for = match failsafe.state {
-            FlightState::MotorStop { since_ns } => Some(now.saturating_sub(since_ns)),
+        let held_for = match failsafe.state {
+            FlightState::MotorStop { since_ns } | FlightState::Landed { since_ns } => {
+                Some(now.saturating_sub(since_ns))
+            }
             _ => None,
         };
-        if fc_lost || stopped_for.is_some_and(|s| s as f64 * 1e-9 >= opts.stop_hold_s) {
+        if fc_lost || held_for.is_some_and(|s| s as f64 * 1e-9 >= opts.stop_hold_s) {
             break;
         }
     }
+    heartbeat.disarm();
+    alloc_count::watch_this_thread(None);
+    let allocations = AllocationCounts::now();
 
+    // Motors are stopped (or the link is gone): the guard sends its frames once more on drop.
+    guard.stop_motors();
     stop.store(true, Ordering::SeqCst);
     let arm = arm_thread.join().unwrap_or_default();
     let mocap = mocap_thread.join().unwrap_or_default();
+    let watchdog = watchdog.join().unwrap_or_default();
+    let log = log.finish(log_thread);
     timer
         .lateness()
         .write_csv(opts.out.join("wake_lateness.csv"))
@@ -504,40 +1033,77 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     compute
         .write_csv(opts.out.join("cycle_latency.csv"))
         .context("writing cycle_latency.csv")?;
+    let outcome = match (&failsafe.state, &failsafe.cause, phases.mission_end_s) {
+        (FlightState::Landed { .. }, None, Some(_)) => "complete".to_string(),
+        (FlightState::Landed { .. }, Some(_), _) => "landed".to_string(),
+        (_, Some(c), _) => format!("failsafe: {}", c.trigger.name()),
+        _ => "stopped".to_string(),
+    };
     let summary = FlySummary {
-        robot: robot_name.clone(),
+        robot: robot_name,
         mission: mission_name,
         controller: controller.name().to_string(),
         rate_hz: opts.rate_hz,
+        t0_mono_ns: t0,
         cycles: timer_cycles,
-        log_rows: log.rows,
         flown_s: t,
         deadline_misses: timer.misses(),
         skipped_deadlines: timer.skipped(),
-        outcome: match (&failsafe.cause, complete) {
-            (Some(c), _) => format!("failsafe: {:?}", c.trigger),
-            (None, true) => "complete".into(),
-            (None, false) => "stopped".into(),
-        },
-        failsafe: failsafe.cause.clone(),
+        outcome,
+        failsafe: failsafe.cause,
         final_state: failsafe.state,
-        max_abs_error: tracking,
+        phases,
+        max_abs_error: tracking.json(n),
         saturation: actuator.saturation,
         nonfinite_commands: nonfinite,
         fc: fc.stats(),
         arm,
         mocap,
+        log,
+        watchdog,
+        guard_stop_frames: guard.frames_sent(),
+        allocations,
         wake_lateness: timer.lateness().summary().into(),
         cycle_compute: compute.summary().into(),
         realtime,
     };
-    let _ = rotor_torques;
     std::fs::write(
         opts.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)? + "\n",
     )
     .context("writing summary.json")?;
     Ok(summary)
+}
+
+/// How long a descent without mocap lasts: the fall from `height` at the descent rate, plus
+/// the rate's ramp and two seconds on the ground (s).
+fn blind_descent_s(opts: &FlyOptions, height: f64) -> f64 {
+    height.max(0.0) / opts.descent_rate + maneuver::RAMP_S + 2.0
+}
+
+/// The collective thrust as a fraction of hover, from the rotor-speed estimate.
+fn thrust_fraction(model: &Model, speeds: &[f64]) -> f64 {
+    let hover = model.hover_thrust_per_rotor() * model.n_rotors() as f64;
+    let thrust: f64 = model
+        .rotors
+        .iter()
+        .zip(speeds)
+        .map(|(r, w)| r.k_thrust * w * w)
+        .sum();
+    thrust / hover
+}
+
+/// R_I,B0ᵀ as rows, for ZYX Euler angles.
+fn body_from_inertial(e: &[f64; 3]) -> [[f64; 3]; 3] {
+    let (sr, cr) = e[0].sin_cos();
+    let (sp, cp) = e[1].sin_cos();
+    let (sy, cy) = e[2].sin_cos();
+    // R = Rz(y)·Ry(p)·Rx(r); rows of Rᵀ are its columns.
+    [
+        [cy * cp, sy * cp, -sp],
+        [cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr],
+        [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr],
+    ]
 }
 
 /// The battery voltage assumed until MSP_ANALOG answers (6S nominal, V).
@@ -553,64 +1119,59 @@ fn step(
     desired: &Result<aerovdc_core::control::Desired, aerovdc_core::SimError>,
     speeds: &[f64; aerovdc_core::control::MAX_ROTORS],
     vbat: f64,
-) -> Result<(Command, [u16; 8])> {
+) -> Result<(Command, [u16; 8]), &'static str> {
     if !is_finite(measured) {
-        bail!("non-finite measurement");
+        return Err("non-finite measurement");
     }
-    let desired = desired.as_ref().map_err(|e| anyhow!("desired: {e}"))?;
+    let desired = desired.as_ref().map_err(|_| "reference")?;
     let c = controller
         .step(t, dt, measured, desired)
-        .map_err(|e| anyhow!("controller: {e}"))?;
+        .map_err(|_| "controller")?;
     if !c.is_finite() {
-        bail!("non-finite controller command");
+        return Err("non-finite controller command");
     }
-    let p = actuator.pwm(&c, speeds, vbat)?;
+    let p = actuator.pwm(&c, speeds, vbat).map_err(|_| "actuation")?;
     Ok((c, p))
 }
 
 fn errors(m: &Measured, d: &aerovdc_core::control::Desired, n: usize) -> Tracking {
+    let mut joints_rad = [0.0; MAX_ARM];
+    for j in 0..n {
+        joints_rad[j] = (m.joints[j] - d.joints[j]).abs();
+    }
     Tracking {
         altitude_m: (m.position[2] - d.base_position.value[2]).abs(),
         roll_rad: wrap(m.euler[0] - d.base_euler.value[0]).abs(),
         pitch_rad: wrap(m.euler[1] - d.base_euler.value[1]).abs(),
         yaw_rad: wrap(m.euler[2] - d.base_euler.value[2]).abs(),
-        joints_rad: (0..n).map(|j| (m.joints[j] - d.joints[j]).abs()).collect(),
+        joints_rad,
         base_xy_drift_m: (m.position[0] - d.base_position.value[0])
             .hypot(m.position[1] - d.base_position.value[1]),
     }
 }
 
-fn beyond(e: &Tracking, o: &FlyOptions) -> Option<String> {
+fn beyond(e: &Tracking, o: &FlyOptions, n: usize) -> Option<Detail> {
     let pos = e.altitude_m.max(e.base_xy_drift_m);
     let att = e.roll_rad.max(e.pitch_rad).max(e.yaw_rad);
-    let joint = e.joints_rad.iter().copied().fold(0.0, f64::max);
-    if pos.is_nan() || pos > o.max_position_error {
-        Some(format!(
-            "position error {pos:.3} m > {} m",
-            o.max_position_error
-        ))
-    } else if att.is_nan() || att > o.max_attitude_error {
-        Some(format!(
-            "attitude error {att:.3} rad > {} rad",
-            o.max_attitude_error
-        ))
-    } else if joint.is_nan() || joint > o.max_joint_error {
-        Some(format!(
-            "joint error {joint:.3} rad > {} rad",
-            o.max_joint_error
-        ))
+    let joint = e.joints_rad[..n].iter().copied().fold(0.0, f64::max);
+    if !(pos <= o.max_position_error) {
+        Some(Detail::new("position error m", pos, o.max_position_error))
+    } else if !(att <= o.max_attitude_error) {
+        Some(Detail::new("attitude error rad", att, o.max_attitude_error))
+    } else if !(joint <= o.max_joint_error) {
+        Some(Detail::new("joint error rad", joint, o.max_joint_error))
     } else {
         None
     }
 }
 
-fn update(t: &mut Tracking, e: &Tracking) {
+fn update(t: &mut Tracking, e: &Tracking, n: usize) {
     t.altitude_m = t.altitude_m.max(e.altitude_m);
     t.roll_rad = t.roll_rad.max(e.roll_rad);
     t.pitch_rad = t.pitch_rad.max(e.pitch_rad);
     t.yaw_rad = t.yaw_rad.max(e.yaw_rad);
     t.base_xy_drift_m = t.base_xy_drift_m.max(e.base_xy_drift_m);
-    for (a, b) in t.joints_rad.iter_mut().zip(&e.joints_rad) {
-        *a = a.max(*b);
+    for j in 0..n {
+        t.joints_rad[j] = t.joints_rad[j].max(e.joints_rad[j]);
     }
 }

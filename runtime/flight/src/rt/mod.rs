@@ -12,7 +12,9 @@
 //! - [`realtime`]: SCHED_FIFO and mlockall, reporting what was granted.
 //! - [`mod@latest`]: a single-writer multi-reader seqlock for the newest sensor sample.
 //! - [`measure`]: [`measure_loop`], the loop-lateness benchmark of `aerovdc bench --loop`.
+//! - [`alloc_count`]: counting allocations of the real-time threads.
 
+pub mod alloc_count;
 pub mod clock;
 pub mod histogram;
 pub mod latest;
