@@ -422,7 +422,7 @@ fn fly_notices_a_closed_flight_controller_link_and_stops() {
     let (code, lines) = fly.finish(Duration::from_secs(20));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     let closed = hl
         .iter()
         .find(|l| l.starts_with("FC_CLOSED"))
@@ -452,7 +452,7 @@ fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
     let (code, lines) = fly.finish(Duration::from_secs(20));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     let stopped = hl
         .iter()
         .find(|l| l.starts_with("MOCAP_STOPPED"))
@@ -528,20 +528,20 @@ fn the_log_is_complete_after_sigterm_and_sigint() {
     }
 }
 
-/// After an E-stop: `fly` exits 2 with the e_stop trigger in its summary and a complete log
+/// After an E-stop: `fly` exits 4 with the e_stop trigger in its summary and a complete log
 /// ending in the fail-safe state; the emulator is stopped.
 fn finish_estopped(fly: Proc, hil: Proc, dir: &Path) {
     let (code, lines) = fly.finish(Duration::from_secs(10));
     hil.signal(libc::SIGTERM);
     let _ = hil.finish(Duration::from_secs(5));
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     let s = summary(dir);
     assert_eq!(s["failsafe"]["trigger"], "e_stop");
     check_log(dir, "2");
 }
 
 /// The E-stop inputs besides the signals: a line on standard input (the Enter key) and
-/// `--estop-file` appearing. Each stops the motors at once (MotorStop), exits 2 and leaves a
+/// `--estop-file` appearing. Each stops the motors at once (MotorStop), exits 4 and leaves a
 /// complete log.
 #[test]
 fn the_estop_key_and_the_estop_file_stop_the_motors() {
