@@ -581,6 +581,9 @@ struct HilArgs {
     /// No motor cut at all, as in stock Betaflight/MultiWii: `fly` alone must stop the motors.
     #[arg(long)]
     no_motor_cut: bool,
+    /// Add this to the roll the flight controller reports (°): a misaligned board.
+    #[arg(long, default_value_t = 0.0)]
+    fc_roll_bias_deg: f64,
 }
 
 impl HilArgs {
@@ -598,6 +601,7 @@ impl HilArgs {
             gyro_lsb_per_dps: self.gyro_lsb_per_dps,
             encoder_counts_per_rev: self.encoder_counts,
             motor_cut_ms: (!self.no_motor_cut).then_some(self.motor_cut_ms),
+            fc_attitude_bias_rad: [self.fc_roll_bias_deg.to_radians(), 0.0],
         }
     }
 }

@@ -729,3 +729,86 @@ fn estop_failsafe_and_mission_end_leave_the_motors_stopped() {
     assert!(lines.iter().any(|l| l.starts_with("COMPLETE")), "{lines:?}");
     assert!(matches!(code, Some(0) | Some(4)), "{lines:?}");
 }
+
+/// `--arming operator`: nothing above the stop pulse reaches the ESCs until the operator types
+/// `arm`; then the flight arms.
+#[test]
+fn fly_arms_only_on_the_operators_command() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("operator");
+    let (mut hil, ports) = start_hil(&dir, &["--no-motor-cut"]);
+    let mut fly = start_fly(
+        &dir,
+        &ports,
+        &["--arming", "operator", "--duration", "1", "--max-descent-s", "1"],
+    );
+    std::thread::sleep(Duration::from_secs(3));
+    assert!(
+        !fly.seen.iter().chain(hil.seen.iter()).any(|l| l.starts_with("ARMED")),
+        "armed without a command: {:?} {:?}",
+        fly.seen,
+        hil.seen
+    );
+    while let Ok(l) = hil.lines.try_recv() {
+        assert!(!l.starts_with("ARMED"), "the emulated ESCs got a pulse above stop: {l}");
+    }
+    let stdin = fly.child.stdin.as_mut().expect("piped stdin");
+    stdin.write_all(b"arm\n").unwrap();
+    stdin.flush().unwrap();
+    fly.wait_for("ARMED", Duration::from_secs(5));
+    hil.wait_for("ARMED", Duration::from_secs(5));
+    let (code, lines) = fly.finish(Duration::from_secs(20));
+    hil.signal(libc::SIGTERM);
+    let _ = hil.finish(Duration::from_secs(5));
+    assert!(code.is_some(), "{lines:?}");
+}
+
+/// A failing pre-arm check refuses arming, names the check, and `fly` exits 1 at its
+/// start-up timeout without ever sending a pulse above stop.
+#[test]
+fn arming_is_refused_for_each_failing_prearm_check() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let cases: [(&str, &[&str], &[&str]); 3] = [
+        ("battery", &[], &["--min-battery-v", "60"]),
+        ("mocap_stream", &["--stop-mocap-after", "0.5"], &[]),
+        // A flight controller whose board is 10° off from the mocap's rigid body.
+        ("attitude_agreement", &["--fc-roll-bias-deg", "10"], &[]),
+    ];
+    for (check, hil_extra, fly_extra) in cases {
+        let dir = tmp(&format!("prearm-{check}"));
+        let (hil, ports) = start_hil(&dir, hil_extra);
+        let mut args = vec!["--startup-timeout", "3"];
+        args.extend_from_slice(fly_extra);
+        let fly = start_fly(&dir, &ports, &args);
+        let (code, lines) = fly.finish(Duration::from_secs(15));
+        hil.signal(libc::SIGTERM);
+        let (_, hl) = hil.finish(Duration::from_secs(5));
+        assert_eq!(code, Some(1), "{check}: {lines:?}");
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.starts_with(&format!("PREARM check={check} "))),
+            "{check}: {lines:?}"
+        );
+        assert!(!lines.iter().any(|l| l.starts_with("ARMED")), "{lines:?}");
+        assert!(!hl.iter().any(|l| l.starts_with("ARMED")), "{hl:?}");
+    }
+}
+
+/// Below the critical battery voltage the flight lands (Landing).
+#[test]
+fn a_critical_battery_lands() {
+    let (code, lines, _) = exit_path(
+        "battery",
+        &[],
+        &["--low-battery-v", "40", "--critical-battery-v", "39"],
+        |_, _| {},
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("trigger=battery_critical") && l.contains("Landing")),
+        "{lines:?}"
+    );
+    assert!(code.is_some());
+}

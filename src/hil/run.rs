@@ -49,6 +49,8 @@ pub struct HilOptions {
     /// The emulated firmware's motor cut after this long without MSP_SET_MOTOR (ms); `None`:
     /// no cut, as in stock firmware.
     pub motor_cut_ms: Option<f64>,
+    /// Added to the roll and pitch the flight controller reports (rad): a misaligned board.
+    pub fc_attitude_bias_rad: [f64; 2],
 }
 
 #[derive(Serialize)]
@@ -181,7 +183,11 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         };
         if let Some(f) = fc.as_mut() {
             let view = FcView {
-                euler: s.euler,
+                euler: [
+                    s.euler[0] + opts.fc_attitude_bias_rad[0],
+                    s.euler[1] + opts.fc_attitude_bias_rad[1],
+                    s.euler[2],
+                ],
                 gyro: [s.velocity[3], s.velocity[4], s.velocity[5]],
                 vbat: electrical_v(&f.pwm[..m]),
             };

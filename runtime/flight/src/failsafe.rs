@@ -246,8 +246,8 @@ pub struct FailSafe {
     pub state: FlightState,
     pub cause: Option<Cause>,
     action: FailAction,
-    /// Triggers seen so far (bit set).
-    seen: u32,
+    /// Triggers reported in the current cycle (bit set; [`FailSafe::begin_cycle`] clears it).
+    active: u32,
 }
 
 impl FailSafe {
@@ -256,13 +256,18 @@ impl FailSafe {
             state: FlightState::Disarmed,
             cause: None,
             action,
-            seen: 0,
+            active: 0,
         }
     }
 
-    /// Whether `t` has been reported.
-    pub fn seen(&self, t: Trigger) -> bool {
-        self.seen & t.bit() != 0
+    /// A new cycle: the triggers of the last one are forgotten.
+    pub fn begin_cycle(&mut self) {
+        self.active = 0;
+    }
+
+    /// Whether `t` has been reported in this cycle.
+    pub fn active(&self, t: Trigger) -> bool {
+        self.active & t.bit() != 0
     }
 
     /// The state after `input` in `state` (the transition table; pure).
@@ -284,8 +289,8 @@ impl FailSafe {
             (MotorStop { .. }, _) => s,
             (ControlledDescent { .. }, Input::Trigger(t)) => {
                 // Attitude is held on the flight controller's, else on mocap's: with both
-                // stale there is nothing left to hold it on.
-                let lost = |x: Trigger| t == x || self.seen(x);
+                // stale in the same cycle there is nothing left to hold it on.
+                let lost = |x: Trigger| t == x || self.active(x);
                 let no_attitude = lost(Trigger::StaleImu) && lost(Trigger::StaleMocap);
                 if no_attitude || t == Trigger::NonFinite {
                     MotorStop { since_ns: now }
@@ -309,7 +314,7 @@ impl FailSafe {
     pub fn apply(&mut self, input: Input, detail: Detail, t: f64, now: u64, cycle: u64) -> bool {
         let next = self.next(input, now);
         if let Input::Trigger(trigger) = input {
-            self.seen |= trigger.bit();
+            self.active |= trigger.bit();
             if self.cause.is_none() && self.state != FlightState::Disarmed {
                 self.cause = Some(Cause {
                     trigger,
@@ -420,14 +425,17 @@ mod tests {
     }
 
     #[test]
-    fn a_descent_without_any_attitude_source_stops_and_the_first_cause_is_kept() {
+    fn a_descent_without_any_attitude_source_in_one_cycle_stops_and_the_first_cause_is_kept() {
         let mut f = machine(Flying, FailAction::Descent);
         let d = Detail::text("x");
         assert!(f.apply(Input::Trigger(Trigger::StaleMocap), d, 1.0, 10, 1));
         assert!(matches!(f.state, ControlledDescent { .. }));
-        assert!(!f.apply(Input::Trigger(Trigger::StaleMocap), d, 1.1, 11, 2));
+        f.begin_cycle();
+        assert!(!f.apply(Input::Trigger(Trigger::StaleImu), d, 1.1, 11, 2));
+        f.begin_cycle();
+        assert!(!f.apply(Input::Trigger(Trigger::StaleMocap), d, 1.2, 12, 3));
         assert!(!f.apply(Input::Trigger(Trigger::StaleArm), d, 1.2, 12, 3));
-        assert!(f.apply(Input::Trigger(Trigger::StaleImu), d, 1.3, 13, 4));
+        assert!(f.apply(Input::Trigger(Trigger::StaleImu), d, 1.2, 12, 3));
         assert!(matches!(f.state, MotorStop { .. }));
         assert_eq!(f.cause.unwrap().trigger, Trigger::StaleMocap);
     }

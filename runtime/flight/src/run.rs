@@ -672,6 +672,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         }
         advance_to(&mut actuator, &mut last_sent, now);
         let mut triggers = Triggers::new();
+        failsafe.begin_cycle();
 
         if !fc_lost {
             if let Err(_e) = fc.poll() {
