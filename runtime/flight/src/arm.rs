@@ -12,9 +12,10 @@
 //! 20 ms); after that it sends "disabled" (the drivers off) until a fresh command arrives. A
 //! stalled main loop thus never leaves the arm pushing its last torque.
 
-use crate::link::{
-    ArmFraming, ArmMessage, JointCommand, JointEncoder, JointMode, Link, StreamStats,
+use crate::link::arm_messages::{
+    decode_encoder_counts, joint_command_frame, MAX_JOINTS, TYPE_ENCODER_COUNTS,
 };
+use crate::link::{ArmFraming, ArmMessage, JointEncoder, JointMode, Link, StreamStats};
 use crate::rt::{LatestReader, LatestWriter, RateTimer};
 use aerovdc_core::control::MAX_ARM;
 use serde::Serialize;
@@ -137,6 +138,7 @@ impl ArmThread {
                 let mut frames = Vec::new();
                 let mut seq: u16 = 0;
                 let mut clock: Option<(u32, f64)> = None;
+                let mut counts = [0i32; MAX_JOINTS];
                 let mut last_seq: Option<u16> = None;
                 let n = self.n_arm;
                 crate::rt::alloc_count::watch_this_thread(Some(
@@ -150,33 +152,38 @@ impl ArmThread {
                         break;
                     }
                     for f in &frames {
-                        match ArmMessage::from_frame(f) {
-                            Ok(ArmMessage::EncoderCounts(c)) if c.counts.len() == n => {
-                                stats.encoder_messages += 1;
-                                if let Some(prev) = last_seq {
-                                    let gap = c.seq.wrapping_sub(prev).wrapping_sub(1);
-                                    if gap < u16::MAX / 2 {
-                                        stats.seq_gaps += u64::from(gap);
+                        if f.msg_type == TYPE_ENCODER_COUNTS {
+                            match decode_encoder_counts(f, &mut counts) {
+                                Ok((s, ts, k)) if k == n => {
+                                    stats.encoder_messages += 1;
+                                    if let Some(prev) = last_seq {
+                                        let gap = s.wrapping_sub(prev).wrapping_sub(1);
+                                        if gap < u16::MAX / 2 {
+                                            stats.seq_gaps += u64::from(gap);
+                                        }
                                     }
-                                }
-                                last_seq = Some(c.seq);
-                                let t = match clock {
-                                    None => 0.0,
-                                    Some((us, t)) => {
-                                        t + f64::from(c.timestamp_us.wrapping_sub(us)) * 1e-6
+                                    last_seq = Some(s);
+                                    let t = match clock {
+                                        None => 0.0,
+                                        Some((us, t)) => {
+                                            t + f64::from(ts.wrapping_sub(us)) * 1e-6
+                                        }
+                                    };
+                                    clock = Some((ts, t));
+                                    let mut sample = ArmSample {
+                                        t,
+                                        ..ArmSample::default()
+                                    };
+                                    for (q, &k) in sample.joints.iter_mut().zip(&counts[..n]) {
+                                        *q = self.encoder.radians(k);
                                     }
-                                };
-                                clock = Some((c.timestamp_us, t));
-                                let mut s = ArmSample {
-                                    t,
-                                    ..ArmSample::default()
-                                };
-                                for (q, &k) in s.joints.iter_mut().zip(&c.counts) {
-                                    *q = self.encoder.radians(k);
+                                    out.publish(sample);
                                 }
-                                out.publish(s);
+                                _ => stats.bad_messages += 1,
                             }
-                            Ok(ArmMessage::EncoderCounts(_)) => stats.bad_messages += 1,
+                            continue;
+                        }
+                        match ArmMessage::from_frame(f) {
                             Ok(ArmMessage::Fault(_)) => {
                                 stats.faults += 1;
                                 flags.fault.store(true, Ordering::SeqCst);
@@ -197,22 +204,24 @@ impl ArmThread {
                         }
                         None => ArmCommand::default(),
                     };
-                    let values: Vec<f32> = cmd.torques[..n].iter().map(|&x| x as f32).collect();
-                    let finite = values.iter().all(|v| v.is_finite());
-                    let message = ArmMessage::JointCommand(JointCommand {
-                        seq,
-                        mode: if cmd.enabled && finite {
-                            JointMode::Torque
-                        } else {
-                            JointMode::Disabled
-                        },
-                        values: if finite { values } else { vec![0.0; n] },
-                    });
-                    seq = seq.wrapping_add(1);
-                    let Ok(frame) = message.to_frame() else {
+                    let mut values = [0f32; MAX_ARM];
+                    for (v, &x) in values.iter_mut().zip(&cmd.torques[..n]) {
+                        *v = x as f32;
+                    }
+                    let finite = values[..n].iter().all(|v| v.is_finite());
+                    let mode = if cmd.enabled && finite {
+                        JointMode::Torque
+                    } else {
+                        JointMode::Disabled
+                    };
+                    if !finite {
+                        values = [0.0; MAX_ARM];
+                    }
+                    let Ok(frame) = joint_command_frame(seq, mode, &values[..n]) else {
                         stats.bad_messages += 1;
                         continue;
                     };
+                    seq = seq.wrapping_add(1);
                     match link.send(&frame) {
                         Ok(()) => stats.commands_sent += 1,
                         Err(crate::link::LinkError::Io(e)) if is_quiet(&e) => {

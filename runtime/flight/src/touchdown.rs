@@ -75,7 +75,7 @@ impl Touchdown {
         } else {
             self.held_s = 0.0;
         }
-        self.held_s >= c.hold_s
+        self.held_s + 1e-9 >= c.hold_s
     }
 }
 
@@ -92,7 +92,7 @@ mod tests {
 
     #[test]
     fn every_criterion_must_hold_for_the_hold_time() {
-        let dt = 1.0 / 340.0;
+        let dt: f64 = 1.0 / 340.0;
         let mut d = Touchdown::new(TouchdownConfig::default());
         let cycles = (0.5 / dt).ceil() as usize;
         for _ in 0..cycles - 1 {

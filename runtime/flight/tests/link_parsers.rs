@@ -556,7 +556,7 @@ fn arm_messages_reject_bad_contents() {
     assert_eq!(nan.to_frame(), Err(ArmMessageError::NonFinite { index: 1 }));
     let frame = |msg_type, payload: &[u8]| ArmFrame {
         msg_type,
-        payload: payload.to_vec(),
+        payload: payload.try_into().unwrap(),
     };
     assert_eq!(
         ArmMessage::from_frame(&frame(9, &[])),
@@ -610,12 +610,7 @@ fn arm_parser_resync_and_limits() {
     assert!(out[0].is_err());
     assert_eq!(p.stats().oversize, 1);
     assert_eq!(
-        ArmFrame {
-            msg_type: 1,
-            payload: vec![0; 256]
-        }
-        .encode()
-        .map(|_| ()),
+        aerovdc_flight::link::arm::Payload::try_from(&[0u8; 256][..]).map(|_| ()),
         Err(aerovdc_flight::link::arm::ArmError::PayloadTooLarge { len: 256 })
     );
 }
@@ -1060,10 +1055,11 @@ fn random_msp_frame(rng: &mut StdRng, max_payload: usize) -> MspFrame {
 }
 
 fn random_arm_frame(rng: &mut StdRng, max_payload: usize) -> ArmFrame {
-    let len = rng.random_range(0..=max_payload + 4);
+    let len = rng.random_range(0..=(max_payload + 4).min(255));
+    let bytes: Vec<u8> = (0..len).map(|_| rng.random()).collect();
     ArmFrame {
         msg_type: rng.random_range(0..6),
-        payload: (0..len).map(|_| rng.random()).collect(),
+        payload: bytes[..].try_into().unwrap(),
     }
 }
 

@@ -29,11 +29,71 @@ const HEADER: usize = 4;
 /// The CRC.
 const TRAILER: usize = 2;
 
+/// Most payload bytes of one frame (the 8-bit length field's range).
+pub const MAX_PAYLOAD: usize = u8::MAX as usize;
+
+/// A payload held in place (no heap: the arm thread decodes and encodes every cycle without
+/// allocating). Reads as a `&[u8]`.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Payload {
+    len: u8,
+    bytes: [u8; MAX_PAYLOAD],
+}
+
+impl Payload {
+    pub const fn new() -> Self {
+        Payload {
+            len: 0,
+            bytes: [0; MAX_PAYLOAD],
+        }
+    }
+
+    /// Appends `b`; refuses, appending nothing, beyond [`MAX_PAYLOAD`].
+    pub fn extend_from_slice(&mut self, b: &[u8]) -> Result<(), ArmError> {
+        let len = usize::from(self.len);
+        let end = len + b.len();
+        if end > MAX_PAYLOAD {
+            return Err(ArmError::PayloadTooLarge { len: end });
+        }
+        self.bytes[len..end].copy_from_slice(b);
+        self.len = end as u8;
+        Ok(())
+    }
+}
+
+impl Default for Payload {
+    fn default() -> Self {
+        Payload::new()
+    }
+}
+
+impl TryFrom<&[u8]> for Payload {
+    type Error = ArmError;
+    fn try_from(b: &[u8]) -> Result<Self, ArmError> {
+        let mut p = Payload::new();
+        p.extend_from_slice(b)?;
+        Ok(p)
+    }
+}
+
+impl std::ops::Deref for Payload {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        &self.bytes[..usize::from(self.len)]
+    }
+}
+
+impl std::fmt::Debug for Payload {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
 /// One arm-link frame: a message type and its payload.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ArmFrame {
     pub msg_type: u8,
-    pub payload: Vec<u8>,
+    pub payload: Payload,
 }
 
 impl ArmFrame {
@@ -130,10 +190,10 @@ impl Framing for ArmFraming {
             };
             return Scan::Reject(error, RejectKind::Checksum);
         }
-        let frame = ArmFrame {
-            msg_type,
-            payload: b[HEADER..HEADER + len].to_vec(),
-        };
+        let mut payload = Payload::new();
+        payload.bytes[..len].copy_from_slice(&b[HEADER..HEADER + len]);
+        payload.len = len as u8;
+        let frame = ArmFrame { msg_type, payload };
         Scan::Frame(frame, total)
     }
 
@@ -142,11 +202,9 @@ impl Framing for ArmFraming {
     }
 }
 
-/// Appends the wire bytes of `frame` to `out`; fails, writing nothing, above 255 payload bytes.
+/// Appends the wire bytes of `frame` to `out` (a [`Payload`] always fits the length field).
 pub fn encode_into(frame: &ArmFrame, out: &mut Vec<u8>) -> Result<(), ArmError> {
-    let len = u8::try_from(frame.payload.len()).map_err(|_| ArmError::PayloadTooLarge {
-        len: frame.payload.len(),
-    })?;
+    let len = frame.payload.len;
     let start = out.len();
     out.extend_from_slice(&SYNC);
     out.extend_from_slice(&[frame.msg_type, len]);

@@ -22,7 +22,7 @@
 //! `JointCommand` arrives for 100 ms (20 periods at 200 Hz), as the flight controller cuts the
 //! motors in §10.4, and report [`FaultCode::CommandTimeout`].
 
-use super::arm::ArmFrame;
+use super::arm::{ArmFrame, Payload};
 use super::wire::Reader;
 
 pub const TYPE_JOINT_COMMAND: u8 = 0x01;
@@ -176,42 +176,32 @@ impl ArmMessage {
 
     /// The message as a frame.
     pub fn to_frame(&self) -> Result<ArmFrame, ArmMessageError> {
-        let mut payload = Vec::new();
         match self {
-            ArmMessage::JointCommand(c) => {
-                let n = joint_count(c.values.len())?;
-                if let Some(index) = c.values.iter().position(|v| !v.is_finite()) {
-                    return Err(ArmMessageError::NonFinite { index });
-                }
-                payload.extend_from_slice(&c.seq.to_le_bytes());
-                payload.push(n);
-                for v in &c.values {
-                    payload.extend_from_slice(&v.to_le_bytes());
-                }
-                payload.push(c.mode.byte());
-            }
+            ArmMessage::JointCommand(c) => joint_command_frame(c.seq, c.mode, &c.values),
             ArmMessage::EncoderCounts(e) => {
                 let n = joint_count(e.counts.len())?;
-                payload.extend_from_slice(&e.seq.to_le_bytes());
-                payload.extend_from_slice(&e.timestamp_us.to_le_bytes());
-                payload.push(n);
+                let mut p = Payload::new();
+                put(&mut p, &e.seq.to_le_bytes());
+                put(&mut p, &e.timestamp_us.to_le_bytes());
+                put(&mut p, &[n]);
                 for c in &e.counts {
-                    payload.extend_from_slice(&c.to_le_bytes());
+                    put(&mut p, &c.to_le_bytes());
                 }
+                Ok(frame(TYPE_ENCODER_COUNTS, p))
             }
             ArmMessage::Heartbeat(h) => {
-                payload.extend_from_slice(&h.seq.to_le_bytes());
-                payload.push(h.flags);
+                let mut p = Payload::new();
+                put(&mut p, &h.seq.to_le_bytes());
+                put(&mut p, &[h.flags]);
+                Ok(frame(TYPE_HEARTBEAT, p))
             }
             ArmMessage::Fault(f) => {
-                payload.push(f.code.byte());
-                payload.extend_from_slice(&f.detail.to_le_bytes());
+                let mut p = Payload::new();
+                put(&mut p, &[f.code.byte()]);
+                put(&mut p, &f.detail.to_le_bytes());
+                Ok(frame(TYPE_FAULT, p))
             }
         }
-        Ok(ArmFrame {
-            msg_type: self.msg_type(),
-            payload,
-        })
     }
 
     /// Decodes a frame. The payload length must match the layout exactly.
@@ -272,6 +262,63 @@ impl ArmMessage {
         };
         Ok(message)
     }
+}
+
+/// The frame of a joint command, without allocation (the arm thread's path).
+pub fn joint_command_frame(
+    seq: u16,
+    mode: JointMode,
+    values: &[f32],
+) -> Result<ArmFrame, ArmMessageError> {
+    let n = joint_count(values.len())?;
+    if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+        return Err(ArmMessageError::NonFinite { index });
+    }
+    let mut p = Payload::new();
+    put(&mut p, &seq.to_le_bytes());
+    put(&mut p, &[n]);
+    for v in values {
+        put(&mut p, &v.to_le_bytes());
+    }
+    put(&mut p, &[mode.byte()]);
+    Ok(frame(TYPE_JOINT_COMMAND, p))
+}
+
+/// The encoder counts of a frame into `counts`, without allocation (the arm thread's path):
+/// `(seq, timestamp_us, n)`. The same checks as [`ArmMessage::from_frame`].
+pub fn decode_encoder_counts(
+    frame: &ArmFrame,
+    counts: &mut [i32; MAX_JOINTS],
+) -> Result<(u16, u32, usize), ArmMessageError> {
+    let (p, t) = (&frame.payload[..], frame.msg_type);
+    if t != TYPE_ENCODER_COUNTS {
+        return Err(ArmMessageError::UnknownType { msg_type: t });
+    }
+    let n = joints_at(t, p, 6, 7)?;
+    let need = 7 + 4 * n;
+    check_length(t, need, p.len())?;
+    let mut r = Reader::new(p);
+    let mut read = || {
+        let seq = r.u16()?;
+        let ts = r.u32()?;
+        r.u8()?;
+        for c in counts.iter_mut().take(n) {
+            *c = r.i32()?;
+        }
+        Some((seq, ts))
+    };
+    let (seq, ts) = read().ok_or(bad_length(t, need, p.len()))?;
+    Ok((seq, ts, n))
+}
+
+fn frame(msg_type: u8, payload: Payload) -> ArmFrame {
+    ArmFrame { msg_type, payload }
+}
+
+/// Appends to a payload whose layout is known to fit (at most 7 + 4·MAX_JOINTS bytes).
+fn put(p: &mut Payload, b: &[u8]) {
+    let fits = p.extend_from_slice(b);
+    debug_assert!(fits.is_ok(), "layouts are at most 71 bytes");
 }
 
 /// The joint count `n` at `offset` of a payload whose fixed part is `fixed` bytes long.
