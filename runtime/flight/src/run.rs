@@ -398,7 +398,9 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         Box::new(
             fc_port
                 .try_clone()
-                .context("a second handle of the flight-controller port for the motor guard")?,
+                .context("a second handle of the flight-controller port for the motor guard")?
+                // The guard may wait for room in the port's buffer; the loop never does.
+                .with_timeout(Duration::from_millis(20)),
         ),
         stop_frame,
     );
@@ -646,6 +648,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     failsafe.apply(Input::Arm, Detail::text("arm"), 0.0, t0, 0);
     log.event(Event::Armed { mono_ns: t0 });
     alloc_count::watch_this_thread(Some(Watched::Main));
+    alloc_count::set_counting(true);
     // The pulses last sent, the battery voltage then, and the time the rotor-speed estimate has
     // been advanced to under them: it follows the time they were actually applied (late cycles
     // included), at most 100 ms per step.
@@ -1017,6 +1020,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         }
     }
     heartbeat.disarm();
+    alloc_count::set_counting(false);
     alloc_count::watch_this_thread(None);
     let allocations = AllocationCounts::now();
 

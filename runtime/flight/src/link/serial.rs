@@ -43,23 +43,124 @@ pub enum LinkError {
 
 /// Opens `path` at `baud`, 8N1, no flow control, exclusive access, raw mode, with `timeout` on
 /// reads and writes.
-pub fn open_serial(
-    path: &str,
-    baud: u32,
-    timeout: Duration,
-) -> Result<Box<dyn serialport::SerialPort>, LinkError> {
+pub fn open_serial(path: &str, baud: u32, timeout: Duration) -> Result<Port, LinkError> {
     serialport::new(path, baud)
         .data_bits(serialport::DataBits::Eight)
         .parity(serialport::Parity::None)
         .stop_bits(serialport::StopBits::One)
         .flow_control(serialport::FlowControl::None)
         .timeout(timeout)
-        .open()
+        .open_native()
+        .map(|tty| Port {
+            timeout_ms: timeout.as_millis().min(i32::MAX as u128) as i32,
+            tty,
+        })
         .map_err(|source| LinkError::Open {
             path: path.to_string(),
             baud,
             source,
         })
+}
+
+/// An open serial port whose reads and writes never allocate, so that the real-time threads
+/// can poll it every cycle: `serialport`'s own `read` reports "nothing yet" as an
+/// `io::Error::new(TimedOut, "Operation timed out")`, a heap allocation per empty read. Here
+/// readiness is asked of `poll(2)` first (waiting at most the timeout), "nothing yet" is the
+/// allocation-free `ErrorKind::WouldBlock`, and OS errors (a hang-up: `EIO`) are
+/// `io::Error::last_os_error()`.
+pub struct Port {
+    tty: serialport::TTYPort,
+    timeout_ms: i32,
+}
+
+impl Port {
+    /// A second, independent handle of the same port (a `dup` of its descriptor): the motor
+    /// guard's.
+    pub fn try_clone(&self) -> Result<Port, LinkError> {
+        let tty = self
+            .tty
+            .try_clone_native()
+            .map_err(|e| LinkError::Io(io::Error::other(e)))?;
+        Ok(Port {
+            tty,
+            timeout_ms: self.timeout_ms,
+        })
+    }
+
+    /// The same port waiting at most `timeout` per read or write.
+    pub fn with_timeout(mut self, timeout: Duration) -> Self {
+        self.timeout_ms = timeout.as_millis().min(i32::MAX as u128) as i32;
+        self
+    }
+
+    /// Waits at most the timeout for `events`; true when ready (or hung up: the read or write
+    /// then reports it).
+    fn ready(&self, events: libc::c_short) -> io::Result<bool> {
+        use std::os::fd::AsRawFd;
+        let mut fd = libc::pollfd {
+            fd: self.tty.as_raw_fd(),
+            events,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd, for a descriptor this port owns.
+        match unsafe { libc::poll(&mut fd, 1, self.timeout_ms) } {
+            r if r < 0 => {
+                let e = io::Error::last_os_error();
+                if e.kind() == io::ErrorKind::Interrupted {
+                    Ok(false)
+                } else {
+                    Err(e)
+                }
+            }
+            0 => Ok(false),
+            _ => Ok(true),
+        }
+    }
+}
+
+impl Read for Port {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        use std::os::fd::AsRawFd;
+        if !self.ready(libc::POLLIN)? {
+            return Err(io::ErrorKind::WouldBlock.into());
+        }
+        // SAFETY: `buf` is valid for `buf.len()` bytes; the descriptor is this port's.
+        let n = unsafe {
+            libc::read(
+                self.tty.as_raw_fd(),
+                buf.as_mut_ptr().cast(),
+                buf.len(),
+            )
+        };
+        if n < 0 {
+            Err(io::Error::last_os_error())
+        } else if n == 0 && !buf.is_empty() {
+            // Readable with no bytes: the other end is gone.
+            Err(io::ErrorKind::BrokenPipe.into())
+        } else {
+            Ok(n as usize)
+        }
+    }
+}
+
+impl Write for Port {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        use std::os::fd::AsRawFd;
+        if !self.ready(libc::POLLOUT)? {
+            return Err(io::ErrorKind::WouldBlock.into());
+        }
+        // SAFETY: `buf` is valid for `buf.len()` bytes; the descriptor is this port's.
+        let n = unsafe { libc::write(self.tty.as_raw_fd(), buf.as_ptr().cast(), buf.len()) };
+        if n < 0 {
+            Err(io::Error::last_os_error())
+        } else {
+            Ok(n as usize)
+        }
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
 }
 
 /// A byte stream (a serial port, or anything `Read + Write`) with a protocol's parser on it.

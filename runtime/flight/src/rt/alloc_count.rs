@@ -1,14 +1,14 @@
 //! Counting allocations of the real-time threads: [`CountingAlloc`] wraps the system
 //! allocator and counts every allocation made by a thread that called [`watch_this_thread`].
-//! `aerovdc`'s binary installs it as the global allocator; `fly` watches its main loop after
-//! arming and the arm and mocap threads after their start, and reports the counts in
+//! `aerovdc`'s binary installs it as the global allocator; `fly` watches its main loop and the
+//! arm and mocap threads, counts from arming to the end of the flight, and reports the counts in
 //! `summary.json` (`allocations`), so a HIL flight shows whether the loop allocates.
 //!
 //! A binary that does not install it reports `counting: false`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Which watched thread allocated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,6 +19,8 @@ pub enum Watched {
 }
 
 static COUNTS: [AtomicU64; 3] = [AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0)];
+/// Counting is on (from arming to the end of the flight).
+static ON: AtomicBool = AtomicBool::new(false);
 
 thread_local! {
     static WATCHED: Cell<Option<Watched>> = const { Cell::new(None) };
@@ -29,6 +31,9 @@ pub struct CountingAlloc;
 
 fn note() {
     // `try_with`: thread-locals may be gone during thread teardown.
+    if !ON.load(Ordering::Relaxed) {
+        return;
+    }
     let _ = WATCHED.try_with(|w| {
         if let Some(k) = w.get() {
             COUNTS[k as usize].fetch_add(1, Ordering::Relaxed);
@@ -56,7 +61,13 @@ unsafe impl GlobalAlloc for CountingAlloc {
     }
 }
 
-/// Counts this thread's allocations under `as_` from now on (`None`: stop).
+/// Switches counting on (at arming) or off (at the end of the flight), for every watched
+/// thread at once.
+pub fn set_counting(on: bool) {
+    ON.store(on, Ordering::Relaxed);
+}
+
+/// Counts this thread's allocations under `as_` while counting is on (`None`: never).
 pub fn watch_this_thread(as_: Option<Watched>) {
     let _ = WATCHED.try_with(|w| w.set(as_));
 }
@@ -68,6 +79,7 @@ pub fn allocations(w: Watched) -> u64 {
 
 /// Whether [`CountingAlloc`] is the global allocator (probes with one allocation).
 pub fn counting() -> bool {
+    let was_on = ON.swap(true, Ordering::Relaxed);
     let before = WATCHED.with(|w| w.replace(Some(Watched::Main)));
     let n = allocations(Watched::Main);
     drop(std::hint::black_box(Box::new(1u8)));
@@ -76,6 +88,7 @@ pub fn counting() -> bool {
         COUNTS[Watched::Main as usize].fetch_sub(1, Ordering::Relaxed);
     }
     WATCHED.with(|w| w.set(before));
+    ON.store(was_on, Ordering::Relaxed);
     installed
 }
 
