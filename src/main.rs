@@ -82,6 +82,15 @@ enum Command {
     /// Emulate the flight controller, the arm MCU and the mocap over ptys and UDP, backed by
     /// the simulated plant in real time (docs/flight.md).
     Hil(Box<HilArgs>),
+    /// PROPELLERS OFF: spin each rotor in turn at a low pulse over MSP_SET_MOTOR, to confirm
+    /// the rotor → motor slot map and the spin directions on the bench (docs/flight.md).
+    MotorTest(MotorTestArgs),
+    /// Print (or write) the hardware file `fly --hardware` reads, with its defaults and comments.
+    InitHardware {
+        /// Write the file here instead of printing it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Fit the thrust → PWM map (11.1) to a CSV of (pwm_us, thrust_n) samples.
     IdentifyThrust {
         /// The CSV file.
@@ -163,6 +172,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
             println!("{report}");
         }
         Command::Fly(args) => return fly(*args),
+        Command::MotorTest(args) => return motor_test(args),
+        Command::InitHardware { out } => {
+            let text = aerovdc_flight::hardware::default_toml();
+            match out {
+                Some(path) => {
+                    std::fs::write(&path, &text)
+                        .with_context(|| format!("writing {}", path.display()))?;
+                    println!("wrote {}", path.display());
+                }
+                None => print!("{text}"),
+            }
+        }
         Command::Hil(args) => {
             let target = match &args.urdf {
                 Some(path) => aerovdc::sim::SimRobot::from_urdf(path)?,
@@ -477,12 +498,16 @@ struct FlyArgs {
     /// terminal.
     #[arg(long)]
     estop_stdin: bool,
-    /// MSP_RAW_IMU gyro scale (LSB per °/s).
-    #[arg(long, default_value_t = 16.4)]
-    gyro_lsb_per_dps: f64,
-    /// Encoder counts per joint revolution.
-    #[arg(long, default_value_t = 5000.0)]
-    encoder_counts: f64,
+    /// The hardware file (`aerovdc init-hardware` prints the defaults): motor, ESC, battery and
+    /// encoder constants, the motor slot map, the flight controller's frame, the MSP schedule.
+    #[arg(long)]
+    hardware: Option<PathBuf>,
+    /// MSP_RAW_IMU gyro scale (LSB per °/s); overrides msp.gyro_lsb_per_dps (default 16.4).
+    #[arg(long)]
+    gyro_lsb_per_dps: Option<f64>,
+    /// Encoder counts per joint revolution; overrides encoder.counts_per_rev (default 5000).
+    #[arg(long)]
+    encoder_counts: Option<f64>,
     /// Output directory: log.csv, summary.json, cycle_latency.csv, wake_lateness.csv.
     #[arg(long, default_value = "fly-out")]
     out: PathBuf,
@@ -532,6 +557,51 @@ struct HilArgs {
     /// No motor cut at all, as in stock Betaflight/MultiWii: `fly` alone must stop the motors.
     #[arg(long)]
     no_motor_cut: bool,
+    /// The emulated firmware's MSP task rate (Betaflight's serial_update_rate_hz: 100 by
+    /// default, 100–2000); without it every command is served on the next 1 ms tick.
+    #[arg(long)]
+    msp_rate_hz: Option<f64>,
+    /// Commands the MSP task serves per run (Betaflight: 1).
+    #[arg(long, default_value_t = 1)]
+    msp_commands_per_run: usize,
+    /// The flight-controller board turned on the airframe by this yaw (degrees, counter-
+    /// clockwise from above): its MSP_ATTITUDE and MSP_RAW_IMU are in the board's frame.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    fc_board_yaw_deg: f64,
+    /// The ESC wiring: the MSP_SET_MOTOR slot of each rotor, comma-separated (default 1,2,…).
+    #[arg(long, value_delimiter = ',')]
+    motor_slots: Vec<usize>,
+}
+
+/// `aerovdc motor-test` (docs/flight.md).
+#[derive(clap::Args)]
+struct MotorTestArgs {
+    /// A compiled-in robot (robots/NAME.urdf): its rotors, in order.
+    #[arg(long, default_value = "thesis_octo_arm3")]
+    robot: String,
+    /// Serial port of the flight controller.
+    #[arg(long, required_unless_present = "ports")]
+    fc: Option<String>,
+    /// The JSON file `aerovdc hil --ports` wrote (its "fc").
+    #[arg(long)]
+    ports: Option<PathBuf>,
+    #[arg(long, default_value_t = 115200)]
+    baud: u32,
+    /// The hardware file: the slot map, the ESC stop pulse and `[motor_test]`.
+    #[arg(long)]
+    hardware: Option<PathBuf>,
+    /// Only this rotor (1-based).
+    #[arg(long)]
+    rotor: Option<usize>,
+    /// The test pulse (µs); overrides motor_test.pulse_us (default 1100).
+    #[arg(long)]
+    pulse_us: Option<f64>,
+    /// Seconds per motor; overrides motor_test.seconds (default 2).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Stop between motors (s); overrides motor_test.pause_s (default 1).
+    #[arg(long)]
+    pause_s: Option<f64>,
 }
 
 impl HilArgs {
@@ -549,6 +619,10 @@ impl HilArgs {
             gyro_lsb_per_dps: self.gyro_lsb_per_dps,
             encoder_counts_per_rev: self.encoder_counts,
             motor_cut_ms: (!self.no_motor_cut).then_some(self.motor_cut_ms),
+            msp_rate_hz: self.msp_rate_hz,
+            msp_commands_per_run: self.msp_commands_per_run,
+            fc_board_yaw_deg: self.fc_board_yaw_deg,
+            motor_slots: self.motor_slots.clone(),
         }
     }
 }
@@ -588,6 +662,13 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
     if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1000.0) {
         anyhow::bail!("--rate {}: must be in (0, 1000] Hz", a.rate);
     }
+    let mut hardware = load_hardware(a.hardware.as_deref())?;
+    if let Some(g) = a.gyro_lsb_per_dps {
+        hardware.msp.gyro_lsb_per_dps = g;
+    }
+    if let Some(c) = a.encoder_counts {
+        hardware.encoder.counts_per_rev = c;
+    }
     let robot = aerovdc::fly::flight_robot(
         info,
         a.flight.scenario.as_deref(),
@@ -623,8 +704,7 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         realtime: a.realtime,
         estop_file: a.estop_file,
         estop_stdin: a.estop_stdin || std::io::IsTerminal::is_terminal(&std::io::stdin()),
-        gyro_lsb_per_dps: a.gyro_lsb_per_dps,
-        encoder_counts_per_rev: a.encoder_counts,
+        hardware,
     };
     let s = aerovdc_flight::run(robot, &opts)?;
     println!(
@@ -649,6 +729,60 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         opts.out.display()
     );
     Ok(if s.failsafe.is_some() {
+        ExitCode::from(EXIT_FAILSAFE)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The hardware file, or the defaults without one.
+fn load_hardware(path: Option<&std::path::Path>) -> Result<aerovdc_flight::hardware::Hardware> {
+    match path {
+        Some(p) => Ok(aerovdc_flight::hardware::Hardware::load(p)?),
+        None => Ok(aerovdc_flight::hardware::Hardware::default()),
+    }
+}
+
+fn motor_test(a: MotorTestArgs) -> Result<ExitCode> {
+    let info = find_robot(&a.robot)?;
+    let model = info.model()?;
+    let mut hardware = load_hardware(a.hardware.as_deref())?;
+    let t = &mut hardware.motor_test;
+    t.pulse_us = a.pulse_us.unwrap_or(t.pulse_us);
+    t.seconds = a.seconds.unwrap_or(t.seconds);
+    t.pause_s = a.pause_s.unwrap_or(t.pause_s);
+    let setup = hardware
+        .setup(model.n_rotors())
+        .map_err(|e| anyhow::anyhow!("hardware: {e}"))?;
+    let fc_port = match (&a.fc, &a.ports) {
+        (Some(fc), _) => fc.clone(),
+        (None, Some(path)) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let ports: aerovdc_flight::Ports = serde_json::from_str(&text)
+                .with_context(|| format!("{}: not a ports file", path.display()))?;
+            ports.fc
+        }
+        (None, None) => unreachable!("clap requires --fc or --ports"),
+    };
+    eprintln!(
+        "motor test on {fc_port}: PROPELLERS OFF. {} rotors of {}, {} µs for {} s each; Ctrl-C \
+         or Enter stops the motors",
+        model.n_rotors(),
+        a.robot,
+        setup.motor_test.pulse_us,
+        setup.motor_test.seconds
+    );
+    let summary = aerovdc_flight::motor_test::run(&aerovdc_flight::motor_test::MotorTestOptions {
+        fc_port,
+        baud: a.baud,
+        rotors: model.n_rotors(),
+        only: a.rotor,
+        hardware: setup,
+        stop_on_stdin: std::io::IsTerminal::is_terminal(&std::io::stdin()),
+    })?;
+    println!("{}", serde_json::to_string(&summary)?);
+    Ok(if summary.interrupted {
         ExitCode::from(EXIT_FAILSAFE)
     } else {
         ExitCode::SUCCESS

@@ -501,8 +501,9 @@ fn corrupt_bytes_on_every_link_are_rejected_and_counted() {
             "every byte accounted for: {st}"
         );
     }
-    // A flipped bit never reached the plant: no out-of-range pulse was applied.
+    // A flipped bit never reached the plant: no short or out-of-range MSP_SET_MOTOR.
     assert_eq!(h["fc"]["set_motor_refused"], 0);
+    assert_eq!(h["fc"]["set_motor_clamped"], 0);
     assert!(s["failsafe"].is_null());
 }
 
@@ -595,4 +596,225 @@ fn fly_flies_on_the_natnet_stream() {
         "{s}"
     );
     check_log(&dir, "2");
+}
+
+/// The Python of the oracle venv (`.venv-oracle`, made by `.ci/run`), `AEROVDC_ORACLE_PYTHON`,
+/// or `python3`.
+fn oracle_python() -> String {
+    if let Ok(p) = std::env::var("AEROVDC_ORACLE_PYTHON") {
+        return p;
+    }
+    let venv = concat!(env!("CARGO_MANIFEST_DIR"), "/.venv-oracle/bin/python");
+    if Path::new(venv).exists() {
+        venv.into()
+    } else {
+        "python3".into()
+    }
+}
+
+/// The fc path of a ports file.
+fn fc_port(ports: &Path) -> String {
+    let text = std::fs::read_to_string(ports).expect("ports file");
+    let v: Value = serde_json::from_str(&text).expect("ports json");
+    v["fc"].as_str().expect("fc").to_string()
+}
+
+/// A third-party MSP client, YAMSPy from PyPI (tests/oracle/msp_client.py), connects to the
+/// emulated flight controller and reads it as it reads Betaflight: every identity command
+/// answered, '!' for unknown commands and short MSP_SET_MOTOR, v2 answered in v2, the heading
+/// in 0..359. Skipped, saying so, when yamspy is not importable (`.ci/run` installs it).
+#[test]
+fn a_third_party_msp_client_talks_to_the_emulated_flight_controller() {
+    let python = oracle_python();
+    let importable = Command::new(&python)
+        .args(["-c", "import yamspy"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !importable {
+        println!("SKIP: yamspy is not importable by {python} (pip install yamspy; .ci/run does)");
+        return;
+    }
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("yamspy");
+    let (hil, ports) = start_hil(&dir, &[]);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/oracle/msp_client.py");
+    let out = Command::new(&python)
+        .args([script, "--port", &fc_port(&ports), "--require"])
+        .output()
+        .expect("run msp_client.py");
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "msp_client.py: {stdout}");
+    let h = hil_stats(&hl);
+    println!("hil fc: {}", h["fc"]);
+    assert!(h["fc"]["info_answered"].as_u64().unwrap() >= 10);
+    assert!(h["fc"]["unknown_commands"].as_u64().unwrap() >= 2);
+    assert_eq!(h["fc"]["set_motor_refused"], 1);
+    assert!(h["fc"]["v2_replies"].as_u64().unwrap() >= 2);
+    assert!(h["fc"]["motor_answered"].as_u64().unwrap() >= 1);
+}
+
+/// Betaflight's MSP task serves one command per run, 100 runs per second by default
+/// (`serial_update_rate_hz`). `fly`'s default schedule sends four commands per cycle, 1360/s at
+/// 340 Hz: against that firmware model (`hil --msp-rate-hz 100`) the requests queue up, the
+/// replies' ages (stamped with their requests' send times) pass the 100 ms limit and the flight
+/// ends in the stale-IMU fail-safe. At `--msp-rate-hz 2000` (the setting's maximum) the same
+/// schedule flies.
+#[test]
+fn a_firmware_serving_fewer_commands_than_the_schedule_fails_visibly_and_2000_hz_flies() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("msp100");
+    let (hil, ports) = start_hil(&dir, &["--msp-rate-hz", "100", "--msp-commands-per-run", "1"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "5", "--failsafe", "stop"]);
+    let (code, lines) = fly.finish(Duration::from_secs(30));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    let fs = lines
+        .iter()
+        .find(|l| l.starts_with("FAILSAFE"))
+        .unwrap_or_else(|| panic!("no fail-safe at 100 commands/s: {lines:?}"));
+    println!("100 Hz, 1 command per run: {fs}");
+    assert_eq!(code, Some(2), "{lines:?}");
+    assert!(fs.contains("trigger=stale_imu"), "{fs}");
+    let s = summary(&dir);
+    println!("fly fc at 100 Hz: {}", s["fc"]);
+    let h = hil_stats(&hl);
+    println!("hil fc at 100 Hz: runs {} queue max {}", h["fc"]["msp_runs"], h["fc"]["rx_queue_max"]);
+    assert!(s["fc"]["round_trip_max_us"].as_u64().unwrap() > 100_000);
+
+    let dir = tmp("msp2000");
+    let (hil, ports) = start_hil(&dir, &["--msp-rate-hz", "2000", "--msp-commands-per-run", "1"]);
+    let fly = start_fly(&dir, &ports, &["--duration", "3"]);
+    let (code, lines) = fly.finish(Duration::from_secs(30));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(0), "2000 Hz: {lines:?}");
+    let s = summary(&dir);
+    assert_eq!(s["outcome"], "complete", "{s}");
+    let h = hil_stats(&hl);
+    println!(
+        "2000 Hz, 1 command per run: fly fc {}; hil queue max {}",
+        s["fc"], h["fc"]["rx_queue_max"]
+    );
+    assert!(s["fc"]["round_trip_max_us"].as_u64().unwrap() < 50_000);
+}
+
+/// The emulated flight controller turned by 90° on the airframe and its ESCs wired to other
+/// slots: with the matching hardware file (`[fc_frame] mount_yaw_deg = 90`, `[motors] slots`)
+/// `fly` flies as on the default aircraft; with the defaults it does not (it controls roll
+/// with pitch and the wrong rotors), and the fail-safe catches it.
+#[test]
+fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let hil_args = [
+        "--fc-board-yaw-deg",
+        "90",
+        "--motor-slots",
+        "2,1,4,3,6,5,8,7",
+    ];
+    let dir = tmp("mapped");
+    let hw = dir.join("hardware.toml");
+    std::fs::write(
+        &hw,
+        "[fc_frame]\nmount_yaw_deg = 90\n[motors]\nslots = [2, 1, 4, 3, 6, 5, 8, 7]\n",
+    )
+    .unwrap();
+    let (hil, ports) = start_hil(&dir, &hil_args);
+    let fly = start_fly(
+        &dir,
+        &ports,
+        &["--duration", "3", "--hardware", hw.to_str().unwrap()],
+    );
+    let (code, lines) = fly.finish(Duration::from_secs(30));
+    hil.signal(libc::SIGTERM);
+    let _ = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(0), "{lines:?}");
+    let s = summary(&dir);
+    assert_eq!(s["outcome"], "complete", "{s}");
+    let e = &s["max_abs_error"];
+    println!("turned board, rewired ESCs, matching hardware file: {e}");
+    for k in ["roll_rad", "pitch_rad"] {
+        assert!(e[k].as_f64().unwrap() < 0.05, "{k}: {e}");
+    }
+
+    let dir = tmp("unmapped");
+    let (hil, ports) = start_hil(&dir, &hil_args);
+    let fly = start_fly(&dir, &ports, &["--duration", "3", "--failsafe", "stop"]);
+    let (code, lines) = fly.finish(Duration::from_secs(30));
+    hil.signal(libc::SIGTERM);
+    let _ = hil.finish(Duration::from_secs(5));
+    let fs = lines.iter().find(|l| l.starts_with("FAILSAFE"));
+    println!("the same aircraft with the default hardware: {fs:?}");
+    assert_eq!(code, Some(2), "{lines:?}");
+    assert!(fs.is_some_and(|l| l.contains("trigger=tracking_deviation")), "{fs:?}");
+}
+
+/// `aerovdc motor-test` spins each rotor in turn in its slot (here rewired, from the hardware
+/// file) at the test pulse and ends at motor stop; Ctrl-C (SIGINT) stops it at once, motors
+/// stopped.
+#[test]
+fn motor_test_spins_each_rotor_in_its_slot_and_stops_on_ctrl_c() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("motortest");
+    let hw = dir.join("hardware.toml");
+    std::fs::write(
+        &hw,
+        "[motors]\nslots = [8, 7, 6, 5, 4, 3, 2, 1]\n[motor_test]\npulse_us = 1150\nseconds = 0.3\npause_s = 0.1\n",
+    )
+    .unwrap();
+    let (hil, ports) = start_hil(&dir, &["--no-motor-cut"]);
+    let args = [
+        "motor-test",
+        "--ports",
+        ports.to_str().unwrap(),
+        "--hardware",
+        hw.to_str().unwrap(),
+    ];
+    let t = Proc::spawn(&args);
+    let (code, lines) = t.finish(Duration::from_secs(30));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(0), "{lines:?}");
+    let steps: Vec<&String> = lines.iter().filter(|l| l.starts_with("MOTOR_TEST ")).collect();
+    assert_eq!(steps.len(), 8, "{lines:?}");
+    for (j, l) in steps.iter().enumerate() {
+        assert_eq!(field(l, "rotor") as usize, j + 1, "{l}");
+        assert_eq!(field(l, "slot") as usize, 8 - j, "{l}");
+    }
+    assert!(lines.iter().any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=false")));
+    let h = hil_stats(&hl);
+    println!("motor test: hil slots max {} final {}", h["fc"]["slot_max_us"], h["fc"]["slot_final_us"]);
+    for k in 0..8 {
+        assert_eq!(h["fc"]["slot_max_us"][k], 1150, "{}", h["fc"]);
+        assert_eq!(h["fc"]["slot_final_us"][k], 1000, "{}", h["fc"]);
+    }
+
+    // Ctrl-C during the second motor.
+    let dir = tmp("motortest-int");
+    let (hil, ports) = start_hil(&dir, &["--no-motor-cut"]);
+    let args = [
+        "motor-test",
+        "--ports",
+        ports.to_str().unwrap(),
+        "--seconds",
+        "5",
+    ];
+    let mut t = Proc::spawn(&args);
+    t.wait_for("MOTOR_TEST rotor=1", Duration::from_secs(20));
+    std::thread::sleep(Duration::from_millis(500));
+    t.signal(libc::SIGINT);
+    let (code, lines) = t.finish(Duration::from_secs(10));
+    hil.signal(libc::SIGTERM);
+    let (_, hl) = hil.finish(Duration::from_secs(5));
+    assert_eq!(code, Some(2), "{lines:?}");
+    assert!(lines.iter().any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=true")));
+    let h = hil_stats(&hl);
+    assert_eq!(h["fc"]["slot_max_us"][0], 1100, "{}", h["fc"]);
+    for k in 0..8 {
+        assert_eq!(h["fc"]["slot_final_us"][k], 1000, "{}", h["fc"]);
+    }
 }

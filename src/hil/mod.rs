@@ -8,7 +8,8 @@
 //! |---|---|
 //! | [`mod@run`] | the real-time loop: plant, links, streams, fault options |
 //! | [`pty`] | raw pty pairs (`openpty`) |
-//! | [`fc`] | the MSP responder with the 100 ms motor cut of §10.4 |
+//! | [`fc`] | the MSP responder (Betaflight's conventions and replies, its MSP task rate) with the 100 ms motor cut of §10.4 |
+//! | [`fc_info`] | the identity and status replies MSP clients ask for first |
 //! | [`arm`] | joint torques in, encoder counts out at 200 Hz |
 //! | [`mocap`] | the pose stream at 120 Hz |
 //! | [`corrupt`] | bit flips and garbage bytes on every link |
@@ -16,6 +17,7 @@
 pub mod arm;
 pub mod corrupt;
 pub mod fc;
+pub mod fc_info;
 pub mod mocap;
 pub mod pty;
 pub mod run;

@@ -10,7 +10,7 @@
 
 use super::arm::{ArmEmuStats, ArmEmulator};
 use super::corrupt::{CorruptIo, Corrupter, Injected};
-use super::fc::{FcEmuStats, FcEmulator, FcView};
+use super::fc::{FcEmuConfig, FcEmuStats, FcEmulator, FcView};
 use super::mocap::{MocapEmuStats, MocapSender};
 use super::pty::open_pty;
 use super::say;
@@ -18,6 +18,7 @@ use crate::robots::RobotInfo;
 use crate::sim_robot::SimRobot;
 use aerovdc_core::control::MAX_ARM;
 use aerovdc_flight::link::JointEncoder;
+use aerovdc_flight::motor_slots::SlotMap;
 use aerovdc_flight::rt::clock::now_ns;
 use aerovdc_flight::rt::RateTimer;
 use aerovdc_flight::{signals, Ports};
@@ -49,6 +50,14 @@ pub struct HilOptions {
     /// The emulated firmware's motor cut after this long without MSP_SET_MOTOR (ms); `None`:
     /// no cut, as in stock firmware.
     pub motor_cut_ms: Option<f64>,
+    /// The emulated firmware's MSP task rate (runs/s); `None`: every command at once.
+    pub msp_rate_hz: Option<f64>,
+    /// Commands served per MSP task run (Betaflight: 1).
+    pub msp_commands_per_run: usize,
+    /// The flight-controller board turned on the airframe by this yaw (degrees).
+    pub fc_board_yaw_deg: f64,
+    /// The ESC wiring: the MSP_SET_MOTOR slot (1-based) of each rotor; empty: 1, 2, …
+    pub motor_slots: Vec<usize>,
 }
 
 #[derive(Serialize)]
@@ -120,17 +129,35 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         mocap_port: opts.mocap_to.port(),
     };
     let corrupter = |k: u64| Corrupter::new(opts.corrupt_rate, opts.seed.wrapping_add(k));
+    let slots = if opts.motor_slots.is_empty() {
+        SlotMap::identity(m)
+    } else {
+        SlotMap::new(&opts.motor_slots, m).map_err(|e| anyhow!("--motor-slots: {e}"))?
+    };
+    if let Some(r) = opts.msp_rate_hz {
+        if !(r.is_finite() && r > 0.0) || opts.msp_commands_per_run == 0 {
+            return Err(anyhow!(
+                "--msp-rate-hz {r} and --msp-commands-per-run {} must be positive",
+                opts.msp_commands_per_run
+            ));
+        }
+    }
     let mut fc = Some(FcEmulator::new(
         CorruptIo {
             inner: fc_pty.master,
             corrupter: corrupter(1),
         },
-        opts.gyro_lsb_per_dps,
-        1000.0,
+        FcEmuConfig {
+            gyro_lsb_per_dps: opts.gyro_lsb_per_dps,
+            stop_us: 1000.0,
+            motors: m,
+            slots,
+            board_yaw_deg: opts.fc_board_yaw_deg,
+            msp_rate_hz: opts.msp_rate_hz,
+            commands_per_run: opts.msp_commands_per_run,
+            timeout_ns: opts.motor_cut_ms.map(|ms| (ms.max(0.0) * 1e6) as u64),
+        },
     ));
-    if let Some(fc) = fc.as_mut() {
-        fc.timeout_ns = opts.motor_cut_ms.map(|ms| (ms.max(0.0) * 1e6) as u64);
-    }
     let _fc_slave = fc_pty.slave;
     let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
         .map_err(|e| anyhow!("encoder: {e}"))?;

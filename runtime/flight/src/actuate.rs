@@ -13,6 +13,11 @@
 //!
 //! Every pulse is clamped to the ESC range (clamps counted as saturation, with the
 //! allocator's own); a non-finite value anywhere is an error, so it is never sent.
+//!
+//! The constants it inverts, the motor's k_m, k_bemf and R_m, the ESC's threshold γ3 and full
+//! duty pulse, and the pulse range (stop, idle, max), come from the hardware file
+//! (`crate::hardware`, `fly --hardware FILE`), with the thesis' values as defaults. The pulses
+//! are per rotor, in the URDF's rotor order; `crate::fc` puts each in its MSP_SET_MOTOR slot.
 
 use crate::link::msp_messages::MAX_MOTORS;
 use aerovdc_core::actuation::{
@@ -47,7 +52,9 @@ pub struct Actuator {
 }
 
 impl Actuator {
-    pub fn new(model: &Model, range: EscRange) -> Result<Self> {
+    /// The stage for `model` with the motor constants `motor`, the ESC's pulse → duty map
+    /// `esc` and the pulse range `range`.
+    pub fn new(model: &Model, motor: MotorParams, esc: Esc, range: EscRange) -> Result<Self> {
         let limits = ThrustLimits::from_model(model)
             .ok_or_else(|| anyhow!("the robot's rotors have no max_speed: no thrust limits"))?;
         let allocator = Allocator::new(model, &AllocatorConfig::new(limits))
@@ -58,7 +65,8 @@ impl Actuator {
                 model.n_rotors()
             ));
         }
-        let (esc, motor) = (Esc::thesis(), MotorParams::default());
+        motor.validate().map_err(|e| anyhow!("motor: {e}"))?;
+        esc.validate().map_err(|e| anyhow!("ESC: {e}"))?;
         let hover_thrust = model.hover_thrust_per_rotor();
         let observer = SpeedObserver::hovering(model, motor, esc)
             .ok_or_else(|| anyhow!("{} rotors exceed {MAX_ROTORS}", model.n_rotors()))?;
@@ -153,6 +161,11 @@ impl Actuator {
         }
         let m = self.m();
         self.finish(&raw[..m])
+    }
+
+    /// The pulse range.
+    pub fn range(&self) -> EscRange {
+        self.range
     }
 
     /// Motor stop on every output.

@@ -3,7 +3,12 @@
 //! | file | what |
 //! |---|---|
 //! | [`mod@run`] | the main thread at the IMU rate: telemetry, estimate, mission, controller, ESC pulses, log |
-//! | [`fc`] | the MSP link to the flight controller (§10.3.3) |
+//! | [`fc`] | the MSP link to the flight controller (§10.3.3): slots, schedule, fixed send buffer |
+//! | [`fc_frame`] | the firmware's frame (Betaflight's by default) → B0 |
+//! | [`fc_requests`] | the requests in flight, to stamp each reply with its request's time |
+//! | [`hardware`] | the hardware file: motor, ESC, battery, encoder constants, slot map, frame, schedule |
+//! | [`motor_slots`] | rotor → MSP_SET_MOTOR slot |
+//! | [`motor_test`] | `aerovdc motor-test`: each motor in turn at idle, propellers off |
 //! | [`arm`] | the arm thread at 200 Hz (§10.3.2) |
 //! | [`mocap`] | the motion-capture thread, AVP1 or NatNet over UDP (§10.3.1) |
 //! | [`estimate`] | differentiation and low-pass filtering into a `Measured` (§10.3.1–10.3.2) |
@@ -26,9 +31,14 @@ pub mod arm;
 pub mod estimate;
 pub mod failsafe;
 pub mod fc;
+pub mod fc_frame;
+pub mod fc_requests;
+pub mod hardware;
 pub mod link;
 pub mod log;
 pub mod mocap;
+pub mod motor_slots;
+pub mod motor_test;
 pub mod rt;
 pub mod run;
 pub mod signals;

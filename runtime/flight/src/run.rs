@@ -8,16 +8,15 @@ use super::actuate::{Actuator, SaturationCounts};
 use super::arm::{ArmCommand, ArmSample, ArmStats, ArmThread};
 use super::estimate::{is_finite, Estimate, EstimateConfig};
 use super::failsafe::{Cause, FailAction, FailSafe, FlightState, Trigger};
-use super::fc::{FcLink, FcStats};
+use super::fc::{FcConfig, FcLink, FcStats};
 use super::log::{FlightLog, Row};
 use super::mocap::{self, MocapFormat, MocapSample, MocapStats};
 use super::signals;
-use crate::link::{open_serial, JointEncoder, StreamStats};
+use crate::link::{open_serial, StreamStats};
 use crate::rt::clock::now_ns;
 use crate::rt::{
     apply_realtime, latest, LatencyHistogram, LatencySummary, RateTimer, RealtimeRequest,
 };
-use aerovdc_core::actuation::EscRange;
 use aerovdc_core::control::{Actuation, Command, Controller, Measured, MAX_ARM};
 use aerovdc_core::missions::{EeKinematics, Mission};
 use aerovdc_core::vdc::task::wrap;
@@ -80,8 +79,9 @@ pub struct FlyOptions {
     pub estop_file: Option<PathBuf>,
     /// E-stop on a line on standard input (also when stdin is a terminal).
     pub estop_stdin: bool,
-    pub gyro_lsb_per_dps: f64,
-    pub encoder_counts_per_rev: f64,
+    /// The hardware file (`crate::hardware`): motor, ESC, battery and encoder constants, slot
+    /// map, the flight controller's frame and request schedule.
+    pub hardware: crate::hardware::Hardware,
 }
 
 /// Maximum |measured − desired| over the cycles flown in normal state.
@@ -171,10 +171,13 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         }
     });
     let rotor_torques = controller.actuation() == Actuation::RotorTorques;
-    let mut actuator = Actuator::new(&model, EscRange::default())?;
+    let hw = opts
+        .hardware
+        .setup(m)
+        .map_err(|e| anyhow!("hardware: {e}"))?;
+    let mut actuator = Actuator::new(&model, hw.motor, hw.esc, hw.range)?;
     let mut estimate = Estimate::new(EstimateConfig::default(), n).map_err(|e| anyhow!("{e}"))?;
-    let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
-        .map_err(|e| anyhow!("encoder: {e}"))?;
+    let encoder = hw.encoder;
     signals::install().context("installing the SIGINT/SIGTERM handler")?;
     if opts.estop_stdin {
         signals::watch_stdin();
@@ -188,7 +191,14 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     let socket = UdpSocket::bind(("127.0.0.1", opts.ports.mocap_port))
         .or_else(|_| UdpSocket::bind(("0.0.0.0", opts.ports.mocap_port)))
         .with_context(|| format!("binding the mocap UDP port {}", opts.ports.mocap_port))?;
-    let mut fc = FcLink::new(fc_port, opts.gyro_lsb_per_dps);
+    let fc_config = FcConfig {
+        frame: hw.frame,
+        slots: hw.slots,
+        schedule: hw.schedule,
+        version: hw.version,
+        stop_us: hw.range.stop().pulse_us_u16(),
+    };
+    let mut fc = FcLink::new(fc_port, fc_config);
     let stop = Arc::new(AtomicBool::new(false));
     let arm_lost = Arc::new(AtomicBool::new(false));
     let (mocap_w, mut mocap_r) = latest::<MocapSample>();
@@ -362,7 +372,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             triggers.push((Trigger::EStop, "line on standard input".into()));
         }
 
-        let vbat = tel.vbat.map(|v| v.0).unwrap_or(NOMINAL_VBAT);
+        let vbat = tel.vbat.map(|v| v.0).unwrap_or(hw.nominal_vbat);
         let speeds = actuator.rotor_speeds();
         let measured = estimate.measured(&speeds[..m]);
         let desired = mission.desired_with_feedback(t.min(mission.duration()), &measured);
@@ -539,9 +549,6 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     .context("writing summary.json")?;
     Ok(summary)
 }
-
-/// The battery voltage assumed until MSP_ANALOG answers (6S nominal, V).
-const NOMINAL_VBAT: f64 = 22.2;
 
 #[allow(clippy::too_many_arguments)]
 fn step(

@@ -47,7 +47,10 @@ pub use arm_messages::{
 };
 pub use joint_encoder::{JointEncoder, JointEncoderError};
 pub use mocap_axes::{quat_to_euler_zyx, y_up_to_z_up_position, y_up_to_z_up_quat};
-pub use msp::{Direction, MspError, MspFrame, MspFraming, MspParser, MspVersion};
+pub use msp::{
+    encode_to_slice, frame_len, Direction, MspError, MspFrame, MspFraming, MspHeader, MspParser,
+    MspVersion,
+};
 pub use msp_messages::{Analog, Attitude, Motor, MspMessage, MspMessageError, RawImu, SetMotor};
 pub use natnet::{NatNetError, NatNetFrame, NatNetVersion, RigidBody};
 pub use serial::{open_serial, Link, LinkError};

@@ -144,6 +144,91 @@ pub enum MspError {
     CommandTooLarge { command: u16 },
     #[error("an MSP payload of {size} bytes does not fit the 16-bit size field")]
     PayloadTooLarge { size: usize },
+    #[error("an MSP frame of {need} bytes does not fit the {have} bytes left in the buffer")]
+    BufferTooSmall { need: usize, have: usize },
+}
+
+/// The wire size of a frame with `payload_len` payload bytes.
+pub fn frame_len(version: MspVersion, payload_len: usize) -> usize {
+    match version {
+        MspVersion::V1 if payload_len >= usize::from(JUMBO) => V1_JUMBO_HEADER + payload_len + 1,
+        MspVersion::V1 => V1_HEADER + payload_len + 1,
+        MspVersion::V2 => V2_HEADER + payload_len + 1,
+    }
+}
+
+/// The header fields of a frame, for [`encode_to_slice`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MspHeader {
+    pub version: MspVersion,
+    pub direction: Direction,
+    /// The v2 flag byte (ignored for v1).
+    pub flag: u8,
+    pub command: u16,
+}
+
+impl MspHeader {
+    /// A request (flag 0).
+    pub fn request(version: MspVersion, command: u16) -> Self {
+        MspHeader {
+            version,
+            direction: Direction::Request,
+            flag: 0,
+            command,
+        }
+    }
+}
+
+/// Writes the wire bytes of one frame (`header`, `payload`) at the start of `out` and returns
+/// their count, allocating nothing (the flight loop's per-cycle path). Fails, with `out`
+/// unspecified, for a v1 command above 255, a payload above 65535 bytes or a buffer too small.
+pub fn encode_to_slice(
+    header: MspHeader,
+    payload: &[u8],
+    out: &mut [u8],
+) -> Result<usize, MspError> {
+    let size = u16::try_from(payload.len()).map_err(|_| MspError::PayloadTooLarge {
+        size: payload.len(),
+    })?;
+    let need = frame_len(header.version, payload.len());
+    if out.len() < need {
+        return Err(MspError::BufferTooSmall {
+            need,
+            have: out.len(),
+        });
+    }
+    let dir = header.direction.byte();
+    let start = match header.version {
+        MspVersion::V1 => {
+            let command = u8::try_from(header.command).map_err(|_| {
+                MspError::CommandTooLarge {
+                    command: header.command,
+                }
+            })?;
+            out[..3].copy_from_slice(&[b'$', b'M', dir]);
+            if size >= u16::from(JUMBO) {
+                let [lo, hi] = size.to_le_bytes();
+                out[3..V1_JUMBO_HEADER].copy_from_slice(&[JUMBO, command, lo, hi]);
+                V1_JUMBO_HEADER
+            } else {
+                out[3..V1_HEADER].copy_from_slice(&[size as u8, command]);
+                V1_HEADER
+            }
+        }
+        MspVersion::V2 => {
+            let [c0, c1] = header.command.to_le_bytes();
+            let [s0, s1] = size.to_le_bytes();
+            out[..V2_HEADER].copy_from_slice(&[b'$', b'X', dir, header.flag, c0, c1, s0, s1]);
+            V2_HEADER
+        }
+    };
+    out[start..start + payload.len()].copy_from_slice(payload);
+    let end = start + payload.len();
+    out[end] = match header.version {
+        MspVersion::V1 => xor8(&out[3..end]),
+        MspVersion::V2 => crc8_dvb_s2(&out[3..end]),
+    };
+    Ok(need)
 }
 
 /// The default payload limit: the 256 bytes of thesis §10.3.3.
@@ -283,34 +368,81 @@ fn bad_header(offset: usize, byte: u8, expected: &'static str) -> Scan<MspFrame,
 /// Appends the wire bytes of `frame` to `out` (jumbo v1 frames for payloads of 255 bytes or
 /// more). Fails, writing nothing, for a v1 command above 255 or a payload above 65535 bytes.
 pub fn encode_into(frame: &MspFrame, out: &mut Vec<u8>) -> Result<(), MspError> {
-    let size = u16::try_from(frame.payload.len()).map_err(|_| MspError::PayloadTooLarge {
-        size: frame.payload.len(),
-    })?;
+    let header = MspHeader {
+        version: frame.version,
+        direction: frame.direction,
+        flag: frame.flag,
+        command: frame.command,
+    };
+    if frame.payload.len() > usize::from(u16::MAX) {
+        return Err(MspError::PayloadTooLarge {
+            size: frame.payload.len(),
+        });
+    }
     let start = out.len();
-    match frame.version {
-        MspVersion::V1 => {
-            let command = u8::try_from(frame.command).map_err(|_| MspError::CommandTooLarge {
-                command: frame.command,
-            })?;
-            out.extend_from_slice(&[b'$', b'M', frame.direction.byte()]);
-            if size >= u16::from(JUMBO) {
-                out.extend_from_slice(&[JUMBO, command]);
-                out.extend_from_slice(&size.to_le_bytes());
-            } else {
-                out.extend_from_slice(&[size as u8, command]);
-            }
-            out.extend_from_slice(&frame.payload);
-            let checksum = xor8(&out[start + 3..]);
-            out.push(checksum);
-        }
-        MspVersion::V2 => {
-            out.extend_from_slice(&[b'$', b'X', frame.direction.byte(), frame.flag]);
-            out.extend_from_slice(&frame.command.to_le_bytes());
-            out.extend_from_slice(&size.to_le_bytes());
-            out.extend_from_slice(&frame.payload);
-            let crc = crc8_dvb_s2(&out[start + 3..]);
-            out.push(crc);
+    out.resize(start + frame_len(frame.version, frame.payload.len()), 0);
+    match encode_to_slice(header, &frame.payload, &mut out[start..]) {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            out.truncate(start);
+            Err(e)
         }
     }
-    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encode_to_slice_matches_the_documented_examples_and_refuses_small_buffers() {
+        let mut buf = [0u8; 16];
+        let n = encode_to_slice(MspHeader::request(MspVersion::V1, 108), &[], &mut buf).unwrap();
+        assert_eq!(&buf[..n], &[0x24, 0x4D, 0x3C, 0x00, 0x6C, 0x6C]);
+        let n = encode_to_slice(MspHeader::request(MspVersion::V2, 108), &[], &mut buf).unwrap();
+        assert_eq!(
+            &buf[..n],
+            &[0x24, 0x58, 0x3C, 0x00, 0x6C, 0x00, 0x00, 0x00, 0xD8]
+        );
+        let e = encode_to_slice(MspHeader::request(MspVersion::V1, 214), &[0; 16], &mut buf);
+        assert_eq!(e, Err(MspError::BufferTooSmall { need: 22, have: 16 }));
+        let e = encode_to_slice(MspHeader::request(MspVersion::V1, 300), &[], &mut buf);
+        assert_eq!(e, Err(MspError::CommandTooLarge { command: 300 }));
+    }
+
+    #[test]
+    fn encode_into_and_encode_to_slice_agree_jumbo_included() {
+        for (version, len) in [
+            (MspVersion::V1, 0),
+            (MspVersion::V1, 16),
+            (MspVersion::V1, 300),
+            (MspVersion::V2, 300),
+        ] {
+            let frame = MspFrame {
+                version,
+                direction: Direction::Response,
+                flag: 0,
+                command: 104,
+                payload: (0..len).map(|i| i as u8).collect(),
+            };
+            let v = frame.encode().unwrap();
+            let mut buf = vec![0u8; 400];
+            let n = encode_to_slice(
+                MspHeader {
+                    version,
+                    direction: Direction::Response,
+                    flag: 0,
+                    command: 104,
+                },
+                &frame.payload,
+                &mut buf,
+            )
+            .unwrap();
+            assert_eq!(&buf[..n], &v[..]);
+            let mut p = MspParser::new(MspFraming::new(512));
+            let got: Vec<_> = p.feed(&v).collect();
+            assert_eq!(got.len(), 1);
+            assert_eq!(got[0].as_ref().unwrap(), &frame);
+        }
+    }
 }

@@ -22,6 +22,20 @@
 use super::msp::{Direction, MspFrame, MspVersion};
 use super::wire::Reader;
 
+/// Identity messages a client such as a configurator or YAMSPy asks first (Betaflight
+/// `src/main/msp/msp_protocol.h`, API 1.49, betaflight/betaflight at 301d01a, 2026-08): their
+/// payloads are written by the emulated flight controller (`src/hil/fc_info.rs`).
+pub const MSP_API_VERSION: u16 = 1;
+pub const MSP_FC_VARIANT: u16 = 2;
+pub const MSP_FC_VERSION: u16 = 3;
+pub const MSP_BOARD_INFO: u16 = 4;
+pub const MSP_BUILD_INFO: u16 = 5;
+pub const MSP_NAME: u16 = 10;
+pub const MSP_STATUS: u16 = 101;
+pub const MSP_STATUS_EX: u16 = 150;
+pub const MSP_UID: u16 = 160;
+pub const MSP_ACC_TRIM: u16 = 240;
+
 pub const MSP_RAW_IMU: u16 = 102;
 pub const MSP_MOTOR: u16 = 104;
 pub const MSP_ATTITUDE: u16 = 108;
@@ -263,6 +277,17 @@ impl MspMessage for Motor {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SetMotor {
     pub pwm: [u16; MAX_MOTORS],
+}
+
+impl SetMotor {
+    /// The 16 payload bytes, without allocating (the flight loop's per-cycle path).
+    pub fn payload_bytes(&self) -> [u8; 2 * MAX_MOTORS] {
+        let mut out = [0u8; 2 * MAX_MOTORS];
+        for (c, v) in out.chunks_exact_mut(2).zip(self.pwm) {
+            c.copy_from_slice(&v.to_le_bytes());
+        }
+        out
+    }
 }
 
 impl MspMessage for SetMotor {
