@@ -622,7 +622,8 @@ fn fc_port(ports: &Path) -> String {
 /// A third-party MSP client, YAMSPy from PyPI (tests/oracle/msp_client.py), connects to the
 /// emulated flight controller and reads it as it reads Betaflight: every identity command
 /// answered, '!' for unknown commands and short MSP_SET_MOTOR, v2 answered in v2, the heading
-/// in 0..359. Skipped, saying so, when yamspy is not importable (`.ci/run` installs it).
+/// in 0..359. Skipped, saying so, when yamspy is not importable (`.ci/run` installs it and sets
+/// `AEROVDC_REQUIRE_YAMSPY`, which turns the skip into a failure).
 #[test]
 fn a_third_party_msp_client_talks_to_the_emulated_flight_controller() {
     let python = oracle_python();
@@ -633,6 +634,10 @@ fn a_third_party_msp_client_talks_to_the_emulated_flight_controller() {
         .status()
         .is_ok_and(|s| s.success());
     if !importable {
+        assert!(
+            std::env::var_os("AEROVDC_REQUIRE_YAMSPY").is_none(),
+            "AEROVDC_REQUIRE_YAMSPY is set but yamspy is not importable by {python}"
+        );
         println!("SKIP: yamspy is not importable by {python} (pip install yamspy; .ci/run does)");
         return;
     }
@@ -668,7 +673,10 @@ fn a_third_party_msp_client_talks_to_the_emulated_flight_controller() {
 fn a_firmware_serving_fewer_commands_than_the_schedule_fails_visibly_and_2000_hz_flies() {
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tmp("msp100");
-    let (hil, ports) = start_hil(&dir, &["--msp-rate-hz", "100", "--msp-commands-per-run", "1"]);
+    let (hil, ports) = start_hil(
+        &dir,
+        &["--msp-rate-hz", "100", "--msp-commands-per-run", "1"],
+    );
     let fly = start_fly(&dir, &ports, &["--duration", "5", "--failsafe", "stop"]);
     let (code, lines) = fly.finish(Duration::from_secs(30));
     hil.signal(libc::SIGTERM);
@@ -683,11 +691,17 @@ fn a_firmware_serving_fewer_commands_than_the_schedule_fails_visibly_and_2000_hz
     let s = summary(&dir);
     println!("fly fc at 100 Hz: {}", s["fc"]);
     let h = hil_stats(&hl);
-    println!("hil fc at 100 Hz: runs {} queue max {}", h["fc"]["msp_runs"], h["fc"]["rx_queue_max"]);
+    println!(
+        "hil fc at 100 Hz: runs {} queue max {}",
+        h["fc"]["msp_runs"], h["fc"]["rx_queue_max"]
+    );
     assert!(s["fc"]["round_trip_max_us"].as_u64().unwrap() > 100_000);
 
     let dir = tmp("msp2000");
-    let (hil, ports) = start_hil(&dir, &["--msp-rate-hz", "2000", "--msp-commands-per-run", "1"]);
+    let (hil, ports) = start_hil(
+        &dir,
+        &["--msp-rate-hz", "2000", "--msp-commands-per-run", "1"],
+    );
     let fly = start_fly(&dir, &ports, &["--duration", "3"]);
     let (code, lines) = fly.finish(Duration::from_secs(30));
     hil.signal(libc::SIGTERM);
@@ -750,7 +764,10 @@ fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
     let fs = lines.iter().find(|l| l.starts_with("FAILSAFE"));
     println!("the same aircraft with the default hardware: {fs:?}");
     assert_eq!(code, Some(2), "{lines:?}");
-    assert!(fs.is_some_and(|l| l.contains("trigger=tracking_deviation")), "{fs:?}");
+    assert!(
+        fs.is_some_and(|l| l.contains("trigger=tracking_deviation")),
+        "{fs:?}"
+    );
 }
 
 /// `aerovdc motor-test` spins each rotor in turn in its slot (here rewired, from the hardware
@@ -779,15 +796,23 @@ fn motor_test_spins_each_rotor_in_its_slot_and_stops_on_ctrl_c() {
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
     assert_eq!(code, Some(0), "{lines:?}");
-    let steps: Vec<&String> = lines.iter().filter(|l| l.starts_with("MOTOR_TEST ")).collect();
+    let steps: Vec<&String> = lines
+        .iter()
+        .filter(|l| l.starts_with("MOTOR_TEST "))
+        .collect();
     assert_eq!(steps.len(), 8, "{lines:?}");
     for (j, l) in steps.iter().enumerate() {
         assert_eq!(field(l, "rotor") as usize, j + 1, "{l}");
         assert_eq!(field(l, "slot") as usize, 8 - j, "{l}");
     }
-    assert!(lines.iter().any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=false")));
+    assert!(lines
+        .iter()
+        .any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=false")));
     let h = hil_stats(&hl);
-    println!("motor test: hil slots max {} final {}", h["fc"]["slot_max_us"], h["fc"]["slot_final_us"]);
+    println!(
+        "motor test: hil slots max {} final {}",
+        h["fc"]["slot_max_us"], h["fc"]["slot_final_us"]
+    );
     for k in 0..8 {
         assert_eq!(h["fc"]["slot_max_us"][k], 1150, "{}", h["fc"]);
         assert_eq!(h["fc"]["slot_final_us"][k], 1000, "{}", h["fc"]);
@@ -811,7 +836,9 @@ fn motor_test_spins_each_rotor_in_its_slot_and_stops_on_ctrl_c() {
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
     assert_eq!(code, Some(2), "{lines:?}");
-    assert!(lines.iter().any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=true")));
+    assert!(lines
+        .iter()
+        .any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=true")));
     let h = hil_stats(&hl);
     assert_eq!(h["fc"]["slot_max_us"][0], 1100, "{}", h["fc"]);
     for k in 0..8 {

@@ -344,7 +344,10 @@ impl FcEmulator {
                     for (m, &p) in self.stats.slot_max_us.iter_mut().zip(&self.slot_pwm) {
                         *m = (*m).max(p as u16);
                     }
-                    self.pwm = self.config.slots.to_rotors(&self.slot_pwm, self.config.stop_us);
+                    self.pwm = self
+                        .config
+                        .slots
+                        .to_rotors(&self.slot_pwm, self.config.stop_us);
                 }
             }
             c => {
@@ -393,7 +396,10 @@ mod tests {
         let a = betaflight_attitude(&rotation_zyx(0.1, -0.2, 0.0));
         assert_eq!(
             (a.roll_decideg, a.pitch_decideg),
-            (i16_sat(0.1f64.to_degrees() * 10.0), i16_sat(-0.2f64.to_degrees() * 10.0))
+            (
+                i16_sat(0.1f64.to_degrees() * 10.0),
+                i16_sat(-0.2f64.to_degrees() * 10.0)
+            )
         );
     }
 }

@@ -159,11 +159,10 @@ impl<T: Read + Write> FcLink<T> {
                 msp_messages::MSP_ATTITUDE => match Attitude::from_frame(&f) {
                     Ok(a) => {
                         self.stats.attitude += 1;
-                        let e = self.config.frame.attitude(
-                            a.roll_decideg,
-                            a.pitch_decideg,
-                            a.yaw_deg,
-                        );
+                        let e =
+                            self.config
+                                .frame
+                                .attitude(a.roll_decideg, a.pitch_decideg, a.yaw_deg);
                         self.telemetry.attitude = Some((e, sent));
                     }
                     Err(_) => self.stats.bad_messages += 1,
@@ -277,5 +276,133 @@ impl<T: Read + Write> FcLink<T> {
                 .unwrap_or(0),
             ..self.stats
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fc_frame::FcFrame;
+    use crate::link::{MspParser, StreamParser};
+    use std::collections::VecDeque;
+
+    /// The flight controller's side of an in-memory line.
+    #[derive(Default)]
+    struct Line {
+        to_fc: Vec<u8>,
+        from_fc: VecDeque<u8>,
+    }
+
+    impl Read for Line {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            if self.from_fc.is_empty() {
+                return Err(std::io::ErrorKind::WouldBlock.into());
+            }
+            let n = buf.len().min(self.from_fc.len());
+            for b in buf.iter_mut().take(n) {
+                *b = self.from_fc.pop_front().unwrap_or(0);
+            }
+            Ok(n)
+        }
+    }
+
+    impl Write for Line {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.to_fc.extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn config(version: MspVersion, schedule: MspSchedule) -> FcConfig {
+        FcConfig {
+            frame: FcFrame::default().map(16.4).unwrap(),
+            slots: SlotMap::new(&[2, 1, 3, 4], 4).unwrap(),
+            schedule,
+            version,
+            stop_us: 1000,
+        }
+    }
+
+    fn sent(link: &mut FcLink<Line>) -> Vec<MspFrame> {
+        let bytes = std::mem::take(&mut link.link.get_mut().to_fc);
+        let mut p: MspParser = StreamParser::new(MspFraming::default());
+        p.feed(&bytes).map(|f| f.unwrap()).collect()
+    }
+
+    fn reply(link: &mut FcLink<Line>, version: MspVersion, command: u16, payload: Vec<u8>) {
+        let f = MspFrame {
+            version,
+            direction: Direction::Response,
+            flag: 0,
+            command,
+            payload,
+        };
+        link.link.get_mut().from_fc.extend(f.encode().unwrap());
+    }
+
+    #[test]
+    fn a_cycle_is_set_motor_in_slots_then_the_schedule_in_one_write() {
+        for version in [MspVersion::V1, MspVersion::V2] {
+            let schedule = MspSchedule {
+                analog_every: 3,
+                ..MspSchedule::default()
+            };
+            let mut fc = FcLink::new(Line::default(), config(version, schedule));
+            let pwm = [1100, 1200, 1300, 1400, 0, 0, 0, 0];
+            fc.command(&pwm).unwrap();
+            let f = sent(&mut fc);
+            let ids: Vec<u16> = f.iter().map(|f| f.command).collect();
+            assert_eq!(ids, [214, 108, 102, 110]);
+            assert!(f.iter().all(|f| f.version == version));
+            let s = SetMotor::from_frame(&f[0]).unwrap();
+            assert_eq!(s.pwm, [1200, 1100, 1300, 1400, 1000, 1000, 1000, 1000]);
+            // The battery every third cycle.
+            fc.command(&pwm).unwrap();
+            let ids: Vec<u16> = sent(&mut fc).iter().map(|f| f.command).collect();
+            assert_eq!(ids, [214, 108, 102]);
+        }
+    }
+
+    #[test]
+    fn replies_are_mapped_into_b0_and_stamped_with_their_requests_time() {
+        let mut fc = FcLink::new(
+            Line::default(),
+            config(MspVersion::V1, MspSchedule::default()),
+        );
+        fc.request().unwrap();
+        let t0 = now_ns();
+        let _ = sent(&mut fc);
+        // Betaflight's heading 90 (east, a right turn) is ψ = −90°; its gyro z is B0's.
+        let att = Attitude {
+            roll_decideg: 100,
+            pitch_decideg: -50,
+            yaw_deg: 90,
+        };
+        reply(&mut fc, MspVersion::V1, 108, att.payload());
+        let imu = RawImu {
+            acc: [0, 0, 2048],
+            gyro: [0, 0, 164],
+            mag: [0; 3],
+        };
+        reply(&mut fc, MspVersion::V1, 102, imu.payload());
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        fc.poll().unwrap();
+        let (a, at) = fc.telemetry.attitude.unwrap();
+        assert!((a[0] - 1f64.to_radians()).abs() < 1e-9);
+        assert!((a[1] + 0.5f64.to_radians()).abs() < 1e-9);
+        assert!((a[2] + 90f64.to_radians()).abs() < 1e-9);
+        let (g, gt) = fc.telemetry.gyro.unwrap();
+        assert!((g[2] - 10f64.to_radians()).abs() < 1e-9);
+        // Stamped when requested (before t0), not when read (5 ms later).
+        assert!(at <= t0 && gt <= t0, "{at} {gt} {t0}");
+        let s = fc.stats();
+        assert_eq!(
+            (s.attitude, s.raw_imu, s.unanswered, s.outstanding),
+            (1, 1, 0, 1)
+        );
+        assert!(s.round_trip_max_us >= 5000);
     }
 }

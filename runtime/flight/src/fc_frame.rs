@@ -143,7 +143,10 @@ impl FcFrame {
         if gyro[0].0 == gyro[1].0 || gyro[0].0 == gyro[2].0 || gyro[1].0 == gyro[2].0 {
             return Err(FcFrameError::RepeatedAxis(self.gyro_axes.clone()));
         }
-        for (name, value) in [("roll_sign", self.roll_sign), ("pitch_sign", self.pitch_sign)] {
+        for (name, value) in [
+            ("roll_sign", self.roll_sign),
+            ("pitch_sign", self.pitch_sign),
+        ] {
             if value != 1.0 && value != -1.0 {
                 return Err(FcFrameError::BadSign { name, value });
             }
@@ -227,7 +230,12 @@ mod tests {
     /// (w, x, y, z) of a rotation by `deg` about a unit `axis`.
     fn quat(deg: f64, axis: [f64; 3]) -> [f64; 4] {
         let h = deg.to_radians() / 2.0;
-        [h.cos(), axis[0] * h.sin(), axis[1] * h.sin(), axis[2] * h.sin()]
+        [
+            h.cos(),
+            axis[0] * h.sin(),
+            axis[1] * h.sin(),
+            axis[2] * h.sin(),
+        ]
     }
 
     fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
@@ -286,11 +294,19 @@ mod tests {
         // which is +θ about B0's y (left) in the project's ZYX convention too.
         let (r, p, h) = bf_msp_attitude(bf_rmat(quat(30.0, [0.0, 1.0, 0.0])));
         assert_eq!((r, p, h), (0, 300, 0));
-        close(map.attitude(r, p, h), [0.0, 30f64.to_radians(), 0.0], DECIDEG);
+        close(
+            map.attitude(r, p, h),
+            [0.0, 30f64.to_radians(), 0.0],
+            DECIDEG,
+        );
         // Right side down: +20° about +X (forward); roll +200 in both conventions.
         let (r, p, h) = bf_msp_attitude(bf_rmat(quat(20.0, [1.0, 0.0, 0.0])));
         assert_eq!((r, p, h), (200, 0, 0));
-        close(map.attitude(r, p, h), [20f64.to_radians(), 0.0, 0.0], DECIDEG);
+        close(
+            map.attitude(r, p, h),
+            [20f64.to_radians(), 0.0, 0.0],
+            DECIDEG,
+        );
         // A turn of 45° to the left (counter-clockwise from above, ψ = +45° about Z up) is
         // heading 315; 45° to the right is heading 45 (Betaflight's "45 degree yaw" test).
         let (r, p, h) = bf_msp_attitude(bf_rmat(quat(45.0, [0.0, 0.0, 1.0])));
@@ -326,8 +342,15 @@ mod tests {
             let want = [roll, pitch, yaw].map(|d: f64| d.to_radians());
             // Roll and pitch to 0.05°, the heading to its whole-degree truncation.
             let got = map.attitude(r, p, h);
-            close([got[0], got[1], 0.0], [want[0], want[1], 0.0], 0.06f64.to_radians());
-            assert!(wrap_pi(got[2] - want[2]).abs() < 1.01f64.to_radians(), "{got:?}");
+            close(
+                [got[0], got[1], 0.0],
+                [want[0], want[1], 0.0],
+                0.06f64.to_radians(),
+            );
+            assert!(
+                wrap_pi(got[2] - want[2]).abs() < 1.01f64.to_radians(),
+                "{got:?}"
+            );
         }
     }
 
@@ -347,7 +370,11 @@ mod tests {
         let (r, p, h) = bf_msp_attitude(bf_rmat(q_f));
         assert_eq!((r, p), (100, 0));
         assert_eq!(h, 270);
-        close(map.attitude(r, p, h), [0.0, 10f64.to_radians(), 0.0], DECIDEG);
+        close(
+            map.attitude(r, p, h),
+            [0.0, 10f64.to_radians(), 0.0],
+            DECIDEG,
+        );
         // A B0 rate about its x axis is about the board's −y.
         let lsb: f64 = 16.4 * 57.29577951308232;
         let w = map.gyro([0, (-lsb).round() as i16, 0]);
@@ -359,7 +386,11 @@ mod tests {
             ..FcFrame::default()
         };
         let map = frd.map(1.0).unwrap();
-        close(map.gyro([10, -20, 30]), [10.0, 20.0, -30.0].map(f64::to_radians), 1e-12);
+        close(
+            map.gyro([10, -20, 30]),
+            [10.0, 20.0, -30.0].map(f64::to_radians),
+            1e-12,
+        );
         close(
             map.attitude(0, -100, 0),
             [0.0, 10f64.to_radians(), 0.0],

@@ -74,7 +74,10 @@ pub fn run(opts: &MotorTestOptions) -> Result<MotorTestSummary> {
     let t = &h.motor_test;
     if let Some(r) = opts.only {
         if !(1..=opts.rotors).contains(&r) {
-            return Err(anyhow!("--rotor {r}: the robot has rotors 1..={}", opts.rotors));
+            return Err(anyhow!(
+                "--rotor {r}: the robot has rotors 1..={}",
+                opts.rotors
+            ));
         }
     }
     signals::install().context("installing the SIGINT/SIGTERM handler")?;

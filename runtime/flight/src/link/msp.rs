@@ -200,10 +200,8 @@ pub fn encode_to_slice(
     let dir = header.direction.byte();
     let start = match header.version {
         MspVersion::V1 => {
-            let command = u8::try_from(header.command).map_err(|_| {
-                MspError::CommandTooLarge {
-                    command: header.command,
-                }
+            let command = u8::try_from(header.command).map_err(|_| MspError::CommandTooLarge {
+                command: header.command,
             })?;
             out[..3].copy_from_slice(&[b'$', b'M', dir]);
             if size >= u16::from(JUMBO) {
