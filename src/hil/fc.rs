@@ -207,14 +207,12 @@ impl FcEmulator {
             None => usize::MAX,
             Some(rate) => {
                 let first = *self.first_ns.get_or_insert(now);
+                // The runs due by now, first at 0: after a late tick of the emulator they are
+                // all made up (the firmware would have run meanwhile), each on what had arrived.
                 let due = ((now - first) as f64 * 1e-9 * rate) as u64 + 1;
-                // After a stall of the emulator the task does not catch up by more than 20 runs.
-                let runs = due.saturating_sub(self.stats.msp_runs).min(20);
-                self.stats.msp_runs += runs;
-                if due > self.stats.msp_runs + 20 {
-                    self.stats.msp_runs = due - 20;
-                }
-                runs as usize * self.config.commands_per_run
+                let runs = due.saturating_sub(self.stats.msp_runs);
+                self.stats.msp_runs = self.stats.msp_runs.max(due);
+                (runs as usize).saturating_mul(self.config.commands_per_run)
             }
         };
         for _ in 0..budget {

@@ -103,9 +103,14 @@ def main() -> int:
         frame.append(crc)
         board.conn.write(frame)
         h = board.receive_msg()
+        size = h["message_length_expected"]
+        # process_recv_data pops what it reads: 0 left is a whole MSP_ATTITUDE consumed.
         r = board.process_recv_data(h)
-        out["v2_reply"] = {"version": h["msp_version"], "code": h["code"], "len": r}
-        check(h["msp_version"] == 2 and h["code"] == 108 and r == 6, "v2 answered in v2")
+        out["v2_reply"] = {"version": h["msp_version"], "code": h["code"], "size": size}
+        check(
+            h["msp_version"] == 2 and h["code"] == 108 and size == 6 and r == 0,
+            f"v2 answered in v2: {out['v2_reply']}, process_recv_data {r}",
+        )
         # A v2-only command (above 255) unknown to the emulator: '!' in v2.
         h, _ = ask(0x2000 + 0x11)
         check(h["unsupported"] == 1 and h["msp_version"] == 2, "unknown v2 command gets v2 '!'")
