@@ -741,7 +741,11 @@ fn a_firmware_serving_fewer_commands_than_the_schedule_fails_visibly_and_2000_hz
         "2000 Hz, 1 command per run: fly fc {}; hil queue max {}",
         s["fc"], h["fc"]["rx_queue_max"]
     );
-    assert!(s["fc"]["round_trip_mean_us"].as_u64().unwrap() < 20_000, "{}", s["fc"]);
+    assert!(
+        s["fc"]["round_trip_mean_us"].as_u64().unwrap() < 20_000,
+        "{}",
+        s["fc"]
+    );
 }
 
 /// The emulated flight controller turned by 90° on the airframe (its MSP_ATTITUDE and
@@ -762,7 +766,12 @@ fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
     // 8 s: the arm starts moving at 5 s and tilts the aircraft, so roll and pitch matter.
     let (dir, code, lines, _) = fly_against_hil(
         "mapped",
-        &["--fc-board-yaw-deg", "90", "--motor-slots", "2,1,4,3,6,5,8,7"],
+        &[
+            "--fc-board-yaw-deg",
+            "90",
+            "--motor-slots",
+            "2,1,4,3,6,5,8,7",
+        ],
         &["--duration", "8", "--hardware", hw.to_str().unwrap()],
         true,
     );
@@ -786,7 +795,10 @@ fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
     let fs = lines.iter().find(|l| l.starts_with("FAILSAFE"));
     println!("the turned board with the default frame: {fs:?}");
     assert_eq!(code, Some(2), "{lines:?}");
-    assert!(fs.is_some_and(|l| l.contains("trigger=tracking_deviation")), "{fs:?}");
+    assert!(
+        fs.is_some_and(|l| l.contains("trigger=tracking_deviation")),
+        "{fs:?}"
+    );
     // The ESCs rewired, the default slots: the yaw torque is reversed (seen: 0.52 rad at 0.8 s).
     let (_, code, lines, _) = fly_against_hil(
         "unmapped-slots",
@@ -797,7 +809,10 @@ fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
     let fs = lines.iter().find(|l| l.starts_with("FAILSAFE"));
     println!("the rewired ESCs with the default slots: {fs:?}");
     assert_eq!(code, Some(2), "{lines:?}");
-    assert!(fs.is_some_and(|l| l.contains("trigger=tracking_deviation")), "{fs:?}");
+    assert!(
+        fs.is_some_and(|l| l.contains("trigger=tracking_deviation")),
+        "{fs:?}"
+    );
 }
 
 /// `aerovdc motor-test` spins each rotor in turn in its slot (here rewired, from the hardware
