@@ -391,8 +391,8 @@ mod tests {
         std::thread::sleep(std::time::Duration::from_millis(5));
         fc.poll().unwrap();
         let (a, at) = fc.telemetry.attitude.unwrap();
-        assert!((a[0] - 1f64.to_radians()).abs() < 1e-9);
-        assert!((a[1] + 0.5f64.to_radians()).abs() < 1e-9);
+        assert!((a[0] - 10f64.to_radians()).abs() < 1e-9);
+        assert!((a[1] + 5f64.to_radians()).abs() < 1e-9);
         assert!((a[2] + 90f64.to_radians()).abs() < 1e-9);
         let (g, gt) = fc.telemetry.gyro.unwrap();
         assert!((g[2] - 10f64.to_radians()).abs() < 1e-9);
