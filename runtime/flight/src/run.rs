@@ -16,10 +16,10 @@ use crate::estimate::{is_finite, Estimate, EstimateConfig};
 use crate::failsafe::{
     reaction, Cause, Detail, FailAction, FailSafe, FlightState, Input, Reaction, Trigger,
 };
-use crate::fc::{FcLink, FcStats};
+use crate::fc::{FcConfig, FcLink, FcStats};
 use crate::guard::{self, MotorGuard};
 use crate::inject::{FailingDisk, Fault, FaultKind};
-use crate::link::{open_serial, Direction, JointEncoder, MspMessage, MspVersion, SetMotor, StreamStats};
+use crate::link::{open_serial, Direction, MspMessage, MspVersion, SetMotor, StreamStats};
 use crate::log::{self, say, Event, LogStats, Row};
 use crate::maneuver::{self, Maneuver, Vertical};
 use crate::mocap::{self, MocapFormat, MocapSample, MocapStats};
@@ -32,7 +32,6 @@ use crate::rt::{
 use crate::signals;
 use crate::touchdown::{Touchdown, TouchdownConfig, TouchdownInput};
 use crate::watchdog::{Heartbeat, Watchdog, WatchdogReport};
-use aerovdc_core::actuation::EscRange;
 use aerovdc_core::control::{Command, Controller, Measured, MAX_ARM};
 use aerovdc_core::missions::{EeKinematics, Mission};
 use aerovdc_core::vdc::task::wrap;
@@ -127,8 +126,9 @@ pub struct FlyOptions {
     pub estop_file: Option<PathBuf>,
     /// Read standard input: `arm`, and any other line as the E-stop.
     pub estop_stdin: bool,
-    pub gyro_lsb_per_dps: f64,
-    pub encoder_counts_per_rev: f64,
+    /// The hardware file (`crate::hardware`): motor, ESC, battery and encoder constants, slot
+    /// map, the flight controller's frame and request schedule.
+    pub hardware: crate::hardware::Hardware,
     /// A fault to inject (tests).
     pub inject: Option<Fault>,
 }
@@ -374,10 +374,13 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             "thesis-11.2-I".into()
         }
     });
-    let mut actuator = Actuator::new(&model, EscRange::default())?;
+    let hw = opts
+        .hardware
+        .setup(m)
+        .map_err(|e| anyhow!("hardware: {e}"))?;
+    let mut actuator = Actuator::new(&model, hw.motor, hw.esc, hw.range)?;
     let mut estimate = Estimate::new(EstimateConfig::default(), n).map_err(|e| anyhow!("{e}"))?;
-    let encoder = JointEncoder::new(opts.encoder_counts_per_rev, 1.0, false)
-        .map_err(|e| anyhow!("encoder: {e}"))?;
+    let encoder = hw.encoder;
     signals::install().context("installing the signal handlers")?;
     guard::install_panic_hook();
     if opts.estop_stdin {
@@ -408,7 +411,14 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     let socket = UdpSocket::bind(("127.0.0.1", opts.ports.mocap_port))
         .or_else(|_| UdpSocket::bind(("0.0.0.0", opts.ports.mocap_port)))
         .with_context(|| format!("binding the mocap UDP port {}", opts.ports.mocap_port))?;
-    let mut fc = FcLink::new(fc_port, opts.gyro_lsb_per_dps);
+    let fc_config = FcConfig {
+        frame: hw.frame,
+        slots: hw.slots,
+        schedule: hw.schedule,
+        version: hw.version,
+        stop_us: hw.range.stop().pulse_us_u16(),
+    };
+    let mut fc = FcLink::new(fc_port, fc_config);
     let stop = Arc::new(AtomicBool::new(false));
     let arm_flags = ArmFlags::default();
     let (mocap_w, mut mocap_r) = latest::<MocapSample>();
@@ -766,7 +776,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 }
                 v
             }
-            None => NOMINAL_VBAT,
+            None => hw.nominal_vbat,
         };
         if let (Some(a), Some(mo), true) = (tel.attitude, last_mocap_sample, mocap_fresh) {
             let d = (0..2)
@@ -1110,9 +1120,6 @@ fn body_from_inertial(e: &[f64; 3]) -> [[f64; 3]; 3] {
         [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr],
     ]
 }
-
-/// The battery voltage assumed until MSP_ANALOG answers (6S nominal, V).
-const NOMINAL_VBAT: f64 = 22.2;
 
 #[allow(clippy::too_many_arguments)]
 fn step(
