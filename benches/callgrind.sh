@@ -19,12 +19,14 @@ count() {
 n1=2000; n2=12000
 i1=$(count $n1); i2=$(count $n2)
 per_call=$(( (i2 - i1) / (n2 - n1) ))
-# The kernel's own body (without the libm calls it makes), from one profile.
+# The kernel's own body (without the libm calls it makes), from one profile: the public function
+# (the dispatch, and the inlined baseline body) plus its AVX2 + FMA entry `KERNEL_avx2`.
+# AEROVDC_BASELINE=1 in the environment measures the baseline path.
 out=$(mktemp)
 valgrind --tool=callgrind --callgrind-out-file="$out" -q "$bin" bench --robot "$robot" --kernel "$kernel" --calls "$n2" >/dev/null
 # (awk reads to the end: an early exit would kill callgrind_annotate with SIGPIPE.)
-body=$(callgrind_annotate "$out" 2>/dev/null | awk -v f="::$kernel " '
-  !found && index($0, f) && /robots::/ {gsub(",", "", $1); print $1; found = 1}')
+body=$(callgrind_annotate "$out" 2>/dev/null | awk -v f="::$kernel " -v g="::${kernel}_avx2 " '
+  (index($0, f) || index($0, g)) && /robots::/ {gsub(",", "", $1); sum += $1} END {print sum + 0}')
 rm -f "$out"
 body_per_call=$(( ${body:-0} / n2 ))
 ops=$("$bin" gen "robots/$robot.urdf" --kernel "$kernel" 2>&1 >/dev/null | awk -v k="$kernel" '$1 == k {print $2}')

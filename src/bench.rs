@@ -167,8 +167,14 @@ pub fn time_kernel(
 pub fn table(robot: &str, timings: &[(String, KernelTiming)]) -> String {
     use std::fmt::Write;
     let mut s = format!(
-        "robot '{robot}'\n{:<28} {:>7} {:>12} {:>12} {:>14} {:>9}\n",
-        "kernel", "ops", "generated", "gen p99", "reference", "speedup"
+        "robot '{robot}' (kernel entry: {})\n{:<28} {:>7} {:>12} {:>12} {:>14} {:>9}\n",
+        crate::robots::math::dispatch::describe(),
+        "kernel",
+        "ops",
+        "generated",
+        "gen p99",
+        "reference",
+        "speedup"
     );
     for (name, t) in timings {
         let _ = write!(

@@ -24,10 +24,12 @@ use std::collections::{HashMap, HashSet};
 /// Name of the marker macro that stands for a section comment until formatting is done.
 pub const SECTION_MARKER: &str = "__aerovdc_section";
 
-/// One block of emitted statements: its label and the values it declares.
+/// One block of emitted statements: its label and the values it declares; or, if `plain`, a
+/// comment line of its own (`// label`, no values).
 pub struct Section {
     pub label: String,
     pub names: Vec<String>,
+    pub plain: bool,
 }
 
 /// The blocks met while emitting, indexed by the marker's argument.
@@ -44,6 +46,7 @@ impl Sections {
         self.blocks.push(Section {
             label,
             names: names.iter().map(|n| n.to_string()).collect(),
+            plain: false,
         });
         let mac = format_ident!("{}", SECTION_MARKER);
         if names.is_empty() {
@@ -54,6 +57,18 @@ impl Sections {
             #mac!(#k);
             let [#(#names),*]: [f64; #len];
         }
+    }
+
+    /// A marker that becomes the comment line `// text`.
+    fn comment(&mut self, text: &str) -> TokenStream {
+        let k = Literal::usize_unsuffixed(self.blocks.len());
+        self.blocks.push(Section {
+            label: text.to_string(),
+            names: Vec::new(),
+            plain: true,
+        });
+        let mac = format_ident!("{}", SECTION_MARKER);
+        quote!(#mac!(#k);)
     }
 }
 
@@ -98,8 +113,9 @@ fn negated(e: Expr) -> TokenStream {
     }
 }
 
-/// `x ± y` as one fused multiply-add, where `m` (one of x, y) is a product `a·b` that only this
-/// addition reads: `mul_add(a, b, z)`, `mul_add(-a, b, x)` for `x − a·b`, and
+/// `x ± y` as one multiply-add of the body's instruction set `M` (fused with aerovdc-math's
+/// `Fma`, `a * b + c` with its `Baseline`), where `m` (one of x, y) is a product `a·b` that
+/// only this addition reads: `mul_add(a, b, z)`, `mul_add(-a, b, x)` for `x − a·b`, and
 /// `mul_add(a, b, -y)` for `a·b − y`.
 fn multiply_add(x: Expr, y: Expr, sub: bool, m: Expr) -> TokenStream {
     let Node::Mul(a, b) = node(m) else {
@@ -112,7 +128,7 @@ fn multiply_add(x: Expr, y: Expr, sub: bool, m: Expr) -> TokenStream {
         (false, true) => (atom(a), negated(y)),
     };
     let b = atom(b);
-    quote!(math::mul_add(#first, #b, #addend))
+    quote!(M::mul_add(#first, #b, #addend))
 }
 
 /// The right-hand side of a scheduled node; `fused` is [`fused_products`]'s map.
@@ -170,7 +186,7 @@ fn value(e: Expr, fused: &HashMap<Expr, Expr>) -> TokenStream {
 }
 
 /// Moves the cos of every argument whose sin is also scheduled (or the other way round) to
-/// right after the first of the two, so both come from one `math::sin_cos` call. The move is
+/// right after the first of the two, so both come from one `M::sin_cos` call. The move is
 /// safe: the only operand of either precedes both. Returns the new order and, for each paired
 /// node, its partner and whether it is the first (the one that emits the call).
 fn pair_sin_cos(scheduled: Vec<Expr>) -> (Vec<Expr>, HashMap<Expr, (Expr, bool)>) {
@@ -206,7 +222,7 @@ fn pair_sin_cos(scheduled: Vec<Expr>) -> (Vec<Expr>, HashMap<Expr, (Expr, bool)>
 
 /// The sin and cos nodes whose argument is an input or a constant (a joint angle, say), when
 /// there are at least two such arguments: they are all computed up front by one
-/// `math::sin_cos_all` call, whose branch-free part the compiler vectorises. Returns the
+/// `M::sin_cos_all` call, whose branch-free part the compiler vectorises. Returns the
 /// arguments in order of first use, and each such node's slot among them with whether it is
 /// the sin.
 fn batched_trig(scheduled: &[Expr]) -> (Vec<Expr>, HashMap<Expr, (usize, bool)>) {
@@ -234,8 +250,8 @@ fn batched_trig(scheduled: &[Expr]) -> (Vec<Expr>, HashMap<Expr, (usize, bool)>)
 }
 
 /// The block of [`batched_trig`]'s nodes, which it takes out of `scheduled`: one
-/// `math::sin_cos_all` call over the angles, padded with zeros to whole 4-lane vectors (AVX2; a
-/// lane costs less than a scalar remainder), then each node's element. Empty when there is no
+/// `M::sin_cos_all` call over the angles, padded with zeros to whole 4-lane vectors (AVX2; a
+/// lane costs less than a scalar remainder; two SSE2 vectors on the baseline path), then each node's element. Empty when there is no
 /// batch.
 fn batched_trig_tokens(scheduled: &mut Vec<Expr>, sections: &mut Sections) -> TokenStream {
     let (angles, trig) = batched_trig(scheduled);
@@ -257,7 +273,7 @@ fn batched_trig_tokens(scheduled: &mut Vec<Expr>, sections: &mut Sections) -> To
     let n = Literal::usize_unsuffixed(padded);
     let zeros = (angles.len()..padded).map(|_| literal::float(0.0));
     let args = angles.iter().map(|&a| atom(a)).chain(zeros);
-    body.extend(quote!(let (sin, cos): ([f64; #n], [f64; #n]) = math::sin_cos_all([#(#args),*]);));
+    body.extend(quote!(let (sin, cos): ([f64; #n], [f64; #n]) = M::sin_cos_all([#(#args),*]);));
     for e in batched {
         let (k, is_sin) = trig[&e];
         let (v, k) = (name(e), Literal::usize_unsuffixed(k));
@@ -348,7 +364,13 @@ pub fn doc_text(kernel: &Kernel) -> String {
     s
 }
 
-/// The function of one kernel. `sections` collects the labels its markers stand for.
+/// The functions of one kernel. `sections` collects the labels its markers stand for.
+///
+/// The code is `NAME_body<M: math::Isa>` (`#[inline(always)]`, with `M::mul_add`,
+/// `M::sin_cos`, `M::sin_cos_all`), instantiated twice: `NAME_avx2` with `math::Fma` under
+/// `#[target_feature(enable = "avx2,fma")]` (x86-64 only), and inside the public `NAME` with
+/// `math::Portable`; `NAME` takes the AVX2 one when `math::dispatch::fma()` says the CPU has
+/// it. So a default x86-64 build runs on any x86-64 CPU and loses nothing on an x86-64-v3 one.
 pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     let fname = format_ident!("{}", kernel.name);
     let doc = doc_lines(&doc_text(kernel));
@@ -365,6 +387,36 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
         let len = Literal::usize_unsuffixed(o.exprs.len());
         args.push(quote!(#n: &mut [f64; #len]));
     }
+
+    // The arguments of the public function: whole arrays of all slots in the loop form.
+    let full_args: Vec<TokenStream> = kernel
+        .inputs
+        .iter()
+        .map(|i| {
+            let (n, len) = (
+                format_ident!("{}", i.name),
+                Literal::usize_unsuffixed(i.len * kernel.repeat),
+            );
+            quote!(#n: &[f64; #len])
+        })
+        .chain(kernel.outputs.iter().map(|o| {
+            let n = format_ident!("{}", o.name);
+            let len = Literal::usize_unsuffixed(o.exprs.len() * kernel.repeat);
+            quote!(#n: &mut [f64; #len])
+        }))
+        .collect();
+    let body_doc = format!(
+        " The code of [`{}`], for the instruction set `M`.",
+        kernel.name
+    );
+    let loop_doc = format!(
+        " The loop of [`{}`] over its slots, for the instruction set `M`.",
+        kernel.name
+    );
+    let avx2_doc = format!(
+        " [`{}`] compiled for x86-64-v3: AVX2 vectors and fused multiply-adds.",
+        kernel.name
+    );
 
     let mut body = TokenStream::new();
     let fused = fused_products(&kernel.all_outputs());
@@ -395,11 +447,11 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
                 // sin and cos of one argument come from one `sin_cos` call.
                 (Some(&(cos, true)), Node::Sin(a)) => {
                     let (s, c, a) = (name(e), name(cos), atom(a));
-                    body.extend(quote!((#s, #c) = math::sin_cos(#a);));
+                    body.extend(quote!((#s, #c) = M::sin_cos(#a);));
                 }
                 (Some(&(sin, true)), Node::Cos(a)) => {
                     let (s, c, a) = (name(sin), name(e), atom(a));
-                    body.extend(quote!((#s, #c) = math::sin_cos(#a);));
+                    body.extend(quote!((#s, #c) = M::sin_cos(#a);));
                 }
                 (Some(&(_, false)), _) => {}
                 _ => {
@@ -431,55 +483,85 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     } else {
         quote!(#[allow(clippy::all, non_snake_case)])
     };
-    if kernel.repeat == 1 {
-        return quote! {
-            #doc
+    let body_fn = format_ident!("{}_body", kernel.name);
+    let names: Vec<_> = kernel
+        .inputs
+        .iter()
+        .map(|i| format_ident!("{}", i.name))
+        .chain(kernel.outputs.iter().map(|o| format_ident!("{}", o.name)))
+        .collect();
+    let generic_body = if kernel.repeat == 1 {
+        quote! {
+            #[doc = #body_doc]
             #allow
-            pub fn #fname(#(#args),*) {
+            #[inline(always)]
+            fn #body_fn<M: math::Isa>(#(#args),*) {
                 #body
             }
-        };
-    }
-    // Loop form: the slot function once, and the loop over the slots' chunks.
-    let slot = format_ident!("{}_slot", kernel.name);
-    let repeat = Literal::usize_unsuffixed(kernel.repeat);
-    let mut full_args = Vec::new();
-    let mut chunks = TokenStream::new();
-    let mut call_args = Vec::new();
-    for i in &kernel.inputs {
-        let (n, len) = (
-            format_ident!("{}", i.name),
-            Literal::usize_unsuffixed(i.len),
-        );
-        let full = Literal::usize_unsuffixed(i.len * kernel.repeat);
-        full_args.push(quote!(#n: &[f64; #full]));
-        chunks.extend(quote!(let (#n, _) = #n.as_chunks::<#len>();));
-        call_args.push(quote!(&#n[k]));
-    }
-    for o in &kernel.outputs {
-        let n = format_ident!("{}", o.name);
-        let len = Literal::usize_unsuffixed(o.exprs.len());
-        let full = Literal::usize_unsuffixed(o.exprs.len() * kernel.repeat);
-        full_args.push(quote!(#n: &mut [f64; #full]));
-        chunks.extend(quote!(let (#n, _) = #n.as_chunks_mut::<#len>();));
-        call_args.push(quote!(&mut #n[k]));
-    }
-    quote! {
-        /// One slot of the loop below.
-        #allow
-        #[inline(always)]
-        fn #slot(#(#args),*) {
-            #body
         }
+    } else {
+        // Loop form: the slot function once, and the loop over the slots' chunks.
+        let slot = format_ident!("{}_slot", kernel.name);
+        let repeat = Literal::usize_unsuffixed(kernel.repeat);
+        let mut chunks = TokenStream::new();
+        let mut call_args = Vec::new();
+        for i in &kernel.inputs {
+            let (n, len) = (
+                format_ident!("{}", i.name),
+                Literal::usize_unsuffixed(i.len),
+            );
+            chunks.extend(quote!(let (#n, _) = #n.as_chunks::<#len>();));
+            call_args.push(quote!(&#n[k]));
+        }
+        for o in &kernel.outputs {
+            let n = format_ident!("{}", o.name);
+            let len = Literal::usize_unsuffixed(o.exprs.len());
+            chunks.extend(quote!(let (#n, _) = #n.as_chunks_mut::<#len>();));
+            call_args.push(quote!(&mut #n[k]));
+        }
+        quote! {
+            /// One slot of the loop below.
+            #allow
+            #[inline(always)]
+            fn #slot<M: math::Isa>(#(#args),*) {
+                #body
+            }
 
-        #doc
-        #[allow(clippy::all, non_snake_case)]
-        pub fn #fname(#(#full_args),*) {
-            #chunks
-            for k in 0..#repeat {
-                #slot(#(#call_args),*);
+            #[doc = #loop_doc]
+            #[allow(clippy::all, non_snake_case)]
+            #[inline(always)]
+            fn #body_fn<M: math::Isa>(#(#full_args),*) {
+                #chunks
+                for k in 0..#repeat {
+                    #slot::<M>(#(#call_args),*);
+                }
             }
         }
+    };
+    let avx2 = format_ident!("{}_avx2", kernel.name);
+    let safety =
+        sections.comment("SAFETY: `dispatch::fma()` is true only on a CPU with AVX2 and FMA.");
+    quote! {
+        #doc
+        #[allow(clippy::all, non_snake_case, unused_unsafe)]
+        pub fn #fname(#(#full_args),*) {
+            #[cfg(target_arch = "x86_64")]
+            if math::dispatch::fma() {
+                #safety
+                return unsafe { #avx2(#(#names),*) };
+            }
+            #body_fn::<math::Portable>(#(#names),*)
+        }
+
+        #[doc = #avx2_doc]
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        #[allow(clippy::all, non_snake_case)]
+        fn #avx2(#(#full_args),*) {
+            #body_fn::<math::Fma>(#(#names),*)
+        }
+
+        #generic_body
     }
 }
 

@@ -10,15 +10,22 @@
 //! a header with operation counts, inputs by `&[f64; N]` and outputs by `&mut [f64; M]`: no
 //! allocation, no matrix library, no `std`. Two things are left to the target:
 //!
-//! - a product that only one addition reads is fused with it: `math::mul_add(a, b, c)`
+//! - a product that only one addition reads is fused with it: `M::mul_add(a, b, c)`
 //!   ([`crate::sym::fused_products`]);
 //! - each `sin`/`cos` is computed once; those of the inputs (joint and Euler angles) all at
-//!   once, `let (sin, cos) = math::sin_cos_all([q[0], …]);`, the others by `math::sin_cos(x)`
+//!   once, `let (sin, cos) = M::sin_cos_all([q[0], …]);`, the others by `M::sin_cos(x)`
 //!   pairs or single `math::sin(x)`.
 //!
+//! `M` is the instruction set (`math::Isa`) the kernel's body `NAME_body<M>` is compiled for:
+//! on x86-64 the public `NAME` calls `NAME_avx2` (the body with `math::Fma`, under
+//! `#[target_feature(enable = "avx2,fma")]`) when `math::dispatch::fma()` finds AVX2 and FMA,
+//! else the body with `math::Portable` (`a * b + c`, SSE2; fused on aarch64). So the default
+//! build runs on any x86-64 CPU and is as fast as an x86-64-v3 build on one with AVX2.
+//!
 //! `math` is the including module's child (`use super::math;`), which the host crate provides
-//! (`aerovdc::robots::math`): std's or libm's sin, cos, sqrt, abs, and its own `mul_add`,
-//! `sin_cos` and `sin_cos_all`.
+//! (`aerovdc::robots::math`, that is aerovdc-math): std's or libm's sin, cos, sqrt, abs, its
+//! `Isa` (`Baseline`, `Fma`, `Portable`) with `mul_add`, `sin_cos` and `sin_cos_all`, and
+//! `dispatch::fma`.
 //!
 //! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }` of a
 //! module that has a `math` child: it holds only items and plain `//` comments.
@@ -310,6 +317,11 @@ fn format(tokens: TokenStream, sections: &Sections) -> Result<String, EmitError>
         };
         let indent = &line[..line.len() - trimmed.len()];
         let block = &sections.blocks[k];
+        if block.plain {
+            let _ = writeln!(out, "{indent}// {}", block.label.replace(['\n', '\r'], " "));
+            previous_opens_block = false;
+            continue;
+        }
         if !previous_opens_block {
             out.push('\n');
         }
@@ -448,6 +460,15 @@ pub fn emit_robot_with(
             return Err(EmitError::DuplicateKernel(k.name.clone()));
         }
         emitted.push(emit_in_graph(k, &mut sections)?);
+    }
+    // Each kernel also defines NAME_body, NAME_avx2 and (loop form) NAME_slot.
+    for k in kernels {
+        for suffix in ["_body", "_avx2", "_slot"] {
+            let helper = format!("{}{suffix}", k.name);
+            if names.contains(helper.as_str()) {
+                return Err(EmitError::DuplicateKernel(helper));
+            }
+        }
     }
     let name = &model.name;
     let source = model.source.clone();

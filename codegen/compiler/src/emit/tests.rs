@@ -35,13 +35,13 @@ fn kernel_tokens_parse_and_read_well() {
     assert!(src.contains("// ---- Link 'link_1' ----"), "{src}");
     assert!(src.contains("// ---- Output 'out' ----"), "{src}");
     assert!(!src.contains(SECTION_MARKER), "{src}");
-    assert!(src.contains("math::sin_cos(q[0])"), "{src}");
+    assert!(src.contains("M::sin_cos(q[0])"), "{src}");
     assert!(src.contains("math::sqrt(") && src.contains("math::abs(dq[0])"));
     assert!(src.contains("sign(dq[0])") && src.contains("fn sign(x: f64) -> f64"));
     assert!(src.contains("/// A test kernel (3.9).") && src.contains("/// Second line of doc."));
     assert!(src.contains("- `q` (2): joint positions (rad)"));
     // sin and cos of q0 come from one sin_cos call even though both are used twice.
-    assert_eq!(src.matches("math::sin_cos(").count(), 1, "{src}");
+    assert_eq!(src.matches("M::sin_cos(").count(), 1, "{src}");
     assert_eq!(
         src.matches("math::sin(").count() + src.matches("math::cos(").count(),
         0,
@@ -55,6 +55,31 @@ fn kernel_tokens_parse_and_read_well() {
         "{src}"
     );
     assert!(src.contains("1e-300"), "{src}");
+    // One generic body, its AVX2 + FMA entry, and the public function that picks one.
+    let body = "fn sample_body<M: math::Isa>(q: &[f64; 2], dq: &[f64; 1], out: &mut [f64; 5])";
+    assert!(src.contains(body), "{src}");
+    assert!(
+        src.contains("#[target_feature(enable = \"avx2,fma\")]\n"),
+        "{src}"
+    );
+    assert!(src.contains("fn sample_avx2(q: &[f64; 2], dq: &[f64; 1], out: &mut [f64; 5])"));
+    assert!(
+        src.contains("    sample_body::<math::Fma>(q, dq, out)\n"),
+        "{src}"
+    );
+    assert!(
+        src.contains("    sample_body::<math::Portable>(q, dq, out)\n"),
+        "{src}"
+    );
+    assert!(
+        src.contains("    if math::dispatch::fma() {\n        // SAFETY: "),
+        "{src}"
+    );
+    assert!(
+        src.contains("return unsafe { sample_avx2(q, dq, out) };"),
+        "{src}"
+    );
+    assert_eq!(src.matches("// ---- Link 'base' ----").count(), 1, "{src}");
 }
 
 #[test]
@@ -228,7 +253,7 @@ fn one_assignment_and_one_declaration_per_scheduled_node() {
     // A product fused into a multiply-add is no value of its own.
     let fused = crate::sym::fused_products(&k.all_outputs()).len();
     assert!(fused > 0);
-    assert_eq!(src.matches("math::mul_add(").count(), fused, "{src}");
+    assert_eq!(src.matches("M::mul_add(").count(), fused, "{src}");
     let scheduled = crate::sym::schedule(&k.all_outputs()).len() - fused;
     let assignments = src
         .lines()
@@ -237,8 +262,8 @@ fn one_assignment_and_one_declaration_per_scheduled_node() {
             t.starts_with('v') && t.split_once(" = ").is_some_and(|(n, _)| is_node_name(n))
         })
         .count();
-    // A sin/cos pair is one statement `(vS, vC) = math::sin_cos(x);`.
-    let pairs = src.matches("= math::sin_cos(").count();
+    // A sin/cos pair is one statement `(vS, vC) = M::sin_cos(x);`.
+    let pairs = src.matches("= M::sin_cos(").count();
     assert_eq!(assignments + 2 * pairs, scheduled, "{src}");
     // One block per section run: two here, declaring every value once.
     assert!(src.contains("let [v"), "{src}");
