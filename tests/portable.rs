@@ -3,8 +3,9 @@
 //! where an AVX or FMA instruction outside the kernels' dispatched `avx2,fma` entries would
 //! die of SIGILL. It checks a model and calls kernels (`bench --calls`): inverse dynamics of
 //! every robot and every kernel of thesis_octo_arm3. Each checksum must be the one of the
-//! baseline entry run natively (`AEROVDC_BASELINE=1`) to the bit: the same code, so the same
-//! result.
+//! baseline entry run natively (`AEROVDC_BASELINE=1`): to the bit for inverse dynamics (the same
+//! code, whose only sin and cos are aerovdc-math's), to 1e-12 relative for the other kernels,
+//! whose other sin and cos are glibc's, which picks an FMA variant of its own on a CPU with FMA.
 //!
 //! Skipped (passes, saying so) where `qemu-x86_64` is not installed (Debian: `apt-get install
 //! qemu-user`) or the host is not x86-64.
@@ -47,8 +48,8 @@ fn run(cpu: Option<&str>, args: &[&str]) -> Output {
         .expect("start aerovdc")
 }
 
-/// The `checksum …` line of `bench --calls`.
-fn checksum(cpu: Option<&str>, robot: &str, kernel: &str) -> String {
+/// The checksum of `bench --calls`.
+fn checksum(cpu: Option<&str>, robot: &str, kernel: &str) -> f64 {
     let args = [
         "bench", "--robot", robot, "--kernel", kernel, "--calls", "300",
     ];
@@ -60,8 +61,11 @@ fn checksum(cpu: Option<&str>, robot: &str, kernel: &str) -> String {
         text(&out.stderr)
     );
     let stdout = text(&out.stdout);
-    assert!(stdout.contains("checksum"), "{stdout}");
-    stdout
+    let value = stdout.split("checksum ").nth(1).map(|v| v.trim().parse());
+    let Some(Ok(value)) = value else {
+        panic!("{robot} {kernel}: no checksum in {stdout:?}")
+    };
+    value
 }
 
 #[test]
@@ -86,6 +90,14 @@ fn runs_without_avx2_and_matches_the_baseline_entry() {
     for (robot, kernel) in calls {
         let emulated = checksum(cpu, robot, kernel);
         let native = checksum(None, robot, kernel);
-        assert_eq!(emulated, native, "{robot} {kernel}");
+        if kernel == "inverse_dynamics" {
+            assert_eq!(emulated.to_bits(), native.to_bits(), "{robot} {kernel}");
+        } else {
+            let error = (emulated - native).abs() / native.abs().max(1.0);
+            assert!(
+                error < 1e-12,
+                "{robot} {kernel}: {emulated} against {native}"
+            );
+        }
     }
 }
