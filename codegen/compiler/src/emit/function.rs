@@ -251,8 +251,8 @@ fn batched_trig(scheduled: &[Expr]) -> (Vec<Expr>, HashMap<Expr, (usize, bool)>)
 
 /// The block of [`batched_trig`]'s nodes, which it takes out of `scheduled`: one
 /// `M::sin_cos_all` call over the angles, padded with zeros to whole 4-lane vectors (AVX2; a
-/// lane costs less than a scalar remainder; two SSE2 vectors on the baseline path), then each node's element. Empty when there is no
-/// batch.
+/// lane costs less than a scalar remainder; two SSE2 vectors each on the baseline path), then
+/// each node's element. Empty when there is no batch.
 fn batched_trig_tokens(scheduled: &mut Vec<Expr>, sections: &mut Sections) -> TokenStream {
     let (angles, trig) = batched_trig(scheduled);
     let mut body = TokenStream::new();
