@@ -10,7 +10,7 @@ use super::estimate::{is_finite, Estimate, EstimateConfig};
 use super::failsafe::{Cause, FailAction, FailSafe, FlightState, Trigger};
 use super::fc::{FcLink, FcStats};
 use super::log::{FlightLog, Row};
-use super::mocap::{self, MocapFormat, MocapSample, MocapStats};
+use super::mocap::{self, MocapOptions, MocapSample, MocapStats};
 use super::signals;
 use crate::link::{open_serial, JointEncoder, StreamStats};
 use crate::rt::clock::now_ns;
@@ -24,7 +24,6 @@ use aerovdc_core::vdc::task::wrap;
 use aerovdc_model::Model;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
-use std::net::UdpSocket;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -59,7 +58,8 @@ pub struct FlyOptions {
     pub mission: Option<String>,
     pub ports: Ports,
     pub baud: u32,
-    pub mocap_format: MocapFormat,
+    /// The mocap link: format, addressing, sources, rigid body, axes, sanity limits.
+    pub mocap: MocapOptions,
     pub rate_hz: f64,
     pub spin_us: f64,
     /// Fly only the first seconds of the mission.
@@ -185,16 +185,15 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     // Links.
     let fc_port = open_serial(&opts.ports.fc, opts.baud, Duration::ZERO)?;
     let arm_port = open_serial(&opts.ports.arm, opts.baud, Duration::ZERO)?;
-    let socket = UdpSocket::bind(("127.0.0.1", opts.ports.mocap_port))
-        .or_else(|_| UdpSocket::bind(("0.0.0.0", opts.ports.mocap_port)))
-        .with_context(|| format!("binding the mocap UDP port {}", opts.ports.mocap_port))?;
+    let socket = mocap::open(&opts.mocap)
+        .with_context(|| format!("opening the mocap UDP port {}", opts.mocap.port))?;
     let mut fc = FcLink::new(fc_port, opts.gyro_lsb_per_dps);
     let stop = Arc::new(AtomicBool::new(false));
     let arm_lost = Arc::new(AtomicBool::new(false));
     let (mocap_w, mut mocap_r) = latest::<MocapSample>();
     let (arm_w, mut arm_r) = latest::<ArmSample>();
     let (mut cmd_w, cmd_r) = latest::<ArmCommand>();
-    let mocap_thread = mocap::spawn(socket, opts.mocap_format, mocap_w, stop.clone())?;
+    let mocap_thread = mocap::spawn(socket, opts.mocap.clone(), mocap_w, stop.clone())?;
     let arm_thread = ArmThread {
         n_arm: n,
         encoder,

@@ -718,8 +718,8 @@ fn put_body(p: &mut Packet, b: &RigidBody) {
     p.f32(b.mean_marker_error).i16(b.params);
 }
 
-/// A hand-built 3.x packet: two marker sets, three legacy markers, the bodies, then a skeleton
-/// section and some suffix bytes that the decoder skips.
+/// A hand-built 3.x packet: two marker sets, three legacy markers, the bodies, then empty
+/// skeleton, labeled-marker, force-plate and device sections and a 3.x suffix.
 fn natnet_3x_packet(bodies: &[RigidBody]) -> Vec<u8> {
     let mut p = Packet::default();
     p.i32(4242); // frame number
@@ -753,7 +753,8 @@ fn natnet_41_packet(bodies: &[RigidBody]) -> Vec<u8> {
     for b in bodies {
         put_body(&mut p, b);
     }
-    p.bytes(&[0; 40]);
+    p.bytes(&[0; 40]); // skeletons, assets, labeled markers, force plates, devices: 0, 0 bytes
+    p.bytes(&[0; 54]); // suffix with the 4.1 precision time stamp, params, end tag
     p.datagram()
 }
 
@@ -834,10 +835,10 @@ fn natnet_rejects_truncated_and_lying_packets() {
             if len >= 4 {
                 let mut cut = packet[..len].to_vec();
                 cut[2..4].copy_from_slice(&((len - 4) as u16).to_le_bytes());
-                let rb_end = packet.len() - if version.has_section_sizes() { 40 } else { 62 };
+                // Everything through the suffix's params is required, the end tag is not.
                 assert_eq!(
                     natnet::decode(&cut, version).is_ok(),
-                    len >= rb_end,
+                    len >= packet.len() - 4,
                     "{len}"
                 );
             }

@@ -18,7 +18,9 @@
 //! | [`arm`] | the arm MCU framing |
 //! | [`arm_messages`] | typed arm messages: joint commands, encoder counts, heartbeat, fault |
 //! | [`joint_encoder`] | encoder counts ↔ joint angle |
-//! | [`natnet`] | NatNet frame-of-data packets (rigid bodies) |
+//! | [`natnet`] | NatNet frame-of-data packets, bitstreams 3.0–4.4 (rigid bodies) |
+//! | [`natnet_command`] | NatNet's command channel: NAT_CONNECT/SERVERINFO, data descriptions (names) |
+//! | [`udp`] | `SO_REUSEADDR` and `IP_MULTICAST_IF` for NatNet's multicast |
 //! | [`simple_pose`] | the project's own one-pose UDP datagram, "AVP1" |
 //! | [`mocap_axes`] | Y-up → Z-up, quaternion → ZYX Euler |
 //! | [`serial`] | opening a serial port and the [`serial::Link`] that reads and writes frames |
@@ -35,9 +37,11 @@ pub mod mocap_axes;
 pub mod msp;
 pub mod msp_messages;
 pub mod natnet;
+pub mod natnet_command;
 pub mod serial;
 pub mod simple_pose;
 pub mod stream;
+pub mod udp;
 pub mod wire;
 
 pub use arm::{ArmError, ArmFrame, ArmFraming, ArmParser};
