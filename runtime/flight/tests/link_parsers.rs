@@ -18,6 +18,7 @@ use aerovdc_flight::link::msp_messages::{
     Analog, Attitude, Motor, MspMessage, MspMessageError, RawImu, SetMotor, MSP_ATTITUDE,
 };
 use aerovdc_flight::link::natnet::{self, NatNetError, NatNetFrame, NatNetVersion, RigidBody};
+use aerovdc_flight::link::natnet_command;
 use aerovdc_flight::link::serial::{open_serial, Link};
 use aerovdc_flight::link::simple_pose::{SimplePose, SimplePoseError, LEN as POSE_LEN};
 use aerovdc_flight::link::stream::{Framing, StreamParser, StreamStats};
@@ -1224,6 +1225,9 @@ fn random_natnet_inputs() {
         NatNetVersion::V3_1,
         NatNetVersion::V4_0,
         NatNetVersion::V4_1,
+        NatNetVersion::V4_2,
+        NatNetVersion::V4_3,
+        NatNetVersion::V4_4,
     ];
     let (mut ok, mut err) = (0usize, 0usize);
     for case in 0..NATNET_CASES {
@@ -1274,6 +1278,13 @@ fn random_natnet_inputs() {
             }
             Err(_) => err += 1,
         }
+        // The command-channel decoders see the same bytes under their own message ids.
+        let mut as_modeldef = input.clone();
+        if as_modeldef.len() >= 2 {
+            as_modeldef[0] = natnet_command::NAT_MODELDEF as u8;
+        }
+        let _ = natnet_command::find_rigid_body(&as_modeldef, version, "drone");
+        let _ = natnet_command::decode_server_info(&input);
     }
     assert_eq!(ok + err, NATNET_CASES);
     println!("NatNet: {NATNET_CASES} random inputs: {ok} decoded, {err} refused");
