@@ -168,7 +168,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 Some(path) => aerovdc::sim::SimRobot::from_urdf(path)?,
                 None => aerovdc::sim::SimRobot::Compiled(find_robot(&args.robot)?),
             };
-            aerovdc::hil::run_on(target, &args.options())?;
+            aerovdc::hil::run_on(target, &args.options()?)?;
         }
         Command::IdentifyThrust { csv } => {
             let id = aerovdc_flight::thrust_fit::identify_from_csv(&csv)
@@ -423,12 +423,11 @@ struct FlyArgs {
     /// Serial port of the arm MCU.
     #[arg(long, required_unless_present_any = ["ports", "urdf"])]
     arm: Option<String>,
-    /// UDP port the mocap poses arrive on.
+    /// UDP port the mocap poses arrive on (Motive's data port: 1511).
     #[arg(long, default_value_t = 1511)]
     mocap_port: u16,
-    /// avp1 or natnet (NatNet 3.0, rigid body 1).
-    #[arg(long, default_value = "avp1")]
-    mocap: String,
+    #[command(flatten)]
+    mocap: MocapArgs,
     #[arg(long, default_value_t = 115200)]
     baud: u32,
     /// Main loop rate (Hz): the IMU rate, up to 1000.
@@ -497,12 +496,35 @@ struct HilArgs {
     /// Any URDF instead: the emulated aircraft's plant on the interpreted reference.
     #[arg(long, conflicts_with = "robot")]
     urdf: Option<PathBuf>,
-    /// Where to send the mocap datagrams.
+    /// Where to send the mocap datagrams: an address, or a multicast group such as
+    /// 239.255.42.99:1511 (sent by the interface of --mocap-from).
     #[arg(long, default_value = "127.0.0.1:1511")]
     mocap_to: std::net::SocketAddr,
-    /// Stream NatNet 3.0 instead of AVP1.
+    /// Where the mocap datagrams leave from; for NatNet also the emulated server's command
+    /// address (`fly --mocap-server`).
+    #[arg(long, default_value = "127.0.0.1:0")]
+    mocap_from: std::net::SocketAddr,
+    /// Stream NatNet frames of data instead of AVP1.
     #[arg(long)]
     natnet: bool,
+    /// The NatNet bitstream version streamed (3.0 to 4.4); implies --natnet.
+    #[arg(long, value_name = "X.Y")]
+    natnet_version: Option<aerovdc_flight::link::NatNetVersion>,
+    /// The NatNet stream's up axis (Motive streams Y up by default).
+    #[arg(long, value_enum, default_value = "y")]
+    mocap_up: UpArg,
+    /// The NatNet rigid body's streaming id.
+    #[arg(long, default_value_t = 1)]
+    rigid_body: i32,
+    /// The NatNet rigid body's name, in the data descriptions the emulator answers with.
+    #[arg(long, default_value = "aerovdc")]
+    rigid_body_name: String,
+    /// Send one pose --mocap-jump-m off (along x) at S seconds: a jump `fly` must drop.
+    #[arg(long, value_name = "S")]
+    mocap_jump_at: Option<f64>,
+    /// The size of that jump (m).
+    #[arg(long, default_value_t = 1.0)]
+    mocap_jump_m: f64,
     /// Write {"fc", "arm", "mocap_port"} here as JSON.
     #[arg(long)]
     ports: Option<PathBuf>,
@@ -535,11 +557,34 @@ struct HilArgs {
 }
 
 impl HilArgs {
-    fn options(&self) -> aerovdc::hil::HilOptions {
-        aerovdc::hil::HilOptions {
+    fn options(&self) -> Result<aerovdc::hil::HilOptions> {
+        use aerovdc::hil::mocap::MocapStream;
+        if let Some(at) = self.mocap_jump_at {
+            if !(at.is_finite() && at >= 0.0) {
+                anyhow::bail!("--mocap-jump-at {at}: must be a finite time in seconds, 0 or more");
+            }
+        }
+        if !self.mocap_jump_m.is_finite() {
+            anyhow::bail!("--mocap-jump-m {}: must be finite", self.mocap_jump_m);
+        }
+        let mocap_stream = if self.natnet || self.natnet_version.is_some() {
+            MocapStream::NatNet {
+                version: self
+                    .natnet_version
+                    .unwrap_or(aerovdc_flight::link::NatNetVersion::V3_0),
+                up: self.mocap_up.into(),
+                rigid_body_id: self.rigid_body,
+                rigid_body_name: self.rigid_body_name.clone(),
+            }
+        } else {
+            MocapStream::Avp1
+        };
+        Ok(aerovdc::hil::HilOptions {
             robot: self.robot.clone(),
             mocap_to: self.mocap_to,
-            natnet: self.natnet,
+            mocap_from: self.mocap_from,
+            mocap_stream,
+            mocap_jump: self.mocap_jump_at.map(|at| (at, self.mocap_jump_m)),
             ports_file: self.ports.clone(),
             duration: self.duration,
             corrupt_rate: self.corrupt_rate,
@@ -549,7 +594,112 @@ impl HilArgs {
             gyro_lsb_per_dps: self.gyro_lsb_per_dps,
             encoder_counts_per_rev: self.encoder_counts,
             motor_cut_ms: (!self.no_motor_cut).then_some(self.motor_cut_ms),
+        })
+    }
+}
+
+/// `--mocap`: the pose datagrams `fly` receives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum MocapFormatArg {
+    /// The project's AVP1 datagram (already Z up).
+    Avp1,
+    /// OptiTrack NatNet frames of data (bitstream 3.0 to 4.4).
+    Natnet,
+}
+
+/// `--mocap-up`: the up axis of a NatNet stream.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum UpArg {
+    /// Motive's default: converted to the project's Z up.
+    Y,
+    /// Motive's Streaming → Up Axis set to Z: taken as it is.
+    Z,
+}
+
+impl From<UpArg> for aerovdc_flight::mocap::UpAxis {
+    fn from(u: UpArg) -> Self {
+        match u {
+            UpArg::Y => aerovdc_flight::mocap::UpAxis::Y,
+            UpArg::Z => aerovdc_flight::mocap::UpAxis::Z,
         }
+    }
+}
+
+/// A NatNet server's command address: `IP` (port 1510) or `IP:PORT`.
+fn parse_server(s: &str) -> Result<std::net::SocketAddr, String> {
+    if let Ok(ip) = s.parse::<std::net::IpAddr>() {
+        return Ok((ip, aerovdc_flight::link::natnet_command::COMMAND_PORT).into());
+    }
+    s.parse()
+        .map_err(|_| format!("{s:?} is not an address: expected IP or IP:PORT"))
+}
+
+/// The mocap options of `fly` (docs/flight.md, "Mocap").
+#[derive(clap::Args)]
+struct MocapArgs {
+    /// The pose datagrams received.
+    #[arg(long = "mocap", value_enum, default_value = "avp1")]
+    format: MocapFormatArg,
+    /// The NatNet bitstream version (3.0 to 4.4); without it, asked of --mocap-server.
+    #[arg(long, value_name = "X.Y")]
+    natnet_version: Option<aerovdc_flight::link::NatNetVersion>,
+    /// The NatNet server's command address (IP, port 1510, or IP:PORT): asked for the version
+    /// (NAT_CONNECT) and the rigid bodies' names (NAT_REQUEST_MODELDEF).
+    #[arg(long, value_name = "ADDR", value_parser = parse_server)]
+    mocap_server: Option<std::net::SocketAddr>,
+    /// Receive by multicast: join this group (alone: Motive's 239.255.42.99).
+    #[arg(long, value_name = "GROUP", num_args = 0..=1, default_missing_value = "239.255.42.99")]
+    mocap_group: Option<std::net::Ipv4Addr>,
+    /// The interface to join the group on (0.0.0.0: the kernel's choice; 127.0.0.1 for a
+    /// sender on this host).
+    #[arg(long, value_name = "IP", default_value = "0.0.0.0")]
+    mocap_interface: std::net::Ipv4Addr,
+    /// The local address to bind (default 127.0.0.1 for unicast, 0.0.0.0 for multicast).
+    #[arg(long, value_name = "IP")]
+    mocap_bind: Option<std::net::Ipv4Addr>,
+    /// An allowed sender, IP or IP:PORT (repeatable); others are dropped and counted. Without
+    /// it: the --mocap-server's address if given, else any.
+    #[arg(long = "mocap-source", value_name = "ADDR")]
+    mocap_sources: Vec<aerovdc_flight::mocap::SourceFilter>,
+    /// The NatNet rigid body's streaming id.
+    #[arg(long, default_value_t = 1, conflicts_with = "rigid_body_name")]
+    rigid_body: i32,
+    /// The NatNet rigid body by name, from the server's data descriptions (needs
+    /// --mocap-server).
+    #[arg(long)]
+    rigid_body_name: Option<String>,
+    /// The NatNet stream's up axis (Motive streams Y up by default).
+    #[arg(long, value_enum, default_value = "y")]
+    mocap_up: UpArg,
+    /// Poses more than this far (m) from the last good one are dropped and counted.
+    #[arg(long, value_name = "M", default_value_t = 0.5)]
+    mocap_max_jump: f64,
+}
+
+impl MocapArgs {
+    fn options(&self, port: u16) -> Result<aerovdc_flight::mocap::MocapOptions> {
+        use aerovdc_flight::mocap::{MocapFormat, MocapOptions, RigidBodySelect};
+        let opts = MocapOptions {
+            format: match self.format {
+                MocapFormatArg::Avp1 => MocapFormat::Avp1,
+                MocapFormatArg::Natnet => MocapFormat::NatNet,
+            },
+            port,
+            bind: self.mocap_bind,
+            group: self.mocap_group,
+            interface: self.mocap_interface,
+            sources: self.mocap_sources.clone(),
+            server: self.mocap_server,
+            natnet_version: self.natnet_version,
+            rigid_body: match &self.rigid_body_name {
+                Some(name) => RigidBodySelect::Name(name.clone()),
+                None => RigidBodySelect::Id(self.rigid_body),
+            },
+            up: self.mocap_up.into(),
+            max_jump_m: self.mocap_max_jump,
+        };
+        opts.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok(opts)
     }
 }
 
@@ -594,15 +744,12 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         a.flight.config.as_deref(),
         a.flight.rotor_form(),
     )?;
+    let mocap = a.mocap.options(ports.mocap_port)?;
     let opts = aerovdc_flight::FlyOptions {
         mission: a.flight.mission,
         ports,
         baud: a.baud,
-        mocap_format: match a.mocap.as_str() {
-            "avp1" => aerovdc_flight::mocap::MocapFormat::Avp1,
-            "natnet" => aerovdc_flight::mocap::MocapFormat::NatNet { rigid_body: 1 },
-            other => anyhow::bail!("--mocap {other}: expected avp1 or natnet"),
-        },
+        mocap,
         rate_hz: a.rate,
         spin_us: a.spin_us,
         duration: a.duration,

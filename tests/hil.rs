@@ -576,7 +576,11 @@ fn fly_flies_on_the_natnet_stream() {
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tmp("natnet");
     let (hil, ports) = start_hil(&dir, &["--natnet"]);
-    let fly = start_fly(&dir, &ports, &["--duration", "3", "--mocap", "natnet"]);
+    let fly = start_fly(
+        &dir,
+        &ports,
+        &["--duration", "3", "--mocap", "natnet", "--natnet-version", "3.0"],
+    );
     let (code, lines) = fly.finish(Duration::from_secs(20));
     hil.signal(libc::SIGTERM);
     let _ = hil.finish(Duration::from_secs(5));

@@ -1,7 +1,7 @@
 //! `aerovdc hil`: hardware in the loop without the hardware (thesis Ch. 10). The simulated plant
 //! of `runtime::sim` steps in real time behind emulations of the three links `aerovdc fly`
 //! talks to: the flight controller (MSP on a pty, [`fc`]), the arm MCU (its protocol on a pty,
-//! [`arm`]) and the motion-capture stream (AVP1 or NatNet over loopback UDP, [`mocap`]), with
+//! [`arm`]) and the motion-capture stream (AVP1 or NatNet over loopback UDP, unicast or multicast, [`mocap`]), with
 //! fault injection ([`corrupt`]) for the tests.
 //!
 //! | file | what |
@@ -10,7 +10,7 @@
 //! | [`pty`] | raw pty pairs (`openpty`) |
 //! | [`fc`] | the MSP responder with the 100 ms motor cut of §10.4 |
 //! | [`arm`] | joint torques in, encoder counts out at 200 Hz |
-//! | [`mocap`] | the pose stream at 120 Hz |
+//! | [`mocap`] | the pose stream at 120 Hz: AVP1, or NatNet 3.0–4.4 (unicast or multicast) with the server's command answers |
 //! | [`corrupt`] | bit flips and garbage bytes on every link |
 
 pub mod arm;

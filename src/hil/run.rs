@@ -4,14 +4,14 @@
 //! poses every 1/120 s. The plant holds its initial hover until the first MSP_SET_MOTOR with a
 //! pulse above the ESC threshold ("armed").
 //!
-//! Events are printed as lines (`HIL_PORTS`, `ARMED`, `MOTOR_CUT`, `MOCAP_STOPPED`,
+//! Events are printed as lines (`HIL_PORTS`, `ARMED`, `MOTOR_CUT`, `MOCAP_STOPPED`, `MOCAP_JUMP`,
 //! `FC_CLOSED`), and the counters as one `HIL_STATS {json}` line at exit (SIGINT, SIGTERM or
 //! `--duration`).
 
 use super::arm::{ArmEmuStats, ArmEmulator};
 use super::corrupt::{CorruptIo, Corrupter, Injected};
 use super::fc::{FcEmuStats, FcEmulator, FcView};
-use super::mocap::{MocapEmuStats, MocapSender};
+use super::mocap::{MocapEmuStats, MocapSender, MocapStream};
 use super::pty::open_pty;
 use super::say;
 use crate::robots::RobotInfo;
@@ -34,9 +34,14 @@ use std::path::PathBuf;
 #[derive(Clone, Debug)]
 pub struct HilOptions {
     pub robot: String,
-    /// Where the mocap datagrams go (`fly --mocap-port`).
+    /// Where the mocap datagrams go (`fly --mocap-port`): an address, or a multicast group.
     pub mocap_to: SocketAddr,
-    pub natnet: bool,
+    /// Where they leave from (and the emulated NatNet server's command address).
+    pub mocap_from: SocketAddr,
+    /// AVP1, or NatNet of a bitstream version, up axis and rigid body.
+    pub mocap_stream: MocapStream,
+    /// Send one pose this far off (m, along x) at this time (s): a jump `fly` must drop.
+    pub mocap_jump: Option<(f64, f64)>,
     /// Write the port paths here as JSON ([`Ports`]).
     pub ports_file: Option<PathBuf>,
     pub duration: Option<f64>,
@@ -143,15 +148,23 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         encoder,
     );
     let _arm_slave = arm_pty.slave;
-    let mut mocap = MocapSender::new(opts.mocap_to, opts.natnet, corrupter(3))?;
+    let mut mocap = MocapSender::new(
+        opts.mocap_from,
+        opts.mocap_to,
+        opts.mocap_stream.clone(),
+        corrupter(3),
+    )
+    .with_context(|| format!("mocap socket from {} to {}", opts.mocap_from, opts.mocap_to))?;
+    let mocap_from = mocap.local_addr()?;
     if let Some(path) = &opts.ports_file {
         std::fs::write(path, serde_json::to_string(&ports)?)
             .with_context(|| format!("writing {}", path.display()))?;
     }
     say(&format!(
-        "HIL_PORTS fc={} arm={} mocap={}",
+        "HIL_PORTS fc={} arm={} mocap={} mocap_from={mocap_from}",
         ports.fc, ports.arm, opts.mocap_to
     ));
+    let mut jump_pending = opts.mocap_jump;
 
     let dt = 1e-3;
     let mut timer = RateTimer::new(1000.0).map_err(|e| anyhow!("{e}"))?;
@@ -198,6 +211,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             }
         }
         arm.service(now);
+        mocap.service();
         let pwm = match (&fc, &fc_stats) {
             (Some(f), _) => f.pwm,
             _ => [1000.0; 8],
@@ -230,7 +244,15 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             if next_mocap < wall {
                 next_mocap = wall + 1.0 / 120.0;
             }
-            mocap.send(wall, s.position, s.euler);
+            let mut offset = [0.0; 3];
+            if let Some((at, metres)) = jump_pending {
+                if wall >= at {
+                    offset[0] = metres;
+                    jump_pending = None;
+                    say(&format!("MOCAP_JUMP m={metres} mono_ns={now}"));
+                }
+            }
+            mocap.send(wall, s.position, s.euler, offset);
         }
     }
     let (fc_final, fc_injected) = match (fc.as_ref(), fc_stats) {

@@ -58,3 +58,13 @@ pub fn quat_to_euler_zyx(q: [f64; 4]) -> Option<[f64; 3]> {
     let yaw = r10.atan2(r00);
     Some([roll, pitch, yaw])
 }
+
+/// The inverse of [`y_up_to_z_up_position`]: `(x, z, −y)`, for a sender that streams Y up.
+pub fn z_up_to_y_up_position(p: [f64; 3]) -> [f64; 3] {
+    [p[0], p[2], -p[1]]
+}
+
+/// The inverse of [`y_up_to_z_up_quat`].
+pub fn z_up_to_y_up_quat(q: [f64; 4]) -> [f64; 4] {
+    [q[0], q[1], q[3], -q[2]]
+}

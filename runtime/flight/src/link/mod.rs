@@ -50,7 +50,10 @@ pub use arm_messages::{
     JointMode,
 };
 pub use joint_encoder::{JointEncoder, JointEncoderError};
-pub use mocap_axes::{quat_to_euler_zyx, y_up_to_z_up_position, y_up_to_z_up_quat};
+pub use mocap_axes::{
+    quat_to_euler_zyx, y_up_to_z_up_position, y_up_to_z_up_quat, z_up_to_y_up_position,
+    z_up_to_y_up_quat,
+};
 pub use msp::{Direction, MspError, MspFrame, MspFraming, MspParser, MspVersion};
 pub use msp_messages::{Analog, Attitude, Motor, MspMessage, MspMessageError, RawImu, SetMotor};
 pub use natnet::{NatNetError, NatNetFrame, NatNetVersion, RigidBody};
