@@ -579,7 +579,14 @@ fn fly_flies_on_the_natnet_stream() {
     let fly = start_fly(
         &dir,
         &ports,
-        &["--duration", "3", "--mocap", "natnet", "--natnet-version", "3.0"],
+        &[
+            "--duration",
+            "3",
+            "--mocap",
+            "natnet",
+            "--natnet-version",
+            "3.0",
+        ],
     );
     let (code, lines) = fly.finish(Duration::from_secs(20));
     hil.signal(libc::SIGTERM);

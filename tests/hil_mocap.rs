@@ -50,7 +50,12 @@ fn start_hil(dir: &Path, to: &str, extra: &[&str]) -> (Proc, PathBuf, String) {
 
 /// Flies `--duration` seconds of the PID mission with `extra`; returns the exit code, the
 /// lines, the summary and the emulator's counters.
-fn fly(dir: &Path, hil: Proc, ports: &Path, extra: &[&str]) -> (Option<i32>, Vec<String>, Value, Value) {
+fn fly(
+    dir: &Path,
+    hil: Proc,
+    ports: &Path,
+    extra: &[&str],
+) -> (Option<i32>, Vec<String>, Value, Value) {
     let out = dir.join("fly");
     let mut args = vec![
         "fly",
@@ -93,7 +98,14 @@ fn natnet_4x_over_multicast_flies() {
         let (hil, ports, from) = start_hil(
             &dir,
             &to,
-            &["--natnet-version", stream, "--rigid-body", "7", "--rigid-body-name", "drone"],
+            &[
+                "--natnet-version",
+                stream,
+                "--rigid-body",
+                "7",
+                "--rigid-body-name",
+                "drone",
+            ],
         );
         let mut args = vec![
             "--duration",
@@ -113,9 +125,19 @@ fn natnet_4x_over_multicast_flies() {
         assert_eq!(code, Some(0), "fly: {lines:?}");
         assert_eq!(s["outcome"], "complete", "{s}");
         let m = &s["mocap"];
-        println!("NatNet {stream} multicast (asked: {ask}): {m}; hil {}", h["mocap"]);
+        println!(
+            "NatNet {stream} multicast (asked: {ask}): {m}; hil {}",
+            h["mocap"]
+        );
         assert!(n(&m["poses"]) >= 330, "{m}");
-        for k in ["rejected", "invalid", "foreign_source", "jumps", "nonfinite", "missing_body"] {
+        for k in [
+            "rejected",
+            "invalid",
+            "foreign_source",
+            "jumps",
+            "nonfinite",
+            "missing_body",
+        ] {
             assert_eq!(n(&m[k]), 0, "{k}: {m}");
         }
         let v: NatNetVersion = stream.parse().unwrap();
@@ -124,7 +146,10 @@ fn natnet_4x_over_multicast_flies() {
         assert_eq!(m["rigid_body_id"], 7, "{m}");
         if ask {
             assert!(n(&h["mocap"]["commands_answered"]) >= 2, "{h}");
-            assert!(lines.iter().any(|l| l == "MOCAP rigid_body=drone=7"), "{lines:?}");
+            assert!(
+                lines.iter().any(|l| l == "MOCAP rigid_body=drone=7"),
+                "{lines:?}"
+            );
         }
         assert!(
             s["max_abs_error"]["altitude_m"].as_f64().unwrap() < 0.1,
@@ -193,7 +218,10 @@ fn a_spoofed_sender_is_rejected_and_counted() {
     assert_eq!(n(&m["jumps"]), 0, "{m}");
     assert!(n(&m["poses"]) >= 330, "{m}");
     assert!(s["failsafe"].is_null(), "{s}");
-    assert!(s["max_abs_error"]["base_xy_drift_m"].as_f64().unwrap() < 0.1, "{s}");
+    assert!(
+        s["max_abs_error"]["base_xy_drift_m"].as_f64().unwrap() < 0.1,
+        "{s}"
+    );
 }
 
 /// One pose 1 m off in the middle of the flight: dropped and counted, the flight completes
@@ -206,9 +234,21 @@ fn a_pose_jump_is_rejected_and_counted_without_a_failsafe() {
     let (hil, ports, _) = start_hil(
         &dir,
         &to,
-        &["--natnet-version", "4.0", "--mocap-jump-at", "3.0", "--mocap-jump-m", "1.0"],
+        &[
+            "--natnet-version",
+            "4.0",
+            "--mocap-jump-at",
+            "3.0",
+            "--mocap-jump-m",
+            "1.0",
+        ],
     );
-    let (code, lines, s, h) = fly(&dir, hil, &ports, &["--duration", "4", "--natnet-version", "4.0"]);
+    let (code, lines, s, h) = fly(
+        &dir,
+        hil,
+        &ports,
+        &["--duration", "4", "--natnet-version", "4.0"],
+    );
     assert_eq!(code, Some(0), "fly: {lines:?}");
     assert_eq!(s["outcome"], "complete", "{s}");
     assert!(s["failsafe"].is_null(), "{s}");
@@ -217,5 +257,8 @@ fn a_pose_jump_is_rejected_and_counted_without_a_failsafe() {
     assert_eq!(n(&h["mocap"]["jumps_injected"]), 1, "{h}");
     assert_eq!(n(&m["jumps"]), 1, "{m}");
     assert_eq!(n(&m["rejected"]), 0, "{m}");
-    assert!(s["max_abs_error"]["base_xy_drift_m"].as_f64().unwrap() < 0.1, "{s}");
+    assert!(
+        s["max_abs_error"]["base_xy_drift_m"].as_f64().unwrap() < 0.1,
+        "{s}"
+    );
 }

@@ -395,7 +395,8 @@ impl Receiver {
             }
             Some(NAT_MODELDEF) => {
                 self.stats.other_messages += 1;
-                if let (Some(v), RigidBodySelect::Name(name)) = (self.version, &self.opts.rigid_body)
+                if let (Some(v), RigidBodySelect::Name(name)) =
+                    (self.version, &self.opts.rigid_body)
                 {
                     if let Ok(Some(id)) = cmd::find_rigid_body(bytes, v, name) {
                         if self.body != Some(id) {
@@ -489,8 +490,10 @@ impl Receiver {
     /// The jump rule, then publication.
     fn accept(&mut self, s: MocapSample) -> Option<MocapSample> {
         if let Some(last) = self.last_position {
-            let d = (0..3).map(|k| (s.position[k] - last[k]).powi(2)).sum::<f64>();
-            if !(d.sqrt() <= self.opts.max_jump_m) {
+            let d = (0..3)
+                .map(|k| (s.position[k] - last[k]).powi(2))
+                .sum::<f64>();
+            if d.is_nan() || d.sqrt() > self.opts.max_jump_m {
                 self.stats.jumps += 1;
                 return None;
             }

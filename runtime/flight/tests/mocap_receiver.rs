@@ -82,7 +82,9 @@ fn frame(number: i32, p: [f32; 3], version: NatNetVersion) -> Vec<u8> {
 fn y_up_poses_arrive_z_up_and_z_up_as_they_are() {
     let v = NatNetVersion::V4_1;
     let mut rx = Receiver::new(natnet_opts(Some(v)));
-    let s = rx.handle(&frame(1, [1.5, 1.0, -0.5], v), from(MOTIVE)).unwrap();
+    let s = rx
+        .handle(&frame(1, [1.5, 1.0, -0.5], v), from(MOTIVE))
+        .unwrap();
     // (x, y, z)_Zup = (x, −z, y)_Yup: one metre up, half a metre along +y.
     assert_eq!(s.position, [1.5, 0.5, 1.0]);
     assert_eq!(s.euler, [0.0, 0.0, 0.0]);
@@ -91,7 +93,9 @@ fn y_up_poses_arrive_z_up_and_z_up_as_they_are() {
         up: UpAxis::Z,
         ..natnet_opts(Some(v))
     });
-    let s = z.handle(&frame(1, [1.5, 1.0, -0.5], v), from(MOTIVE)).unwrap();
+    let s = z
+        .handle(&frame(1, [1.5, 1.0, -0.5], v), from(MOTIVE))
+        .unwrap();
     assert_eq!(s.position, [1.5, 1.0, -0.5]);
 }
 
@@ -99,9 +103,15 @@ fn y_up_poses_arrive_z_up_and_z_up_as_they_are() {
 fn a_spoofed_sender_is_rejected_and_counted() {
     let v = NatNetVersion::V3_1;
     let mut rx = Receiver::new(natnet_opts(Some(v)));
-    assert!(rx.handle(&frame(1, [0.0; 3], v), from("127.0.0.2:1511")).is_none());
-    assert!(rx.handle(&frame(2, [0.0; 3], v), from("10.1.2.3:50000")).is_none());
-    assert!(rx.handle(&frame(3, [0.0; 3], v), from("127.0.0.1:50000")).is_some());
+    assert!(rx
+        .handle(&frame(1, [0.0; 3], v), from("127.0.0.2:1511"))
+        .is_none());
+    assert!(rx
+        .handle(&frame(2, [0.0; 3], v), from("10.1.2.3:50000"))
+        .is_none());
+    assert!(rx
+        .handle(&frame(3, [0.0; 3], v), from("127.0.0.1:50000"))
+        .is_some());
     assert_eq!(rx.stats.foreign_source, 2);
     assert_eq!(rx.stats.poses, 1);
     // With a port in the filter, the port must match too.
@@ -109,16 +119,24 @@ fn a_spoofed_sender_is_rejected_and_counted() {
         sources: vec!["127.0.0.1:1511".parse().unwrap()],
         ..natnet_opts(Some(v))
     });
-    assert!(rx.handle(&frame(1, [0.0; 3], v), from("127.0.0.1:1512")).is_none());
-    assert!(rx.handle(&frame(2, [0.0; 3], v), from("127.0.0.1:1511")).is_some());
+    assert!(rx
+        .handle(&frame(1, [0.0; 3], v), from("127.0.0.1:1512"))
+        .is_none());
+    assert!(rx
+        .handle(&frame(2, [0.0; 3], v), from("127.0.0.1:1511"))
+        .is_some());
     // Without a list, the server's address is the only source.
     let mut rx = Receiver::new(MocapOptions {
         sources: vec![],
         server: Some(from("127.0.0.5:1510")),
         ..natnet_opts(Some(v))
     });
-    assert!(rx.handle(&frame(1, [0.0; 3], v), from("127.0.0.1:1511")).is_none());
-    assert!(rx.handle(&frame(2, [0.0; 3], v), from("127.0.0.5:1511")).is_some());
+    assert!(rx
+        .handle(&frame(1, [0.0; 3], v), from("127.0.0.1:1511"))
+        .is_none());
+    assert!(rx
+        .handle(&frame(2, [0.0; 3], v), from("127.0.0.5:1511"))
+        .is_some());
     assert!("not an address".parse::<SourceFilter>().is_err());
 }
 
@@ -204,7 +222,10 @@ fn the_version_and_the_rigid_body_come_from_the_server() {
     assert_eq!(rx.stats.rigid_body_id, Some(3));
     assert!(rx.handle(&frame(3, [0.0; 3], v), server).is_some());
     // Unicast: keep-alives once a second from then on.
-    assert_eq!(rx.due_request(2_000_000_000), Some(mocap::Request::KeepAlive));
+    assert_eq!(
+        rx.due_request(2_000_000_000),
+        Some(mocap::Request::KeepAlive)
+    );
     assert_eq!(rx.due_request(2_100_000_000), None);
 }
 

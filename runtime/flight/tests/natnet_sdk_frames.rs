@@ -45,25 +45,25 @@ const FRAME_3_1: &str = concat!(
     "00 00 C0 3F 00 00 80 3F 00 00 00 BF ", //   body 0 position x y z = [1.5, 1.0, -0.5] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   body 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
     "6F 12 03 3A ", //   body 0 mean marker error 0.0005 m (3.0+)
-    "01 00 ", //   body 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "01 00 ",       //   body 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "07 00 00 00 ", //   body 1 id 7 (__unpack_rigid_body_3_and_above: ID)
     "00 00 80 3E 00 00 00 3F 00 00 40 3F ", //   body 1 position x y z = [0.25, 0.5, 0.75] m (Vector3)
     "00 00 00 00 F3 04 35 3F 00 00 00 00 F3 04 35 3F ", //   body 1 orientation qx qy qz qw = [0.0, 0.70710677, 0.0, 0.70710677] (Quaternion)
-    "6F 12 83 3A ", //   body 1 mean marker error 0.001 m (3.0+)
-    "00 00 ", //   body 1 params 0x00 (bit 0: tracking valid, 2.6+)
+    "6F 12 83 3A ",                                     //   body 1 mean marker error 0.001 m (3.0+)
+    "00 00 ",       //   body 1 params 0x00 (bit 0: tracking valid, 2.6+)
     "01 00 00 00 ", // skeleton count 1 (__unpack_skeleton_data, 2.1+)
     "05 00 00 00 ", //   skeleton id 5 (__unpack_skeleton)
     "02 00 00 00 ", //   skeleton rigid body count 2
     "01 00 05 00 ", //   bone 0 id 327681 (__unpack_rigid_body_3_and_above: ID)
     "00 00 00 00 66 66 66 3F 00 00 00 00 ", //   bone 0 position x y z = [0.0, 0.9, 0.0] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   bone 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
-    "00 00 00 00 ", //   bone 0 mean marker error 0 m (3.0+)
-    "01 00 ", //   bone 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "00 00 00 00 ",                                     //   bone 0 mean marker error 0 m (3.0+)
+    "01 00 ",       //   bone 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "02 00 05 00 ", //   bone 1 id 327682 (__unpack_rigid_body_3_and_above: ID)
     "00 00 00 00 9A 99 99 3F CD CC CC 3D ", //   bone 1 position x y z = [0.0, 1.2, 0.1] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   bone 1 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
-    "00 00 00 00 ", //   bone 1 mean marker error 0 m (3.0+)
-    "01 00 ", //   bone 1 params 0x01 (bit 0: tracking valid, 2.6+)
+    "00 00 00 00 ",                                     //   bone 1 mean marker error 0 m (3.0+)
+    "01 00 ",       //   bone 1 params 0x01 (bit 0: tracking valid, 2.6+)
     "02 00 00 00 ", // labeled marker count 2 (__unpack_labeled_marker_data, 2.3+)
     "01 00 03 00 ", //   marker 0 id 0x00030001 (model id << 16 | marker id, __decode_marker_id)
     "9A 99 B9 3F 5C 8F 82 3F 8F C2 F5 BE ", //   marker 0 x y z
@@ -117,25 +117,25 @@ const FRAME_4_0: &str = concat!(
     "00 00 C0 3F 00 00 80 3F 00 00 00 BF ", //   body 0 position x y z = [1.5, 1.0, -0.5] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   body 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
     "6F 12 03 3A ", //   body 0 mean marker error 0.0005 m (3.0+)
-    "01 00 ", //   body 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "01 00 ",       //   body 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "07 00 00 00 ", //   body 1 id 7 (__unpack_rigid_body_3_and_above: ID)
     "00 00 80 3E 00 00 00 3F 00 00 40 3F ", //   body 1 position x y z = [0.25, 0.5, 0.75] m (Vector3)
     "00 00 00 00 F3 04 35 3F 00 00 00 00 F3 04 35 3F ", //   body 1 orientation qx qy qz qw = [0.0, 0.70710677, 0.0, 0.70710677] (Quaternion)
-    "6F 12 83 3A ", //   body 1 mean marker error 0.001 m (3.0+)
-    "00 00 ", //   body 1 params 0x00 (bit 0: tracking valid, 2.6+)
+    "6F 12 83 3A ",                                     //   body 1 mean marker error 0.001 m (3.0+)
+    "00 00 ",       //   body 1 params 0x00 (bit 0: tracking valid, 2.6+)
     "01 00 00 00 ", // skeleton count 1 (__unpack_skeleton_data, 2.1+)
     "05 00 00 00 ", //   skeleton id 5 (__unpack_skeleton)
     "02 00 00 00 ", //   skeleton rigid body count 2
     "01 00 05 00 ", //   bone 0 id 327681 (__unpack_rigid_body_3_and_above: ID)
     "00 00 00 00 66 66 66 3F 00 00 00 00 ", //   bone 0 position x y z = [0.0, 0.9, 0.0] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   bone 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
-    "00 00 00 00 ", //   bone 0 mean marker error 0 m (3.0+)
-    "01 00 ", //   bone 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "00 00 00 00 ",                                     //   bone 0 mean marker error 0 m (3.0+)
+    "01 00 ",       //   bone 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "02 00 05 00 ", //   bone 1 id 327682 (__unpack_rigid_body_3_and_above: ID)
     "00 00 00 00 9A 99 99 3F CD CC CC 3D ", //   bone 1 position x y z = [0.0, 1.2, 0.1] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   bone 1 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
-    "00 00 00 00 ", //   bone 1 mean marker error 0 m (3.0+)
-    "01 00 ", //   bone 1 params 0x01 (bit 0: tracking valid, 2.6+)
+    "00 00 00 00 ",                                     //   bone 1 mean marker error 0 m (3.0+)
+    "01 00 ",       //   bone 1 params 0x01 (bit 0: tracking valid, 2.6+)
     "02 00 00 00 ", // labeled marker count 2 (__unpack_labeled_marker_data, 2.3+)
     "01 00 03 00 ", //   marker 0 id 0x00030001 (model id << 16 | marker id, __decode_marker_id)
     "9A 99 B9 3F 5C 8F 82 3F 8F C2 F5 BE ", //   marker 0 x y z
@@ -192,12 +192,12 @@ const FRAME_4_1: &str = concat!(
     "00 00 C0 3F 00 00 80 3F 00 00 00 BF ", //   body 0 position x y z = [1.5, 1.0, -0.5] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   body 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
     "6F 12 03 3A ", //   body 0 mean marker error 0.0005 m (3.0+)
-    "01 00 ", //   body 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "01 00 ",       //   body 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "07 00 00 00 ", //   body 1 id 7 (__unpack_rigid_body_3_and_above: ID)
     "00 00 80 3E 00 00 00 3F 00 00 40 3F ", //   body 1 position x y z = [0.25, 0.5, 0.75] m (Vector3)
     "00 00 00 00 F3 04 35 3F 00 00 00 00 F3 04 35 3F ", //   body 1 orientation qx qy qz qw = [0.0, 0.70710677, 0.0, 0.70710677] (Quaternion)
-    "6F 12 83 3A ", //   body 1 mean marker error 0.001 m (3.0+)
-    "00 00 ", //   body 1 params 0x00 (bit 0: tracking valid, 2.6+)
+    "6F 12 83 3A ",                                     //   body 1 mean marker error 0.001 m (3.0+)
+    "00 00 ",       //   body 1 params 0x00 (bit 0: tracking valid, 2.6+)
     "01 00 00 00 ", // skeleton count 1 (__unpack_skeleton_data, 2.1+)
     "54 00 00 00 ", // skeletons: byte count 84 (4.1+, __unpack_data_size)
     "05 00 00 00 ", //   skeleton id 5 (__unpack_skeleton)
@@ -205,13 +205,13 @@ const FRAME_4_1: &str = concat!(
     "01 00 05 00 ", //   bone 0 id 327681 (__unpack_rigid_body_3_and_above: ID)
     "00 00 00 00 66 66 66 3F 00 00 00 00 ", //   bone 0 position x y z = [0.0, 0.9, 0.0] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   bone 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
-    "00 00 00 00 ", //   bone 0 mean marker error 0 m (3.0+)
-    "01 00 ", //   bone 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "00 00 00 00 ",                                     //   bone 0 mean marker error 0 m (3.0+)
+    "01 00 ",       //   bone 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "02 00 05 00 ", //   bone 1 id 327682 (__unpack_rigid_body_3_and_above: ID)
     "00 00 00 00 9A 99 99 3F CD CC CC 3D ", //   bone 1 position x y z = [0.0, 1.2, 0.1] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   bone 1 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
-    "00 00 00 00 ", //   bone 1 mean marker error 0 m (3.0+)
-    "01 00 ", //   bone 1 params 0x01 (bit 0: tracking valid, 2.6+)
+    "00 00 00 00 ",                                     //   bone 1 mean marker error 0 m (3.0+)
+    "01 00 ",       //   bone 1 params 0x01 (bit 0: tracking valid, 2.6+)
     "01 00 00 00 ", // asset count 1 (__unpack_asset_data, 4.1+)
     "4C 00 00 00 ", // assets: byte count 76 (4.1+, __unpack_data_size)
     "09 00 00 00 ", //   asset id 9 (__unpack_asset)
@@ -220,12 +220,12 @@ const FRAME_4_1: &str = concat!(
     "00 00 00 40 CD CC CC 3D 00 00 00 40 ", //   asset body 0 position x y z = [2.0, 0.1, 2.0] m (Vector3)
     "00 00 00 00 00 00 00 00 00 00 00 00 00 00 80 3F ", //   asset body 0 orientation qx qy qz qw = [0.0, 0.0, 0.0, 1.0] (Quaternion)
     "17 B7 51 39 ", //   asset body 0 mean marker error 0.0002 m (3.0+)
-    "01 00 ", //   asset body 0 params 0x01 (bit 0: tracking valid, 2.6+)
+    "01 00 ",       //   asset body 0 params 0x01 (bit 0: tracking valid, 2.6+)
     "01 00 00 00 ", //   asset marker count 1
     "04 00 09 00 ", //   asset marker id (__unpack_asset_marker_data)
     "00 00 00 40 CD CC 4C 3E 00 00 00 40 ", //   asset marker x y z
     "42 60 65 3C ", //   asset marker size
-    "00 00 ", //   asset marker params
+    "00 00 ",       //   asset marker params
     "17 B7 D1 38 ", //   asset marker residual
     "02 00 00 00 ", // labeled marker count 2 (__unpack_labeled_marker_data, 2.3+)
     "34 00 00 00 ", // labeled markers: byte count 52 (4.1+, __unpack_data_size)
@@ -324,7 +324,7 @@ const MODELDEF_4_1: &str = concat!(
     "01 00 00 00 ", //   marker count 1
     "00 00 00 00 0A D7 A3 3C 00 00 00 00 ", //   marker 0 offset
     "01 00 00 00 ", //   marker 0 active label
-    "6D 30 00 ", //   marker 0 name (4.0+)
+    "6D 30 00 ",    //   marker 0 name (4.0+)
     "01 00 00 00 ", // description type 1: rigid body
     "44 00 00 00 ", //   byte count 68 (4.1+)
     "64 72 6F 6E 65 00 ", //   rigid body name "drone" (__unpack_rigid_body_description)
@@ -336,8 +336,8 @@ const MODELDEF_4_1: &str = concat!(
     "0A D7 23 3C 0A D7 A3 3C 00 00 00 00 ", //   marker 1 offset
     "01 00 00 00 ", //   marker 0 active label
     "02 00 00 00 ", //   marker 1 active label
-    "6D 30 00 ", //   marker 0 name (4.0+)
-    "6D 31 00 ", //   marker 1 name (4.0+)
+    "6D 30 00 ",    //   marker 0 name (4.0+)
+    "6D 31 00 ",    //   marker 1 name (4.0+)
 );
 
 /// NAT_SERVERINFO of a Motive 3.1 server streaming 4.1, after NatNetClient.py
@@ -352,7 +352,6 @@ const SERVERINFO_4_1: &str = concat!(
     "01 ", // is multicast
     "EF FF 2A 63 ", // multicast group 239.255.42.99
 );
-
 
 const FRAMES: [(&str, NatNetVersion); 3] = [
     (FRAME_3_1, NatNetVersion::V3_1),
@@ -415,11 +414,19 @@ fn sdk_frames_refuse_the_other_layout() {
     let f41 = hex(FRAME_4_1);
     // 3.1 and 4.0 share a layout; 4.1+ does not.
     assert!(natnet::decode_frame(&f31, NatNetVersion::V4_0).is_ok());
-    for v in [NatNetVersion::V4_1, NatNetVersion::V4_2, NatNetVersion::V4_4] {
+    for v in [
+        NatNetVersion::V4_1,
+        NatNetVersion::V4_2,
+        NatNetVersion::V4_4,
+    ] {
         assert!(natnet::decode_frame(&f31, v).is_err(), "{v}");
         assert!(natnet::decode_frame(&f41, v).is_ok(), "{v}");
     }
-    for v in [NatNetVersion::V3_0, NatNetVersion::V3_1, NatNetVersion::V4_0] {
+    for v in [
+        NatNetVersion::V3_0,
+        NatNetVersion::V3_1,
+        NatNetVersion::V4_0,
+    ] {
         assert!(natnet::decode_frame(&f41, v).is_err(), "{v}");
     }
     for v in ["2.9", "4.5", "5.0"] {
@@ -470,7 +477,10 @@ fn sdk_model_definitions_give_the_rigid_body_names() {
     ] {
         let bytes = hex(text);
         assert_eq!(cmd::find_rigid_body(&bytes, version, "drone"), Ok(Some(3)));
-        assert_eq!(cmd::find_rigid_body(&bytes, version, "payload"), Ok(Some(2)));
+        assert_eq!(
+            cmd::find_rigid_body(&bytes, version, "payload"),
+            Ok(Some(2))
+        );
         // A marker set's name is not a rigid body's.
         assert_eq!(cmd::find_rigid_body(&bytes, version, "Prime13-1"), Ok(None));
         assert_eq!(cmd::find_rigid_body(&bytes, version, "dron"), Ok(None));

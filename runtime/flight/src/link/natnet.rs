@@ -131,7 +131,9 @@ impl std::str::FromStr for NatNetVersion {
 
     /// `"X.Y"` (a trailing `.build.revision` is allowed and ignored), within 3.0–4.4.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let bad = || NatNetError::BadVersionText { text: s.to_string() };
+        let bad = || NatNetError::BadVersionText {
+            text: s.to_string(),
+        };
         let mut parts = s.trim().split('.');
         let major = parts.next().and_then(|p| p.parse().ok()).ok_or_else(bad)?;
         let minor = parts.next().and_then(|p| p.parse().ok()).ok_or_else(bad)?;

@@ -268,7 +268,8 @@ pub fn encode_rigid_body_descriptions(bodies: &[(i32, &str)], version: NatNetVer
         d.extend_from_slice(&(-1i32).to_le_bytes()); // parent
         d.extend_from_slice(&[0; 12]); // offset
         if version >= NatNetVersion::V4_2 {
-            d.extend_from_slice(&[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x80, 0x3f]); // qw 1
+            d.extend_from_slice(&[0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x80, 0x3f]);
+            // qw 1
         }
         d.extend_from_slice(&0i32.to_le_bytes()); // markers
         p.extend_from_slice(&1i32.to_le_bytes());
