@@ -1,8 +1,8 @@
 //! `aerovdc hil`: hardware in the loop without the hardware (thesis Ch. 10). The simulated plant
 //! of `runtime::sim` steps in real time behind emulations of the three links `aerovdc fly`
 //! talks to: the flight controller (MSP on a pty, [`fc`]), the arm MCU (its protocol on a pty,
-//! [`arm`]) and the motion-capture stream (AVP1 or NatNet over loopback UDP, unicast or multicast, [`mocap`]), with
-//! fault injection ([`corrupt`]) for the tests.
+//! [`arm`]) and the motion-capture stream (AVP1 or NatNet over loopback UDP, unicast or
+//! multicast, [`mocap`]), with fault injection ([`corrupt`]) for the tests.
 //!
 //! | file | what |
 //! |---|---|

@@ -533,3 +533,42 @@ fn sdk_server_info_gives_the_version() {
     assert_eq!(c[4 + 265..4 + 269], [4, 1, 0, 0]);
     assert_eq!(cmd::request(cmd::NAT_REQUEST_MODELDEF), [4, 0, 0, 0, 0]);
 }
+
+/// What decoding costs: the 4.1 fixture (every section present) and a 4.1 frame of 100 rigid
+/// bodies searched for the last one, per call.
+#[test]
+fn decode_time_per_frame() {
+    use std::time::Instant;
+    let f41 = hex(FRAME_4_1);
+    let many = natnet::encode(
+        &natnet::NatNetFrame {
+            frame_number: 1,
+            rigid_bodies: (0..100)
+                .map(|id| natnet::RigidBody {
+                    id,
+                    position: [0.0; 3],
+                    orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+                    mean_marker_error: 0.0,
+                    params: 1,
+                })
+                .collect(),
+        },
+        0.0,
+        NatNetVersion::V4_1,
+    )
+    .unwrap();
+    const CALLS: u32 = 100_000;
+    for (what, bytes, id) in [("SDK 4.1 fixture", &f41, 3), ("100 bodies", &many, 99)] {
+        let start = Instant::now();
+        for _ in 0..CALLS {
+            let f = natnet::decode_frame(std::hint::black_box(bytes), NatNetVersion::V4_1).unwrap();
+            assert!(f.rigid_body(id).is_some());
+        }
+        let ns = start.elapsed().as_nanos() as f64 / f64::from(CALLS);
+        println!(
+            "{what} ({} bytes): {ns:.0} ns per decode and lookup",
+            bytes.len()
+        );
+        assert!(ns < 100_000.0);
+    }
+}
