@@ -294,8 +294,8 @@ impl Receiver {
             next_request_ns: 0,
             next_keepalive_ns: 0,
             stats: MocapStats {
-                natnet_version: version,
-                rigid_body_id: body,
+                natnet_version: version.filter(|_| opts.format == MocapFormat::NatNet),
+                rigid_body_id: body.filter(|_| opts.format == MocapFormat::NatNet),
                 ..Default::default()
             },
             opts,
