@@ -22,7 +22,7 @@ use crate::inject::{FailingDisk, Fault, FaultKind};
 use crate::link::{open_serial, Direction, MspMessage, MspVersion, SetMotor, StreamStats};
 use crate::log::{self, say, Event, LogStats, Row};
 use crate::maneuver::{self, Maneuver, Vertical};
-use crate::mocap::{self, MocapFormat, MocapSample, MocapStats};
+use crate::mocap::{self, MocapOptions, MocapSample, MocapStats};
 use crate::prearm::{self, PrearmInputs, PrearmLimits, Rate};
 use crate::rt::alloc_count::{self, AllocationCounts, Watched};
 use crate::rt::clock::now_ns;
@@ -38,7 +38,6 @@ use aerovdc_core::vdc::task::wrap;
 use aerovdc_model::Model;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
-use std::net::UdpSocket;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -82,7 +81,8 @@ pub struct FlyOptions {
     pub mission: Option<String>,
     pub ports: Ports,
     pub baud: u32,
-    pub mocap_format: MocapFormat,
+    /// The mocap link: format, addressing, sources, rigid body, axes, sanity limits.
+    pub mocap: MocapOptions,
     pub rate_hz: f64,
     pub spin_us: f64,
     /// Fly only the first seconds of the mission (then land).
@@ -408,9 +408,8 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         stop_frame,
     );
     let arm_port = open_serial(&opts.ports.arm, opts.baud, Duration::ZERO)?;
-    let socket = UdpSocket::bind(("127.0.0.1", opts.ports.mocap_port))
-        .or_else(|_| UdpSocket::bind(("0.0.0.0", opts.ports.mocap_port)))
-        .with_context(|| format!("binding the mocap UDP port {}", opts.ports.mocap_port))?;
+    let socket = mocap::open(&opts.mocap)
+        .with_context(|| format!("opening the mocap UDP port {}", opts.mocap.port))?;
     let fc_config = FcConfig {
         frame: hw.frame,
         slots: hw.slots,
@@ -424,7 +423,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     let (mocap_w, mut mocap_r) = latest::<MocapSample>();
     let (arm_w, mut arm_r) = latest::<ArmSample>();
     let (mut cmd_w, cmd_r) = latest::<ArmCommand>();
-    let mocap_thread = mocap::spawn(socket, opts.mocap_format, mocap_w, stop.clone())?;
+    let mocap_thread = mocap::spawn(socket, opts.mocap.clone(), mocap_w, stop.clone())?;
     let arm_thread = ArmThread {
         n_arm: n,
         encoder,

@@ -18,6 +18,7 @@ use aerovdc_flight::link::msp_messages::{
     Analog, Attitude, Motor, MspMessage, MspMessageError, RawImu, SetMotor, MSP_ATTITUDE,
 };
 use aerovdc_flight::link::natnet::{self, NatNetError, NatNetFrame, NatNetVersion, RigidBody};
+use aerovdc_flight::link::natnet_command;
 use aerovdc_flight::link::serial::{open_serial, Link};
 use aerovdc_flight::link::simple_pose::{SimplePose, SimplePoseError, LEN as POSE_LEN};
 use aerovdc_flight::link::stream::{Framing, StreamParser, StreamStats};
@@ -713,8 +714,8 @@ fn put_body(p: &mut Packet, b: &RigidBody) {
     p.f32(b.mean_marker_error).i16(b.params);
 }
 
-/// A hand-built 3.x packet: two marker sets, three legacy markers, the bodies, then a skeleton
-/// section and some suffix bytes that the decoder skips.
+/// A hand-built 3.x packet: two marker sets, three legacy markers, the bodies, then empty
+/// skeleton, labeled-marker, force-plate and device sections and a 3.x suffix.
 fn natnet_3x_packet(bodies: &[RigidBody]) -> Vec<u8> {
     let mut p = Packet::default();
     p.i32(4242); // frame number
@@ -748,7 +749,8 @@ fn natnet_41_packet(bodies: &[RigidBody]) -> Vec<u8> {
     for b in bodies {
         put_body(&mut p, b);
     }
-    p.bytes(&[0; 40]);
+    p.bytes(&[0; 40]); // skeletons, assets, labeled markers, force plates, devices: 0, 0 bytes
+    p.bytes(&[0; 54]); // suffix with the 4.1 precision time stamp, params, end tag
     p.datagram()
 }
 
@@ -829,10 +831,10 @@ fn natnet_rejects_truncated_and_lying_packets() {
             if len >= 4 {
                 let mut cut = packet[..len].to_vec();
                 cut[2..4].copy_from_slice(&((len - 4) as u16).to_le_bytes());
-                let rb_end = packet.len() - if version.has_section_sizes() { 40 } else { 62 };
+                // Everything through the suffix's params is required, the end tag is not.
                 assert_eq!(
                     natnet::decode(&cut, version).is_ok(),
-                    len >= rb_end,
+                    len >= packet.len() - 4,
                     "{len}"
                 );
             }
@@ -1219,6 +1221,9 @@ fn random_natnet_inputs() {
         NatNetVersion::V3_1,
         NatNetVersion::V4_0,
         NatNetVersion::V4_1,
+        NatNetVersion::V4_2,
+        NatNetVersion::V4_3,
+        NatNetVersion::V4_4,
     ];
     let (mut ok, mut err) = (0usize, 0usize);
     for case in 0..NATNET_CASES {
@@ -1269,6 +1274,13 @@ fn random_natnet_inputs() {
             }
             Err(_) => err += 1,
         }
+        // The command-channel decoders see the same bytes under their own message ids.
+        let mut as_modeldef = input.clone();
+        if as_modeldef.len() >= 2 {
+            as_modeldef[0] = natnet_command::NAT_MODELDEF as u8;
+        }
+        let _ = natnet_command::find_rigid_body(&as_modeldef, version, "drone");
+        let _ = natnet_command::decode_server_info(&input);
     }
     assert_eq!(ok + err, NATNET_CASES);
     println!("NatNet: {NATNET_CASES} random inputs: {ok} decoded, {err} refused");
