@@ -10,6 +10,8 @@
 //! - [`twins`]: the reference twin of every generated kernel behind the same flat interface;
 //! - [`plant`]: state, inputs and the equations of motion (3.36) with rotor aerodynamics (3.28),
 //!   base drag and a held object, integrated by RK4;
+//! - [`ground`]: the ground plane, the landing gear's contact points and their penalty contact
+//!   with Coulomb friction (off by default);
 //! - [`simulator`]: fixed-step substepping behind a zero-order hold, the grasp event;
 //! - [`closed_loop`]: sensors → estimator → controller → actuation → plant at the control rate;
 //! - [`rotor_drive`]: the actuation stage, command → plant input ([`esc_drive`]);
@@ -28,6 +30,7 @@ pub mod closed_loop;
 pub mod delay;
 pub mod ee_reference;
 pub mod estimator;
+pub mod ground;
 pub mod noise;
 pub mod plant;
 pub mod reference;
@@ -44,6 +47,7 @@ pub use closed_loop::{ClosedLoop, Feedback, LoopRecord};
 pub use delay::{DelayLine, Sample};
 pub use ee_reference::{end_effector_reference, mission, reference_ee_kinematics};
 pub use estimator::{perfect_measurement, Estimator, EstimatorConfig};
+pub use ground::{Contact, GearSource, Ground};
 pub use noise::Gaussian;
 pub use plant::{
     BaseDrag, Electrical, Energy, HeldObject, Plant, PlantConfig, PlantInput, PlantState,

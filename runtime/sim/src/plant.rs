@@ -13,13 +13,15 @@
 //! # Dynamics
 //!
 //! `𝓜·𝒱̇ + 𝒞·𝒱 + 𝒢 = Q + Q_aero` (3.36), with the generalized force
-//! `Q = [F_drag; τ_m; τ_p]`:
+//! `Q = [F_drag + F_ground; τ_m; τ_p]`:
 //! - τ_m: the arm joint torques of the input;
 //! - τ_p: the motor torques on the rotor joints, given directly ([`RotorDrive::Torque`]) or by
 //!   the ESC, motor and battery models from PWM pulses ([`RotorDrive::Pwm`], [`aerovdc_core::motor`],
 //!   [`crate::battery`]);
 //! - Q_aero: thrust `kT·q̇²` and drag torque `−kQ·sgn(q̇)·q̇²` of every rotor (3.28), through the
 //!   robot's `rotor_aero_forces` (the `aero = true` part of `Robot::forward_dynamics`);
+//! - F_ground: the ground contact at the landing gear, when there is a ground
+//!   ([`crate::ground`]; off by default);
 //! - F_drag: an optional aerodynamic drag on the base, `f_i = −(c1_i·v_i + c2_i·|v_i|·v_i)`,
 //!   `m_i = −c_ω,i·ω_i` in B0 (not in the thesis, which notes drag only qualitatively in the
 //!   §9 remark; off by default).
@@ -43,6 +45,7 @@
 //! definite, the Euler singularity of G (|cos Θ| ≈ 0).
 
 use crate::battery::{Battery, BatteryParams};
+use crate::ground::{Contact, Ground};
 use crate::reference::{
     bodies, euler_rate_matrix_inverse, generalized_jacobian, generalized_jacobian_dot,
     object_index, poses_in_inertial,
@@ -194,6 +197,9 @@ pub struct PlantConfig {
     pub motor: MotorParams,
     pub esc: Esc,
     pub battery: BatteryParams,
+    /// The ground and landing gear ([`crate::ground`]); `None` (default): free flight, as in
+    /// the thesis.
+    pub ground: Option<Ground>,
 }
 
 impl Default for PlantConfig {
@@ -205,6 +211,7 @@ impl Default for PlantConfig {
             motor: MotorParams::default(),
             esc: Esc::default(),
             battery: BatteryParams::default(),
+            ground: None,
         }
     }
 }
@@ -318,6 +325,9 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         config.motor.validate()?;
         config.esc.validate()?;
         config.base_drag.validate()?;
+        if let Some(g) = &config.ground {
+            g.validate()?;
+        }
         let battery = Battery::new(config.battery)?;
         let mut spin = [0.0; MAX_ROTORS];
         for (s, r) in spin.iter_mut().zip(&model.rotors) {
@@ -455,6 +465,12 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         for (i, f) in drag.iter().enumerate() {
             q_force[i] = *f;
         }
+        if let Some(g) = &self.config.ground {
+            let c = g.contact(&s.position, &rot, &s.velocity[..6]);
+            for (i, f) in c.wrench.iter().enumerate() {
+                q_force[i] += *f;
+            }
+        }
         for i in 0..self.n_arm {
             q_force[6 + i] = input.joint_torques[i];
         }
@@ -589,6 +605,15 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     /// Lets go of the held object (it keeps its own momentum; the robot's 𝒱 is unchanged).
     pub fn release(&mut self) {
         self.held = None;
+    }
+
+    /// The ground contact in state `s` (`None` without a ground).
+    pub fn contact(&self, s: &PlantState<NJ, ND>) -> Option<Contact> {
+        let rot = rotation_zyx(s.euler[0], s.euler[1], s.euler[2]);
+        self.config
+            .ground
+            .as_ref()
+            .map(|g| g.contact(&s.position, &rot, &s.velocity[..6]))
     }
 
     /// Kinetic and potential energy of state `s` (held object included).

@@ -10,6 +10,7 @@
 //! 5. The arm must be one serial chain from the base; rotors must hang on the base; the
 //!    end-effector frame B(n+1) is declared or is the last arm link's unique leaf.
 
+pub mod collision;
 pub mod error;
 pub mod raw;
 pub mod validate;
