@@ -10,6 +10,7 @@
 //! - [`motor`]: the dc motor and ESC model (A.8)–(A.13);
 //! - [`trajectory`], [`missions`], [`generic_mission`], [`lateral`]: quintic schedules, the
 //!   thesis missions and the generic one for any robot, the outer lateral PD of §11.2;
+//! - [`land_detector`]: touchdown detection in stages after PX4's multicopter land detector;
 //! - [`filter`]: low-pass filters and differentiation (§10.3);
 //! - [`euler`]: Euler-angle kinematics (3.15)–(3.16).
 //!
@@ -27,6 +28,7 @@ pub mod error;
 pub mod euler;
 pub mod filter;
 pub mod generic_mission;
+pub mod land_detector;
 pub mod lateral;
 pub mod mission_file;
 pub mod missions;
