@@ -10,6 +10,7 @@
 //! - [`motor`]: the dc motor and ESC model (A.8)–(A.13);
 //! - [`trajectory`], [`missions`], [`generic_mission`], [`lateral`]: quintic schedules, the
 //!   thesis missions and the generic one for any robot, the outer lateral PD of §11.2;
+//! - [`takeoff_landing`]: the ground phases of a mission that starts and ends on the ground;
 //! - [`land_detector`]: touchdown detection in stages after PX4's multicopter land detector;
 //! - [`filter`]: low-pass filters and differentiation (§10.3);
 //! - [`euler`]: Euler-angle kinematics (3.15)–(3.16).
@@ -34,6 +35,7 @@ pub mod mission_file;
 pub mod missions;
 pub mod motor;
 pub mod pid;
+pub mod takeoff_landing;
 pub mod trajectory;
 pub mod vdc;
 

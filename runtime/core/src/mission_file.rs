@@ -24,7 +24,25 @@
 //!
 //! [lateral]                 # optional: the outer lateral PD of §11.2 on the start x, y
 //! kp = 2.0                  # (s⁻²), defaults as [`LateralPdGains::default`]
+//!
+//! [takeoff]                 # optional: start on the ground, motors off, and take off
+//! height = 1.0              # climb (m) above the resting height
+//! duration = 3.0            # of the climb (s), quintic rest-to-rest
+//! spinup = 1.0              # optional (default 1 s): on the ground first, rotors spinning up
+//!
+//! [landing]                 # optional, needs [takeoff]: land after the waypoints
+//! rate_m_s = 0.3            # descent speed (m/s)
+//! depth = 0.2               # optional (default 0.2 m): the reference ends this far below the
+//!                           # resting height, so the controller keeps pushing down after touchdown
+//! settle = 4.0              # optional (default 4 s): on the ground after the descent's end
 //! ```
+//!
+//! With `[takeoff]` the mission starts on the ground at the resting height (the simulator puts
+//! the plant's ground under it, [`crate::takeoff_landing`]): the file's waypoints, grasp and
+//! release times then count from the end of the climb (`spinup + duration`), and `base.z` is
+//! relative to the take-off height (a `base.z` waypoint at t = 0 must be 0). With `[landing]`
+//! the altitude descends at `rate_m_s` from where the waypoints end, after `duration`; the
+//! mission lasts `spinup + takeoff duration + duration + descent + settle`.
 //!
 //! A waypoint list that is absent or empty holds 0 (the start position for x, y, z); the joint
 //! waypoints give every arm joint at each time (absent: hold 0). Every error names the field.
@@ -53,6 +71,47 @@ pub struct MissionFile {
     pub grasp: Option<Grasp>,
     pub release: Option<Release>,
     pub lateral: Option<LateralFile>,
+    pub takeoff: Option<Takeoff>,
+    pub landing: Option<Landing>,
+}
+
+/// Start on the ground and climb (module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Takeoff {
+    /// Climb (m).
+    pub height: f64,
+    /// Of the climb (s).
+    pub duration: f64,
+    /// On the ground before the climb (s).
+    #[serde(default = "default_spinup")]
+    pub spinup: f64,
+}
+
+/// Land after the waypoints (module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Landing {
+    /// Descent speed (m/s).
+    pub rate_m_s: f64,
+    /// How far below the resting height the reference ends (m).
+    #[serde(default = "default_depth")]
+    pub depth: f64,
+    /// Time on the ground after the descent's end (s).
+    #[serde(default = "default_settle")]
+    pub settle: f64,
+}
+
+fn default_spinup() -> f64 {
+    1.0
+}
+
+fn default_depth() -> f64 {
+    0.2
+}
+
+fn default_settle() -> f64 {
+    4.0
 }
 
 /// The base's waypoints `[t, value]`.
@@ -168,6 +227,45 @@ impl MissionFile {
             let after = self.grasp.is_some_and(|g| r.time > g.time);
             if !(r.time.is_finite() && after) {
                 return Err(bad("release", "needs a grasp before it"));
+            }
+        }
+        if let Some(t) = self.takeoff {
+            let ok = t.height.is_finite()
+                && t.height > 0.0
+                && t.duration.is_finite()
+                && t.duration > 0.0
+                && t.spinup.is_finite()
+                && t.spinup >= 0.0;
+            if !ok {
+                return Err(bad(
+                    "takeoff",
+                    "height and duration must be finite and > 0, spinup ≥ 0",
+                ));
+            }
+            if self
+                .base
+                .z
+                .iter()
+                .any(|&(t, z)| t <= 0.0 && z != 0.0)
+            {
+                return Err(bad(
+                    "base.z",
+                    "with [takeoff], z is relative to the take-off height: 0 at t = 0",
+                ));
+            }
+        }
+        if let Some(l) = self.landing {
+            if self.takeoff.is_none() {
+                return Err(bad("landing", "needs a [takeoff] (the ground it lands on)"));
+            }
+            let ok = l.rate_m_s.is_finite()
+                && l.rate_m_s > 0.0
+                && l.depth.is_finite()
+                && l.depth >= 0.0
+                && l.settle.is_finite()
+                && l.settle >= 0.0;
+            if !ok {
+                return Err(bad("landing", "rate_m_s must be finite and > 0, depth and settle ≥ 0"));
             }
         }
         if let Some(l) = self.lateral {

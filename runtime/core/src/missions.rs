@@ -4,8 +4,17 @@
 //! the forward kinematics of the base and joint references, by the caller's
 //! [`EeKinematics`] ([`Mission::with_ee_kinematics`]), so every field of [`Desired`] is
 //! consistent. The base x and y references are the start position throughout (hover in place
-//! for the scenarios that control the base position). There is no ground: "take-off" and
-//! "landing" start and end in hover at the start altitude.
+//! for the scenarios that control the base position). The thesis missions and `generic` have
+//! no ground: their "take-off" and "landing" start and end in hover at the start altitude. A
+//! mission file with `[takeoff]` (and `[landing]`), such as `takeoff-land`, starts on the
+//! ground and lands ([`crate::takeoff_landing`], [`Mission::ground_phases`]).
+//!
+//! # `takeoff-land` (any robot, 19 s)
+//!
+//! `runtime/core/missions/takeoff-land.toml`: 1 s of spin-up on the ground, a 1 m climb in
+//! 3 s, 6 s of hover yawing to π/4 and back with the arm at its home pose
+//! ([`crate::generic_mission::joint_poses`]), a descent at 0.3 m/s to 0.2 m below the resting
+//! height (touchdown ≈ 3.8 s into it), 4 s on the ground.
 //!
 //! # `generic` (any robot)
 //!
@@ -59,6 +68,7 @@ use crate::error::SimError;
 use crate::lateral::{apply_lateral_pd, LateralPdGains};
 use crate::mission_file::{schedule, MissionFile};
 use crate::prelude::*;
+use crate::takeoff_landing::Descent;
 use crate::trajectory::{Point, Schedule};
 use aerovdc_model::Model;
 
@@ -73,14 +83,17 @@ pub enum MissionKind {
     Thesis11_2IV,
     /// `generic`: any arm, derived from the model ([`crate::generic_mission`]).
     Generic,
+    /// `takeoff-land`: any arm, from the ground and back ([`crate::takeoff_landing`]).
+    TakeoffLand,
 }
 
 impl MissionKind {
-    pub const ALL: [MissionKind; 4] = [
+    pub const ALL: [MissionKind; 5] = [
         MissionKind::Thesis11_1,
         MissionKind::Thesis11_2I,
         MissionKind::Thesis11_2IV,
         MissionKind::Generic,
+        MissionKind::TakeoffLand,
     ];
 
     pub fn name(self) -> &'static str {
@@ -89,21 +102,24 @@ impl MissionKind {
             MissionKind::Thesis11_2I => "thesis-11.2-I",
             MissionKind::Thesis11_2IV => "thesis-11.2-IV",
             MissionKind::Generic => "generic",
+            MissionKind::TakeoffLand => "takeoff-land",
         }
     }
 
-    /// The kind of a name (`thesis-11.1`, `thesis-11.2-I`, `thesis-11.2-IV`, `generic`).
+    /// The kind of a name (`thesis-11.1`, `thesis-11.2-I`, `thesis-11.2-IV`, `generic`,
+    /// `takeoff-land`).
     pub fn from_name(name: &str) -> Option<Self> {
         MissionKind::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// The mission file of a thesis mission (`runtime/core/missions/NAME.toml`); `None` for
-    /// `generic`, which is derived from the model.
+    /// The mission file of a thesis mission or `takeoff-land` (`runtime/core/missions/NAME.toml`);
+    /// `None` for `generic`, which is derived from the model.
     pub fn file(self) -> Option<&'static str> {
         match self {
             MissionKind::Thesis11_1 => Some(include_str!("../missions/thesis-11.1.toml")),
             MissionKind::Thesis11_2I => Some(include_str!("../missions/thesis-11.2-I.toml")),
             MissionKind::Thesis11_2IV => Some(include_str!("../missions/thesis-11.2-IV.toml")),
+            MissionKind::TakeoffLand => Some(include_str!("../missions/takeoff-land.toml")),
             MissionKind::Generic => None,
         }
     }
@@ -112,7 +128,7 @@ impl MissionKind {
     pub fn arm_joints(self) -> Option<usize> {
         match self {
             MissionKind::Thesis11_1 => Some(2),
-            MissionKind::Generic => None,
+            MissionKind::Generic | MissionKind::TakeoffLand => None,
             _ => Some(3),
         }
     }
@@ -140,6 +156,18 @@ pub struct Mission {
     locked: Option<usize>,
     ee: Option<EeKinematics>,
     level_ee: bool,
+    ground: Option<GroundPhases>,
+}
+
+/// When a mission that starts on the ground takes off and lands ([`crate::takeoff_landing`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundPhases {
+    /// ᴵz of B0 resting on the ground at t = 0 (m).
+    pub start: f64,
+    /// The climb's start and end (s).
+    pub takeoff: (f64, f64),
+    /// The descent, if the mission lands.
+    pub landing: Option<Descent>,
 }
 
 impl core::fmt::Debug for Mission {
@@ -152,6 +180,7 @@ impl core::fmt::Debug for Mission {
             .field("lateral", &self.lateral)
             .field("custom_ee_kinematics", &self.ee.is_some())
             .field("level_ee_reference", &self.level_ee)
+            .field("ground", &self.ground)
             .finish()
     }
 }
@@ -177,7 +206,15 @@ impl Mission {
         let mut mission = match kind.file() {
             Some(text) => {
                 let file = MissionFile::parse(text, kind.name())?;
-                Mission::from_file(&file, model, start)?
+                let mut m = Mission::from_file(&file, model, start)?;
+                if kind == MissionKind::TakeoffLand {
+                    // The arm at its home pose of the generic mission (inside its limits).
+                    m.joints = crate::generic_mission::joint_poses(model)
+                        .into_iter()
+                        .map(|(home, _)| Schedule::constant(home))
+                        .collect::<Result<Vec<_>, _>>()?;
+                }
+                m
             }
             None => {
                 let p = crate::generic_mission::plan(model, start)?;
@@ -195,6 +232,7 @@ impl Mission {
                     locked: None,
                     ee: None,
                     level_ee: false,
+                    ground: None,
                 }
             }
         };
@@ -234,6 +272,9 @@ impl Mission {
             ),
             _ => return Err(mission_err("arm.lock: at most one joint".into())),
         };
+        if file.takeoff.is_some() {
+            return Mission::from_ground_file(file, model, start, locked);
+        }
         Ok(Mission {
             name: file.name.clone(),
             kind: None,
@@ -256,6 +297,84 @@ impl Mission {
             locked,
             ee: None,
             level_ee: false,
+            ground: None,
+        })
+    }
+
+    /// A file with `[takeoff]` (and maybe `[landing]`): the time line of
+    /// [`crate::takeoff_landing`], `start` being the resting position on the ground.
+    fn from_ground_file(
+        file: &MissionFile,
+        model: &Model,
+        start: [f64; 3],
+        locked: Option<usize>,
+    ) -> Result<Self, SimError> {
+        let Some(to) = file.takeoff else {
+            return Err(SimError::Mission {
+                mission: file.name.clone(),
+                why: "no [takeoff]".into(),
+            });
+        };
+        let shift = to.spinup + to.duration;
+        let later = |k: &[(f64, f64)]| -> Vec<(f64, f64)> {
+            k.iter().map(|&(t, x)| (t + shift, x)).collect()
+        };
+        let b = &file.base;
+        let z0 = start[2];
+        let mut z: Vec<(f64, f64)> = vec![(0.0, 0.0)];
+        if to.spinup > 0.0 {
+            z.push((to.spinup, 0.0));
+        }
+        z.push((shift, to.height));
+        z.extend(
+            b.z.iter()
+                .filter(|&&(t, _)| t > 0.0)
+                .map(|&(t, x)| (t + shift, to.height + x)),
+        );
+        let mut joints = file.joint_schedules(model.n_arm())?;
+        for j in joints.iter_mut() {
+            *j = Schedule::new(&later(j.knots())).map_err(|e| SimError::Mission {
+                mission: file.name.clone(),
+                why: format!("arm.joints: {e}"),
+            })?;
+        }
+        let position = [
+            schedule("base.x", &later(&b.x), start[0])?,
+            schedule("base.y", &later(&b.y), start[1])?,
+            schedule("base.z", &z, z0)?,
+        ];
+        let end = shift + file.duration;
+        let (landing, duration) = match file.landing {
+            Some(l) => {
+                let from = position[2].eval(end).value;
+                let d = Descent::new(end, from, z0 - l.depth, l.rate_m_s)?;
+                (Some(d), d.end() + l.settle)
+            }
+            None => (None, end),
+        };
+        Ok(Mission {
+            name: file.name.clone(),
+            kind: None,
+            model: model.clone(),
+            position,
+            euler: [
+                schedule("base.roll", &later(&b.roll), 0.0)?,
+                schedule("base.pitch", &later(&b.pitch), 0.0)?,
+                schedule("base.yaw", &later(&b.yaw), 0.0)?,
+            ],
+            joints,
+            duration,
+            grasp: file.grasp.map(|g| (g.time + shift, g.mass)),
+            release: file.release.map(|r| r.time + shift),
+            lateral: file.lateral.map(|l| l.gains()),
+            locked,
+            ee: None,
+            level_ee: false,
+            ground: Some(GroundPhases {
+                start: start[2],
+                takeoff: (to.spinup, shift),
+                landing,
+            }),
         })
     }
 
@@ -265,7 +384,7 @@ impl Mission {
         let kind = MissionKind::from_name(name).ok_or_else(|| SimError::Mission {
             mission: name.into(),
             why: format!(
-                "no mission named {name:?}; known: thesis-11.1, thesis-11.2-I, thesis-11.2-IV, generic"
+                "no mission named {name:?}; known: thesis-11.1, thesis-11.2-I, thesis-11.2-IV, generic, takeoff-land"
             ),
         })?;
         Mission::new(kind, model, start)
@@ -356,6 +475,12 @@ impl Mission {
         self.release
     }
 
+    /// The take-off and landing of a mission that starts on the ground (`None`: it starts in
+    /// hover, as the thesis missions do).
+    pub fn ground_phases(&self) -> Option<GroundPhases> {
+        self.ground
+    }
+
     /// The arm joint locked by its reference (0-based), if any.
     pub fn locked_joint(&self) -> Option<usize> {
         self.locked
@@ -379,6 +504,14 @@ impl Mission {
             base_euler: ref3(&self.euler),
             ..Desired::default()
         };
+        if let Some(l) = self.ground.and_then(|g| g.landing) {
+            if t > l.start {
+                let p = l.eval(t);
+                d.base_position.value[2] = p.value;
+                d.base_position.rate[2] = p.rate;
+                d.base_position.accel[2] = p.accel;
+            }
+        }
         for (i, s) in self.joints.iter().enumerate().take(MAX_ARM) {
             let p = s.eval(t);
             d.joints[i] = p.value;

@@ -204,3 +204,48 @@ fn bad_mission_files_name_the_field() {
         assert!(err.contains(field), "{text:?}: {err}");
     }
 }
+
+/// `[takeoff]` and `[landing]`: the ground time line of `takeoff-land`, and their errors.
+#[test]
+fn takeoff_and_landing_sections() {
+    let model = robot("thesis_octo_arm3");
+    let m = Mission::new(MissionKind::TakeoffLand, &model, [0.1, 0.2, 0.9]).unwrap();
+    let g = m.ground_phases().unwrap();
+    assert_eq!(g.takeoff, (1.0, 4.0));
+    let l = g.landing.unwrap();
+    assert_eq!(l.start, 10.0);
+    assert!((l.from - 1.9).abs() < 1e-12 && (l.to - 0.7).abs() < 1e-12);
+    assert!((m.duration() - (10.0 + 1.2 / 0.3 + 1.0 + 4.0)).abs() < 1e-12);
+    let z = |t: f64| m.base_schedules()[2].eval(t).value;
+    assert_eq!((z(0.0), z(1.0)), (0.9, 0.9));
+    assert!((z(4.0) - 1.9).abs() < 1e-12);
+    assert!((m.euler_schedules()[2].eval(7.0).value - PI / 4.0).abs() < 1e-12);
+    // Hover missions are untouched.
+    for kind in [MissionKind::Thesis11_1, MissionKind::Thesis11_2I] {
+        let model = robot(if kind == MissionKind::Thesis11_1 {
+            "thesis_sim_octo_arm2"
+        } else {
+            "thesis_octo_arm3"
+        });
+        assert!(Mission::new(kind, &model, [0.0; 3])
+            .unwrap()
+            .ground_phases()
+            .is_none());
+    }
+    let bad = [
+        ("name = \"x\"\nduration = 1.0\n[landing]\nrate_m_s = 0.3\n", "landing"),
+        ("name = \"x\"\nduration = 1.0\n[takeoff]\nheight = -1.0\nduration = 2.0\n", "takeoff"),
+        (
+            "name = \"x\"\nduration = 1.0\n[takeoff]\nheight = 1.0\nduration = 2.0\n[landing]\nrate_m_s = 0.0\n",
+            "landing",
+        ),
+        (
+            "name = \"x\"\nduration = 1.0\n[takeoff]\nheight = 1.0\nduration = 2.0\n[base]\nz = [[0.0, 0.5]]\n",
+            "base.z",
+        ),
+    ];
+    for (text, field) in bad {
+        let e = MissionFile::parse(text, "t").unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
