@@ -584,6 +584,10 @@ struct HilArgs {
     /// Add this to the roll the flight controller reports (°): a misaligned board.
     #[arg(long, default_value_t = 0.0)]
     fc_roll_bias_deg: f64,
+    /// Start at rest on the ground (landing gear, ground contact), motors off, the plant running
+    /// from the first tick: for take-off and landing with `fly`.
+    #[arg(long)]
+    ground: bool,
 }
 
 impl HilArgs {
@@ -602,6 +606,7 @@ impl HilArgs {
             encoder_counts_per_rev: self.encoder_counts,
             motor_cut_ms: (!self.no_motor_cut).then_some(self.motor_cut_ms),
             fc_attitude_bias_rad: [self.fc_roll_bias_deg.to_radians(), 0.0],
+            ground: self.ground,
         }
     }
 }

@@ -21,15 +21,17 @@ use crate::plot::{self, Figure, Panel, Series};
 use crate::robots::RobotInfo;
 pub use crate::sim_robot::SimRobot;
 use aerovdc_core::control::{Actuation, Controller, Measured};
+use aerovdc_core::land_detector::LandDetectorConfig;
 use aerovdc_core::pid::PidController;
 use aerovdc_core::pid::PidLoopGains;
 use aerovdc_core::vdc::config::Scenario;
 use aerovdc_core::vdc::{KernelId, VdcKernels};
 use aerovdc_model::Model;
+use aerovdc_sim::touchdown::STOP_PULSE_US;
 use aerovdc_sim::{
     ClosedLoop, EstimatorConfig, Feedback, LoopRecord, Plant, PlantConfig, SensorConfig, Simulator,
 };
-use aerovdc_sim::{ReferenceRobot, Robot};
+use aerovdc_sim::{ReferenceRobot, Robot, RotorDrive, TouchdownMonitor};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -166,6 +168,38 @@ pub struct Summary {
     pub failure: Option<String>,
     pub max_abs_error: Errors,
     pub phases: Vec<Phase>,
+    /// Take-off, touchdown and disarm of a mission that starts on the ground (absent for the
+    /// missions that start in hover).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundReport>,
+}
+
+/// The ground part of `summary.json` ([`aerovdc_sim::touchdown`]); times in s.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct GroundReport {
+    /// `collision` (the base's URDF collision geometry) or `default-skids`.
+    pub gear: String,
+    /// The contact points in B0 (m).
+    pub gear_points: Vec<[f64; 3]>,
+    pub takeoff_s: Option<f64>,
+    pub touchdown_s: Option<f64>,
+    /// Vertical speed at the touchdown (m/s, negative down).
+    pub touchdown_speed_m_s: Option<f64>,
+    pub landing_start_s: f64,
+    pub ground_contact_s: Option<f64>,
+    pub maybe_landed_s: Option<f64>,
+    pub landed_s: Option<f64>,
+    pub disarm_s: Option<f64>,
+    /// The detector said Landed while the gear was in the air.
+    pub landed_in_air: bool,
+    /// Smallest rotor pulse while airborne and armed (µs); the ESC's threshold is 1007.9 µs.
+    pub min_airborne_pulse_us: f64,
+    /// Smallest commanded collective thrust / hover while airborne and armed.
+    pub min_airborne_thrust_fraction: f64,
+    /// Largest rotor pulse after the disarm (µs).
+    pub max_pulse_after_disarm_us: f64,
+    /// Base height above its resting height at the end (m).
+    pub final_height_m: f64,
 }
 
 /// The phases of a built-in mission (their §11 stages).
@@ -203,6 +237,8 @@ struct Trace {
     thrust_cmd: Vec<f64>,
     battery_v: Vec<f64>,
     errors: Vec<Errors>,
+    /// Ground missions: [gear height above the ground, land state 0–3, armed, thrust/hover].
+    ground: Vec<[f64; 4]>,
 }
 
 fn wrap(x: f64) -> f64 {
@@ -224,6 +260,27 @@ fn ee_position(kernels: &dyn VdcKernels, m: &Measured) -> Result<[f64; 3]> {
         bail!("end_effector refused its inputs");
     }
     Ok(p)
+}
+
+/// The ground of `robot` for the arm in `arm_pose` (`aerovdc_sim::ground`: the gear from the
+/// base's URDF collision geometry or the default skids, clear of the arm), placed so that a
+/// level B0 rests at ᴵz = 0.
+pub fn ground_for(
+    robot: &SimRobot,
+    model: &Model,
+    arm_pose: &[f64],
+) -> Result<aerovdc_sim::Ground> {
+    let text = match robot {
+        SimRobot::Compiled(info) => info.urdf.to_string(),
+        SimRobot::Interpreted { urdf, .. } => {
+            std::fs::read_to_string(urdf).with_context(|| format!("reading {}", urdf.display()))?
+        }
+    };
+    let shapes = aerovdc_model::urdf::collision::base_collisions(&text, model)
+        .map_err(|e| anyhow!("{}: collision geometry: {e}", robot.module()))?;
+    aerovdc_sim::Ground::for_model(model, arm_pose, &shapes)
+        .and_then(|g| g.placed_under(0.0, model.total_mass()))
+        .map_err(|e| anyhow!("ground: {e}"))
 }
 
 /// Runs the simulation of a built-in robot and writes the outputs into `opts.out`.
@@ -295,6 +352,21 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
+    // A mission from the ground flies VDC in its lumped form unless told otherwise: the
+    // rotor-dynamics controllers of Ch. 8 integrate the required rotor speeds from the measured
+    // ones and neither spin a rotor up from rest nor idle it on the ground.
+    let on_ground = mission.ground_phases().is_some();
+    let rotor_dynamics_choice = match opts.rotor_dynamics {
+        None if on_ground => Some(false),
+        Some(true) if on_ground => {
+            eprintln!(
+                "warning: {mission_name} starts on the ground; the rotor-dynamics VDC does not \
+                 spin the rotors up from rest"
+            );
+            Some(true)
+        }
+        other => other,
+    };
     let rate = config.config.control_rate_hz;
     let mut controller: Box<dyn Controller> = match choice {
         ControllerChoice::Vdc(sc) => {
@@ -302,7 +374,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
                 &model,
                 opts.config.as_deref(),
                 Some(sc),
-                opts.rotor_dynamics,
+                rotor_dynamics_choice,
             )?;
             Box::new(robot.vdc(&model, &config)?)
         }
@@ -321,20 +393,30 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let rotor_dynamics = controller.actuation() == Actuation::RotorTorques;
     let controller_name = controller.name().to_string();
 
-    let plant_cfg = PlantConfig::default();
+    let d0 = mission
+        .desired(0.0)
+        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+    let mut plant_cfg = PlantConfig::default();
+    // A mission that starts on the ground gets one, under B0 resting at z = 0 with the arm in
+    // its start pose (aerovdc_sim::ground).
+    let ground_phases = mission.ground_phases();
+    if ground_phases.is_some() {
+        plant_cfg.ground = Some(ground_for(&robot, &model, &d0.joints[..model.n_arm()])?);
+    }
     let plant =
         Plant::new(plant_robot, model.clone(), plant_cfg).map_err(|e| anyhow!("plant: {e}"))?;
     let mut s0 = plant.hover_state([0.0; 3]);
     // The arm starts where the mission's references start.
-    let d0 = mission
-        .desired(0.0)
-        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
     s0.joints[..model.n_arm()].copy_from_slice(&d0.joints[..model.n_arm()]);
-    // ... with the rotors trimmed for a level hover in that pose (equal thrusts are one only when
-    // the centre of mass is on the thrust axis).
-    let trim = aerovdc_sim::trim::trimmed_rotor_speeds(&model, &d0.joints[..model.n_arm()])
-        .map_err(|e| anyhow!("{e}"))?;
-    s0.velocity[6 + model.n_arm()..6 + model.n_arm() + model.n_rotors()].copy_from_slice(&trim);
+    if ground_phases.is_some() {
+        // On the ground, motors off: the rotors at rest.
+    } else {
+        // ... with the rotors trimmed for a level hover in that pose (equal thrusts are one only
+        // when the centre of mass is on the thrust axis).
+        let trim = aerovdc_sim::trim::trimmed_rotor_speeds(&model, &d0.joints[..model.n_arm()])
+            .map_err(|e| anyhow!("{e}"))?;
+        s0.velocity[6 + model.n_arm()..6 + model.n_arm() + model.n_rotors()].copy_from_slice(&trim);
+    }
     let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
     let sensor_cfg = match opts.sensors {
         Sensors::Perfect => None,
@@ -354,6 +436,20 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     };
     let mut actuate = aerovdc_sim::esc_drive(&model, plant_cfg, opts.esc.into(), 1.0 / rate)
         .map_err(|e| anyhow!("actuation: {e}"))?;
+    // Landing: the land detector on what the controller sees, the disarm after Landed.
+    let monitor = match ground_phases {
+        Some(g) => Some(std::cell::RefCell::new(
+            TouchdownMonitor::new(
+                &model,
+                LandDetectorConfig::default(),
+                1.0 / rate,
+                g.landing.map_or(f64::INFINITY, |l| l.start),
+            )
+            .ok_or_else(|| anyhow!("land detector"))?,
+        )),
+        None => None,
+    };
+    let ground = plant_cfg.ground;
     let closed = ClosedLoop {
         control_rate_hz: rate,
         duration: mission.duration(),
@@ -382,6 +478,24 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         if let Err(e) = push(&mut trace, ee_kernels.as_ref(), r, n, m) {
             log_error = Some(e);
         }
+        if let (Some(mon), Some(g)) = (&monitor, &ground) {
+            let x = &r.truth;
+            let rot = aerovdc_model::rotation_zyx(x.euler[0], x.euler[1], x.euler[2]);
+            let contact = g.contact(&x.position, &rot, &x.velocity[..6]);
+            let vz = (rot * nalgebra::Vector3::new(x.velocity[0], x.velocity[1], x.velocity[2])).z;
+            let pulses = match &r.input.rotors {
+                RotorDrive::Pwm(p) => p[..m].to_vec(),
+                RotorDrive::Torque(_) => vec![],
+            };
+            let mut mon = mon.borrow_mut();
+            mon.observe(r.t, &contact, vz, &pulses);
+            trace.ground.push([
+                g.gear_height(x.position, x.euler),
+                mon.state() as u8 as f64,
+                f64::from(u8::from(!mon.disarmed())),
+                mon.thrust_fraction(),
+            ]);
+        }
         bar.inc(1);
     };
     let result = closed.run(
@@ -389,7 +503,17 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         controller.as_mut(),
         &mission,
         &mut feedback,
-        |cmd, meas, v| actuate(cmd, meas, v),
+        |cmd, meas, v| {
+            let mut input = actuate(cmd, meas, v)?;
+            if let Some(mon) = &monitor {
+                if !mon.borrow_mut().gate(cmd, meas) {
+                    if let RotorDrive::Pwm(p) = &mut input.rotors {
+                        p.iter_mut().for_each(|x| *x = STOP_PULSE_US);
+                    }
+                }
+            }
+            Ok(input)
+        },
         &mut record,
     );
     bar.finish_and_clear();
@@ -434,6 +558,33 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             }
         }
     }
+    let ground_report = match (&monitor, &ground, ground_phases) {
+        (Some(mon), Some(g), Some(gp)) => {
+            let e = mon.borrow().events();
+            let s = sim.state();
+            Some(GroundReport {
+                gear: match g.source() {
+                    aerovdc_sim::GearSource::Collision => "collision".into(),
+                    aerovdc_sim::GearSource::DefaultSkids => "default-skids".into(),
+                },
+                gear_points: g.points().to_vec(),
+                takeoff_s: e.takeoff,
+                touchdown_s: e.touchdown,
+                touchdown_speed_m_s: e.touchdown_speed,
+                landing_start_s: gp.landing.map_or(f64::INFINITY, |l| l.start),
+                ground_contact_s: e.ground_contact,
+                maybe_landed_s: e.maybe_landed,
+                landed_s: e.landed,
+                disarm_s: e.disarm,
+                landed_in_air: e.landed_in_air,
+                min_airborne_pulse_us: e.min_airborne_pulse_us,
+                min_airborne_thrust_fraction: e.min_airborne_thrust_fraction,
+                max_pulse_after_disarm_us: e.max_pulse_after_disarm_us,
+                final_height_m: s.position[2] - gp.start,
+            })
+        }
+        _ => None,
+    };
     let summary = Summary {
         robot: module.clone(),
         mission: mission_name.clone(),
@@ -448,10 +599,14 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         failure,
         max_abs_error: total,
         phases,
+        ground: ground_report,
     };
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
     write_csv(&trace, n, m, &opts.out.join("log.csv"))?;
+    if !trace.ground.is_empty() {
+        write_ground_csv(&trace, &opts.out.join("ground.csv"))?;
+    }
     write_plots(&trace, &summary, n, m, &opts.out)?;
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(opts.out.join("summary.json"), json + "\n")
@@ -564,6 +719,20 @@ fn write_csv(trace: &Trace, n: usize, m: usize, path: &Path) -> Result<()> {
             );
         }
         let _ = writeln!(s, ",{}", trace.battery_v[k]);
+    }
+    std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
+}
+
+/// `ground.csv` of a ground mission: the gear's height, the land detector and the disarm.
+fn write_ground_csv(trace: &Trace, path: &Path) -> Result<()> {
+    use std::fmt::Write;
+    let mut s = String::from("t,z,gear_height,land_state,armed,thrust_over_hover\n");
+    for (k, g) in trace.ground.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{}",
+            trace.t[k], trace.base[k][0], g[0], g[1], g[2], g[3]
+        );
     }
     std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
 }

@@ -2,7 +2,8 @@
 //! Each tick services the flight-controller and arm links, steps the plant by the real time
 //! elapsed (RK4 substeps of `sim::Simulator`), streams encoder counts every 5 ms and mocap
 //! poses every 1/120 s. The plant holds its initial hover until the first MSP_SET_MOTOR with a
-//! pulse above the ESC threshold ("armed").
+//! pulse above the ESC threshold ("armed"); with `--ground` it rests on the ground instead
+//! (`aerovdc_sim::ground`, motors off) and runs from the first tick.
 //!
 //! Events are printed as lines (`HIL_PORTS`, `ARMED`, `MOTOR_CUT`, `MOCAP_STOPPED`,
 //! `FC_CLOSED`), and the counters as one `HIL_STATS {json}` line at exit (SIGINT, SIGTERM or
@@ -51,6 +52,9 @@ pub struct HilOptions {
     pub motor_cut_ms: Option<f64>,
     /// Added to the roll and pitch the flight controller reports (rad): a misaligned board.
     pub fc_attitude_bias_rad: [f64; 2],
+    /// Start at rest on the ground (landing gear and ground contact, `aerovdc_sim::ground`)
+    /// instead of hovering frozen until armed.
+    pub ground: bool,
 }
 
 #[derive(Serialize)]
@@ -82,7 +86,7 @@ pub fn run_on(robot: SimRobot, opts: &HilOptions) -> Result<()> {
             .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?,
         SimRobot::Interpreted { model, .. } => {
             let nj = model.n_arm() + model.n_rotors();
-            with_joint_count!(nj, run_interpreted, model, opts).ok_or_else(|| {
+            with_joint_count!(nj, run_interpreted, robot, model, opts).ok_or_else(|| {
                 anyhow!("{nj} joints (arm + rotors); the interpreted path supports 5 to 20")
             })?
         }
@@ -93,26 +97,48 @@ fn run_compiled<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     robot: SimRobot,
     opts: &HilOptions,
 ) -> Result<()> {
-    run_robot::<R, NJ, ND>(R::default(), robot.model()?, opts)
+    let model = robot.model()?;
+    let ground = hil_ground(&robot, &model, opts)?;
+    run_robot::<R, NJ, ND>(R::default(), model, ground, opts)
+}
+
+/// The ground of `--ground`, the arm at zero.
+fn hil_ground(
+    robot: &SimRobot,
+    model: &Model,
+    opts: &HilOptions,
+) -> Result<Option<aerovdc_sim::Ground>> {
+    opts.ground
+        .then(|| crate::sim::ground_for(robot, model, &vec![0.0; model.n_arm()]))
+        .transpose()
 }
 
 fn run_interpreted<const NJ: usize, const ND: usize>(
+    robot: SimRobot,
     model: &Model,
     opts: &HilOptions,
 ) -> Result<()> {
     let plant_robot = ReferenceRobot::<NJ, ND>::new(model.clone())?;
-    run_robot::<ReferenceRobot<NJ, ND>, NJ, ND>(plant_robot, model.clone(), opts)
+    let ground = hil_ground(&robot, model, opts)?;
+    run_robot::<ReferenceRobot<NJ, ND>, NJ, ND>(plant_robot, model.clone(), ground, opts)
 }
 
 fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     plant_robot: R,
     model: Model,
+    ground: Option<aerovdc_sim::Ground>,
     opts: &HilOptions,
 ) -> Result<()> {
     let (n, m) = (model.n_arm(), model.n_rotors());
-    let cfg = PlantConfig::default();
+    let cfg = PlantConfig {
+        ground,
+        ..PlantConfig::default()
+    };
     let plant = Plant::new(plant_robot, model.clone(), cfg).map_err(|e| anyhow!("plant: {e}"))?;
-    let s0 = plant.hover_state([0.0; 3]);
+    let s0 = match ground {
+        Some(_) => aerovdc_sim::PlantState::rest([0.0; 3]),
+        None => plant.hover_state([0.0; 3]),
+    };
     let mut sim = Simulator::new(plant, s0).map_err(|e| anyhow!("simulator: {e}"))?;
     signals::install().context("installing the signal handler")?;
 
@@ -214,7 +240,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             (None, Some(_)) => [1000.0; 8],
         };
         last_pwm = pwm;
-        if armed && plant_error.is_none() {
+        if (armed || ground.is_some()) && plant_error.is_none() {
             let mut torques = [0.0; MAX_ARM];
             torques[..n].copy_from_slice(&arm.torques[..n]);
             let input = PlantInput::pwm(&pwm[..m], &torques[..n]);

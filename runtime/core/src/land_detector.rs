@@ -184,9 +184,8 @@ impl LandDetector {
             && within(input.horizontal_speed, c.horizontal_speed_max);
         let gc_condition = still && low(c.ground_contact_thrust);
         let gc = self.ground_contact.update(gc_condition, dt, stage);
-        let ml_condition = gc
-            && low(c.maybe_landed_thrust)
-            && within(input.angular_rate, c.rotation_max * wide);
+        let ml_condition =
+            gc && low(c.maybe_landed_thrust) && within(input.angular_rate, c.rotation_max * wide);
         let ml = self.maybe_landed.update(ml_condition, dt, stage);
         self.landed.update(ml, dt, stage);
         self.state()
@@ -243,17 +242,61 @@ mod tests {
         };
         let cases: [(&str, LandInputs, LandState); 12] = [
             ("still, idle thrust", base, LandState::Landed),
-            ("zero thrust", with(&|i| i.thrust_fraction = 0.0), LandState::Landed),
-            ("negative thrust counts as zero", with(&|i| i.thrust_fraction = -0.2), LandState::Landed),
-            ("hover thrust", with(&|i| i.thrust_fraction = 1.0), LandState::Flying),
-            ("low but not minimal thrust", with(&|i| i.thrust_fraction = 0.2), LandState::GroundContact),
-            ("descending at 0.5 m/s", with(&|i| i.vertical_speed = -0.5), LandState::Flying),
-            ("climbing at 0.3 m/s", with(&|i| i.vertical_speed = 0.3), LandState::Flying),
-            ("sliding at 2 m/s", with(&|i| i.horizontal_speed = 2.0), LandState::Flying),
-            ("rocking at 30 °/s", with(&|i| i.angular_rate = 0.52), LandState::GroundContact),
-            ("slow vertical 0.2 m/s", with(&|i| i.vertical_speed = 0.2), LandState::Landed),
-            ("NaN speed", with(&|i| i.vertical_speed = f64::NAN), LandState::Flying),
-            ("NaN thrust", with(&|i| i.thrust_fraction = f64::NAN), LandState::Flying),
+            (
+                "zero thrust",
+                with(&|i| i.thrust_fraction = 0.0),
+                LandState::Landed,
+            ),
+            (
+                "negative thrust counts as zero",
+                with(&|i| i.thrust_fraction = -0.2),
+                LandState::Landed,
+            ),
+            (
+                "hover thrust",
+                with(&|i| i.thrust_fraction = 1.0),
+                LandState::Flying,
+            ),
+            (
+                "low but not minimal thrust",
+                with(&|i| i.thrust_fraction = 0.2),
+                LandState::GroundContact,
+            ),
+            (
+                "descending at 0.5 m/s",
+                with(&|i| i.vertical_speed = -0.5),
+                LandState::Flying,
+            ),
+            (
+                "climbing at 0.3 m/s",
+                with(&|i| i.vertical_speed = 0.3),
+                LandState::Flying,
+            ),
+            (
+                "sliding at 2 m/s",
+                with(&|i| i.horizontal_speed = 2.0),
+                LandState::Flying,
+            ),
+            (
+                "rocking at 30 °/s",
+                with(&|i| i.angular_rate = 0.52),
+                LandState::GroundContact,
+            ),
+            (
+                "slow vertical 0.2 m/s",
+                with(&|i| i.vertical_speed = 0.2),
+                LandState::Landed,
+            ),
+            (
+                "NaN speed",
+                with(&|i| i.vertical_speed = f64::NAN),
+                LandState::Flying,
+            ),
+            (
+                "NaN thrust",
+                with(&|i| i.thrust_fraction = f64::NAN),
+                LandState::Flying,
+            ),
         ];
         for (what, input, expected) in cases {
             assert_eq!(run(input, 2.0).0, expected, "{what}");
@@ -267,7 +310,10 @@ mod tests {
         for (i, t) in first.iter().enumerate() {
             let t = t.unwrap();
             let expected = (i + 1) as f64 * third;
-            assert!((t - expected).abs() <= DT + 1e-9, "stage {i}: {t} vs {expected}");
+            assert!(
+                (t - expected).abs() <= DT + 1e-9,
+                "stage {i}: {t} vs {expected}"
+            );
         }
     }
 

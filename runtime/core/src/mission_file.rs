@@ -242,12 +242,7 @@ impl MissionFile {
                     "height and duration must be finite and > 0, spinup ≥ 0",
                 ));
             }
-            if self
-                .base
-                .z
-                .iter()
-                .any(|&(t, z)| t <= 0.0 && z != 0.0)
-            {
+            if self.base.z.iter().any(|&(t, z)| t <= 0.0 && z != 0.0) {
                 return Err(bad(
                     "base.z",
                     "with [takeoff], z is relative to the take-off height: 0 at t = 0",
@@ -265,7 +260,10 @@ impl MissionFile {
                 && l.settle.is_finite()
                 && l.settle >= 0.0;
             if !ok {
-                return Err(bad("landing", "rate_m_s must be finite and > 0, depth and settle ≥ 0"));
+                return Err(bad(
+                    "landing",
+                    "rate_m_s must be finite and > 0, depth and settle ≥ 0",
+                ));
             }
         }
         if let Some(l) = self.lateral {

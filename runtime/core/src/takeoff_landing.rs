@@ -120,8 +120,14 @@ mod tests {
             let mut t = 1.9;
             while t < d.end() + 0.1 {
                 let (a, b, c) = (d.eval(t - h), d.eval(t), d.eval(t + h));
-                assert!(((c.value - a.value) / (2.0 * h) - b.rate).abs() < 1e-6, "{t}");
-                assert!(((c.rate - a.rate) / (2.0 * h) - b.accel).abs() < 1e-4, "{t}");
+                assert!(
+                    ((c.value - a.value) / (2.0 * h) - b.rate).abs() < 1e-6,
+                    "{t}"
+                );
+                assert!(
+                    ((c.rate - a.rate) / (2.0 * h) - b.accel).abs() < 1e-4,
+                    "{t}"
+                );
                 assert!(b.rate <= 1e-12 && -b.rate <= rate + 1e-12);
                 t += 0.0137;
             }

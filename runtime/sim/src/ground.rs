@@ -238,8 +238,18 @@ impl Ground {
         self.origin[2] - lowest - sink
     }
 
-    /// The height of B0 above the ground at which the gear just touches: ᴵz − resting height
-    /// without the deflection (m), for a level base on a horizontal plane.
+    /// The horizontal ground moved so that a level B0 rests at ᴵz = `z` ([`Self::resting_height`]).
+    pub fn placed_under(mut self, z: f64, total_mass: f64) -> Result<Self, SimError> {
+        if !z.is_finite() {
+            return Err(SimError::NonFinite("ground: resting height"));
+        }
+        self.normal = [0.0, 0.0, 1.0];
+        self.origin = [0.0, 0.0, 0.0];
+        self.origin[2] = z - self.resting_height(total_mass);
+        Ok(self)
+    }
+
+    /// The smallest height of a gear point above the plane (m; negative: penetrating).
     pub fn gear_height(&self, position: [f64; 3], euler: [f64; 3]) -> f64 {
         let rot = aerovdc_model::rotation_zyx(euler[0], euler[1], euler[2]);
         let n = Vector3::from(self.normal);
@@ -357,10 +367,7 @@ fn lowest_of_shape(pose: &Pose, shape: &Shape) -> Vec<Vector3<f64>> {
         }
         Shape::Sphere { radius } => vec![at(0.0, 0.0, 0.0) - Vector3::new(0.0, 0.0, radius)],
     };
-    let lowest = candidates
-        .iter()
-        .map(|p| p.z)
-        .fold(f64::INFINITY, f64::min);
+    let lowest = candidates.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     candidates
         .into_iter()
         .filter(|p| p.z <= lowest + LOWEST_TOLERANCE)
@@ -379,8 +386,8 @@ fn default_skids(model: &Model) -> Result<Vec<[f64; 3]>, SimError> {
         .iter()
         .map(|r| r.joint.origin.translation)
         .collect();
-    let radius = SKID_RADIUS_FRACTION * hubs.iter().map(|h| h.xy().norm()).sum::<f64>()
-        / hubs.len() as f64;
+    let radius =
+        SKID_RADIUS_FRACTION * hubs.iter().map(|h| h.xy().norm()).sum::<f64>() / hubs.len() as f64;
     let z = hubs.iter().map(|h| h.z).fold(f64::INFINITY, f64::min) - LEG_BELOW_ROTORS;
     if !(radius.is_finite() && radius > 1e-3 && z.is_finite()) {
         return Err(SimError::BadConfig(format!(

@@ -21,6 +21,7 @@
 //! - [`sensors`]: OptiTrack mocap 120 Hz, IMU 340 Hz, 5000-count encoders 200 Hz (§10.2–10.3);
 //! - [`estimator`]: the thesis' velocity estimation (§10.3.1–10.3.2) into a
 //!   [`aerovdc_core::control::Measured`];
+//! - [`touchdown`]: the land detector and disarm of a simulated landing, and its events;
 //! - [`trim`]: the rotor speeds of a level hover at rest in a given arm pose;
 //! - [`ee_reference`]: the end-effector desired pose from the desired base and joint motion,
 //!   and the missions' [`aerovdc_core::missions::EeKinematics`] built on it.
@@ -39,6 +40,7 @@ pub mod rotor_drive;
 pub mod sensors;
 pub mod simulator;
 pub mod state;
+pub mod touchdown;
 pub mod trim;
 pub mod twins;
 
@@ -61,6 +63,7 @@ pub use sensors::{
 };
 pub use simulator::Simulator;
 pub use state::State;
+pub use touchdown::{collective_thrust, TouchdownEvents, TouchdownMonitor};
 
 /// The nalgebra of [`Robot`]'s signatures, for [`impl_robot!`].
 #[doc(hidden)]

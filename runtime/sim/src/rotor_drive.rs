@@ -50,9 +50,12 @@ pub fn esc_drive(
         .map_err(|e| SimError::BadConfig(format!("allocator: {e}")))?;
     let rotors = model.rotors.clone();
     let spin_inertia = spin_inertias(model);
-    // The simulated missions start in hover.
+    // The simulated missions start in hover, or, with a ground, at rest on it.
     let mut observer = (mode == EscMode::Observer)
-        .then(|| SpeedObserver::hovering(model, cfg.motor, cfg.esc))
+        .then(|| match cfg.ground {
+            None => SpeedObserver::hovering(model, cfg.motor, cfg.esc),
+            Some(_) => SpeedObserver::new(model, cfg.motor, cfg.esc),
+        })
         .flatten();
     let n = model.n_arm();
     Ok(

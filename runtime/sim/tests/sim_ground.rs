@@ -4,8 +4,8 @@
 use aerovdc_model::urdf::collision::base_collisions;
 use aerovdc_model::{rotation_zyx, Model};
 use aerovdc_sim::ground::{arm_lowest_z, ARM_CLEARANCE};
-use aerovdc_sim::{GearSource, Ground, Plant, PlantConfig, PlantInput, PlantState, Simulator};
 use aerovdc_sim::ReferenceRobot;
+use aerovdc_sim::{GearSource, Ground, Plant, PlantConfig, PlantInput, PlantState, Simulator};
 
 const NJ: usize = 10;
 const ND: usize = 16;
@@ -64,7 +64,11 @@ fn every_robot_gets_a_gear_clear_of_its_arm() {
             GearSource::DefaultSkids
         };
         assert_eq!(g.source(), expected, "{name}");
-        let gear = g.points().iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+        let gear = g
+            .points()
+            .iter()
+            .map(|p| p[2])
+            .fold(f64::INFINITY, f64::min);
         let arm = arm_lowest_z(&m, &q);
         assert!(gear <= arm - ARM_CLEARANCE + 1e-12, "{name}: {gear} {arm}");
         assert!(g.points().len() >= 3, "{name}");
@@ -100,8 +104,9 @@ fn resting_with_the_motors_off_is_an_equilibrium() {
     })
     .unwrap();
     let s = sim.state();
-    let drift = ((s.position[0] - s0.position[0]).powi(2) + (s.position[1] - s0.position[1]).powi(2))
-        .sqrt();
+    let drift = ((s.position[0] - s0.position[0]).powi(2)
+        + (s.position[1] - s0.position[1]).powi(2))
+    .sqrt();
     eprintln!("rest: xy drift {drift:.2e} m, |dz| ≤ {worst_dz:.2e} m, |v| ≤ {worst_v:.2e}");
     assert!(drift < 1e-4, "drift {drift}");
     assert!(worst_dz < 5e-4, "bounce {worst_dz}");
@@ -177,7 +182,11 @@ fn slide_on_slope(deg: f64, t1: f64, t2: f64) -> (f64, f64) {
     let h = g.resting_height(m.total_mass());
     let mut s0 = PlantState::<NJ, ND>::rest([normal[0] * h, 0.0, normal[2] * h]);
     s0.euler = [0.0, -a, 0.0];
-    assert!((rotation_zyx(0.0, -a, 0.0) * nalgebra::Vector3::z() - nalgebra::Vector3::from(normal)).norm() < 1e-12);
+    assert!(
+        (rotation_zyx(0.0, -a, 0.0) * nalgebra::Vector3::z() - nalgebra::Vector3::from(normal))
+            .norm()
+            < 1e-12
+    );
     let robot = sim.plant().robot().clone();
     let cfg = *sim.plant().config();
     let plant = Plant::new(robot, m, cfg).unwrap();
@@ -205,7 +214,11 @@ fn slide_on_slope(deg: f64, t1: f64, t2: f64) -> (f64, f64) {
 #[test]
 fn friction_holds_on_a_gentle_slope_and_lets_go_on_a_steep_one() {
     let (shift, creep) = slide_on_slope(5.0, 1.0, 3.0);
-    eprintln!("5° slope: moved {:.2} mm in 1 s, then creeps at {:.2} mm/s", shift * 1e3, creep * 1e3);
+    eprintln!(
+        "5° slope: moved {:.2} mm in 1 s, then creeps at {:.2} mm/s",
+        shift * 1e3,
+        creep * 1e3
+    );
     // tan 5° / μ = 0.15: the regularised friction creeps at ≈ 0.15·v_s = 1.5 mm/s.
     assert!(creep < 3e-3, "creep {creep}");
     // tan 35° = 0.70 > μ: it slides (and, on its tall legs, soon tips over).
@@ -219,7 +232,10 @@ fn the_drop_is_the_same_at_half_the_step() {
     let m = octo();
     let g = Ground::for_model(&m, &[0.0, 0.0], &[]).unwrap();
     let mut finals = vec![];
-    for step in [aerovdc_sim::simulator::DEFAULT_MAX_STEP, 0.5 * aerovdc_sim::simulator::DEFAULT_MAX_STEP] {
+    for step in [
+        aerovdc_sim::simulator::DEFAULT_MAX_STEP,
+        0.5 * aerovdc_sim::simulator::DEFAULT_MAX_STEP,
+    ] {
         let (sim, _) = on_ground(g, 0.2);
         let mut sim = sim.with_max_step(step).unwrap();
         let mut zs = vec![];

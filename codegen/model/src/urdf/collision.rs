@@ -13,12 +13,22 @@ use crate::model::{BodyRef, Model, Pose};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// Edge lengths along x, y, z (m).
-    Box { size: [f64; 3] },
+    Box {
+        size: [f64; 3],
+    },
     /// Radius and length along z (m).
-    Cylinder { radius: f64, length: f64 },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
     /// A cylinder of `length` along z with hemispherical caps of `radius` (m).
-    Capsule { radius: f64, length: f64 },
-    Sphere { radius: f64 },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
 }
 
 /// One collision element of the base body.
@@ -99,7 +109,10 @@ mod tests {
 
     #[test]
     fn firefly_base_box_and_no_rotor_cylinders() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/rotors_hex_arm2.urdf");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../robots/rotors_hex_arm2.urdf"
+        );
         let text = std::fs::read_to_string(path).unwrap();
         let model = crate::parse_model(&text, path).unwrap();
         let c = base_collisions(&text, &model).unwrap();
@@ -116,7 +129,10 @@ mod tests {
 
     #[test]
     fn robots_without_collision_geometry_give_none() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/thesis_sim_octo_arm2.urdf");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../robots/thesis_sim_octo_arm2.urdf"
+        );
         let text = std::fs::read_to_string(path).unwrap();
         let model = crate::parse_model(&text, path).unwrap();
         assert!(base_collisions(&text, &model).unwrap().is_empty());
