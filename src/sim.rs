@@ -408,9 +408,8 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let mut s0 = plant.hover_state([0.0; 3]);
     // The arm starts where the mission's references start.
     s0.joints[..model.n_arm()].copy_from_slice(&d0.joints[..model.n_arm()]);
-    if ground_phases.is_some() {
-        // On the ground, motors off: the rotors at rest.
-    } else {
+    // On the ground the motors are off, the rotors at rest; in hover they start ...
+    if ground_phases.is_none() {
         // ... with the rotors trimmed for a level hover in that pose (equal thrusts are one only
         // when the centre of mass is on the thrust axis).
         let trim = aerovdc_sim::trim::trimmed_rotor_speeds(&model, &d0.joints[..model.n_arm()])

@@ -249,7 +249,8 @@ impl Ground {
         Ok(self)
     }
 
-    /// The smallest height of a gear point above the plane (m; negative: penetrating).
+    /// The smallest height of a gear point above the plane at base pose (`position`,
+    /// `euler`) (m; negative: penetrating).
     pub fn gear_height(&self, position: [f64; 3], euler: [f64; 3]) -> f64 {
         let rot = aerovdc_model::rotation_zyx(euler[0], euler[1], euler[2]);
         let n = Vector3::from(self.normal);
@@ -289,10 +290,8 @@ impl Ground {
             let ft = -self.friction * fn_ / vt.norm().max(self.slip_speed) * vt;
             let f_b = rot.transpose() * (fn_ * n + ft);
             let m_b = p.cross(&f_b);
-            for k in 0..3 {
-                out.wrench[k] += f_b[k];
-                out.wrench[3 + k] += m_b[k];
-            }
+            let w = [f_b.x, f_b.y, f_b.z, m_b.x, m_b.y, m_b.z];
+            out.wrench.iter_mut().zip(w).for_each(|(a, b)| *a += b);
             out.normal_force += fn_;
             out.touching += 1;
             out.spring_energy += 0.5 * self.stiffness * depth * depth;
@@ -412,8 +411,8 @@ pub fn arm_lowest_z(model: &Model, arm_pose: &[f64]) -> f64 {
     }
     let poses = crate::reference::poses_in_base(model, &q);
     let mut lowest = f64::INFINITY;
-    for i in 0..n {
-        lowest = lowest.min(poses[1 + i].translation.z);
+    for body in poses.iter().skip(1).take(n) {
+        lowest = lowest.min(body.translation.z);
     }
     for f in &model.frames {
         if let BodyRef::Arm(i) = f.body {
