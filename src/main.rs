@@ -645,6 +645,10 @@ struct HilArgs {
     /// The ESC wiring: the MSP_SET_MOTOR slot of each rotor, comma-separated (default 1,2,…).
     #[arg(long, value_delimiter = ',')]
     motor_slots: Vec<usize>,
+    /// Start at rest on the ground (landing gear, ground contact), motors off, the plant running
+    /// from the first tick: for take-off and landing with `fly`.
+    #[arg(long)]
+    ground: bool,
 }
 
 /// `aerovdc motor-test` (docs/flight.md).
@@ -721,6 +725,7 @@ impl HilArgs {
             msp_commands_per_run: self.msp_commands_per_run,
             fc_board_yaw_deg: self.fc_board_yaw_deg,
             motor_slots: self.motor_slots.clone(),
+            ground: self.ground,
         })
     }
 }

@@ -10,6 +10,8 @@
 //! - [`twins`]: the reference twin of every generated kernel behind the same flat interface;
 //! - [`plant`]: state, inputs and the equations of motion (3.36) with rotor aerodynamics (3.28),
 //!   base drag and a held object, integrated by RK4;
+//! - [`ground`]: the ground plane, the landing gear's contact points and their penalty contact
+//!   with Coulomb friction (off by default);
 //! - [`simulator`]: fixed-step substepping behind a zero-order hold, the grasp event;
 //! - [`closed_loop`]: sensors → estimator → controller → actuation → plant at the control rate;
 //! - [`rotor_drive`]: the actuation stage, command → plant input ([`esc_drive`]);
@@ -19,6 +21,7 @@
 //! - [`sensors`]: OptiTrack mocap 120 Hz, IMU 340 Hz, 5000-count encoders 200 Hz (§10.2–10.3);
 //! - [`estimator`]: the thesis' velocity estimation (§10.3.1–10.3.2) into a
 //!   [`aerovdc_core::control::Measured`];
+//! - [`touchdown`]: the land detector and disarm of a simulated landing, and its events;
 //! - [`trim`]: the rotor speeds of a level hover at rest in a given arm pose;
 //! - [`ee_reference`]: the end-effector desired pose from the desired base and joint motion,
 //!   and the missions' [`aerovdc_core::missions::EeKinematics`] built on it.
@@ -28,6 +31,7 @@ pub mod closed_loop;
 pub mod delay;
 pub mod ee_reference;
 pub mod estimator;
+pub mod ground;
 pub mod noise;
 pub mod plant;
 pub mod reference;
@@ -36,6 +40,7 @@ pub mod rotor_drive;
 pub mod sensors;
 pub mod simulator;
 pub mod state;
+pub mod touchdown;
 pub mod trim;
 pub mod twins;
 
@@ -44,6 +49,7 @@ pub use closed_loop::{ClosedLoop, Feedback, LoopRecord};
 pub use delay::{DelayLine, Sample};
 pub use ee_reference::{end_effector_reference, mission, reference_ee_kinematics};
 pub use estimator::{perfect_measurement, Estimator, EstimatorConfig};
+pub use ground::{Contact, GearSource, Ground};
 pub use noise::Gaussian;
 pub use plant::{
     BaseDrag, Electrical, Energy, HeldObject, Plant, PlantConfig, PlantInput, PlantState,
@@ -57,6 +63,7 @@ pub use sensors::{
 };
 pub use simulator::Simulator;
 pub use state::State;
+pub use touchdown::{collective_thrust, TouchdownEvents, TouchdownMonitor};
 
 /// The nalgebra of [`Robot`]'s signatures, for [`impl_robot!`].
 #[doc(hidden)]
