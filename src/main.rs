@@ -860,7 +860,6 @@ impl MocapArgs {
     }
 }
 
-
 fn fly(a: FlyArgs) -> Result<ExitCode> {
     use aerovdc_flight::failsafe::FailAction;
     if let Some(urdf) = &a.urdf {

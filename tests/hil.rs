@@ -121,7 +121,9 @@ fn start_hil(dir: &Path, extra: &[&str]) -> (Proc, PathBuf) {
         "--mocap-to",
         &to,
         "--duration",
-        "40",
+        "60",
+        // At rest on the ground: `fly` arms there, takes off, flies and lands.
+        "--ground",
     ];
     args.extend_from_slice(extra);
     let mut hil = Proc::spawn(&args);
@@ -145,10 +147,6 @@ fn start_fly(dir: &Path, ports: &Path, extra: &[&str]) -> Proc {
     }
     if !extra.contains(&"--arming") {
         args.extend_from_slice(&["--arming", "auto"]);
-    }
-    if !extra.contains(&"--takeoff-height") {
-        // The emulator starts in hover: the mission starts where `fly` arms.
-        args.extend_from_slice(&["--takeoff-height", "0"]);
     }
     args.extend_from_slice(extra);
     Proc::spawn(&args)
@@ -192,7 +190,10 @@ fn check_log(dir: &Path, last_state: &str) {
             assert_eq!(b, a + 1, "cycles without gaps");
         }
     }
-    assert_eq!(rows.len() as u64, s["log"]["rows_written"].as_u64().unwrap());
+    assert_eq!(
+        rows.len() as u64,
+        s["log"]["rows_written"].as_u64().unwrap()
+    );
     assert_eq!(s["log"]["rows_dropped"], 0);
     assert_eq!(rows.len() as u64, s["cycles"].as_u64().unwrap());
     assert_eq!(rows.last().unwrap()[3], last_state, "state of the last row");
@@ -243,18 +244,27 @@ fn max_lateness_ms(log: &Path) -> f64 {
         / 1000.0
 }
 
-/// RMS of `x − x_d` over every row of a log, for `x` in `keys`.
-fn rms_errors(log: &Path, keys: &[&str]) -> Vec<f64> {
-    let names: Vec<String> = keys
+/// RMS of `x − x_d` over the rows of a log with `t` in `window` (all rows: `None`), for `x` in
+/// `keys`.
+fn rms_errors(log: &Path, keys: &[&str], window: Option<(f64, f64)>) -> Vec<f64> {
+    let mut names: Vec<String> = keys
         .iter()
         .flat_map(|k| [k.to_string(), format!("{k}_d")])
         .collect();
+    names.push("t".into());
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     let cols = log_columns(log, &names).expect("log.csv with the columns");
-    cols.chunks(2)
+    let t = cols.last().unwrap();
+    let inside = |k: usize| window.is_none_or(|(a, b)| t[k] >= a && t[k] < b);
+    cols[..cols.len() - 1]
+        .chunks(2)
         .map(|c| {
-            let sum: f64 = c[0].iter().zip(&c[1]).map(|(a, b)| (a - b).powi(2)).sum();
-            (sum / c[0].len() as f64).sqrt()
+            let (mut sum, mut n) = (0.0, 0usize);
+            for k in (0..c[0].len()).filter(|&k| inside(k)) {
+                sum += (c[0][k] - c[1][k]).powi(2);
+                n += 1;
+            }
+            (sum / n.max(1) as f64).sqrt()
         })
         .collect()
 }
@@ -302,7 +312,7 @@ fn tracks_like_the_simulation(
             args.extend_from_slice(&["--config", c]);
         }
         let fly = start_fly(&dir, &ports, &args);
-        let (code, lines) = fly.finish(Duration::from_secs(60));
+        let (code, lines) = fly.finish(Duration::from_secs(90));
         hil.signal(libc::SIGTERM);
         let (_, hl) = hil.finish(Duration::from_secs(5));
         (dir, code, lines, hl)
@@ -342,8 +352,13 @@ fn tracks_like_the_simulation(
                 ("maximum", f, max(&fly_err), max(&sim_err), floors.collect())
             }
             Compare::Rms(f) => {
-                let flown = rms_errors(&dir.join("fly/log.csv"), &keys);
-                let simulated = rms_errors(&sim_dir.join("log.csv"), &keys);
+                // The mission only: the flight also takes off and lands, the simulation not.
+                let window = (
+                    s["phases"]["mission_start_s"].as_f64().unwrap(),
+                    s["phases"]["mission_end_s"].as_f64().unwrap(),
+                );
+                let flown = rms_errors(&dir.join("fly/log.csv"), &keys, Some(window));
+                let simulated = rms_errors(&sim_dir.join("log.csv"), &keys, None);
                 println!("{scenario}: RMS serial stack {flown:?}\n{scenario}: RMS simulation   {simulated:?}");
                 let floors = floors.map(|f| f / 12f64.sqrt()).collect();
                 ("RMS", f, flown, simulated, floors)
@@ -360,7 +375,7 @@ fn tracks_like_the_simulation(
     let h = hil_stats(&hl);
     assert_eq!(h["fc"]["stream"]["rejected"], 0);
     assert!(h["fc"]["set_motor_applied"].as_u64().unwrap() > 6000);
-    check_log(&dir, "2");
+    check_log(&dir, "4");
     (fly_err, sim_err)
 }
 
@@ -448,11 +463,12 @@ fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tmp("mocap");
     let (hil, ports) = start_hil(&dir, &["--stop-mocap-after", "2.0"]);
-    let fly = start_fly(&dir, &ports, &["--duration", "20", "--max-descent-s", "0.5"]);
-    let (code, lines) = fly.finish(Duration::from_secs(20));
+    let fly = start_fly(&dir, &ports, &["--duration", "20"]);
+    let (code, lines) = fly.finish(Duration::from_secs(60));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
-    assert_eq!(code, Some(4), "{lines:?}");
+    // Landed after the fail-safe.
+    assert_eq!(code, Some(3), "{lines:?}");
     let stopped = hl
         .iter()
         .find(|l| l.starts_with("MOCAP_STOPPED"))
@@ -469,7 +485,20 @@ fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
     assert!((90.0..=150.0).contains(&delay_ms), "{delay_ms} ms");
     let s = summary(&dir);
     assert_eq!(s["failsafe"]["trigger"], "stale_mocap");
-    check_log(&dir, "2");
+    assert!(s["phases"]["touchdown_s"].is_number(), "{s}");
+    // The descent without mocap holds the attitude on the flight controller's all the way
+    // down, and ends on the ground.
+    let cols = log_columns(&dir.join("fly/log.csv"), &["state", "roll", "pitch"]).unwrap();
+    let worst = (0..cols[0].len())
+        .filter(|&k| cols[0][k] == 1.0)
+        .map(|k| cols[1][k].abs().max(cols[2][k].abs()))
+        .fold(0.0, f64::max);
+    println!("blind descent: worst roll/pitch {worst:.4} rad");
+    assert!(worst < 0.1, "{worst}");
+    let h = hil_stats(&hl);
+    let z = h["final_position"][2].as_f64().unwrap();
+    assert!(z.abs() < 0.05, "on the ground: z = {z}");
+    check_log(&dir, "4");
 }
 
 #[test]
@@ -614,7 +643,7 @@ fn fly_flies_on_the_natnet_stream() {
         s["max_abs_error"]["altitude_m"].as_f64().unwrap() < 0.025,
         "{s}"
     );
-    check_log(&dir, "2");
+    check_log(&dir, "4");
 }
 
 /// Stop pulse of the emulated ESCs (µs).
@@ -634,7 +663,7 @@ fn exit_path(
     let mut hargs = vec!["--no-motor-cut"];
     hargs.extend_from_slice(hil_extra);
     let (hil, ports) = start_hil(&dir, &hargs);
-    let mut fargs = vec!["--max-descent-s", "2"];
+    let mut fargs = vec![];
     if !fly_extra.contains(&"--duration") {
         fargs.extend_from_slice(&["--duration", "20"]);
     }
@@ -642,7 +671,7 @@ fn exit_path(
     let mut fly = start_fly(&dir, &ports, &fargs);
     fly.wait_for("ARMED", Duration::from_secs(20));
     act(&mut fly, &dir);
-    let (code, lines) = fly.finish(Duration::from_secs(20));
+    let (code, lines) = fly.finish(Duration::from_secs(60));
     // The emulator keeps running a moment after fly is gone: whatever fly last sent stays.
     std::thread::sleep(Duration::from_millis(300));
     hil.signal(libc::SIGTERM);
@@ -677,7 +706,10 @@ fn every_signal_stops_the_motors_without_the_firmware_cut() {
             fly.signal(sig);
         });
         assert_eq!(code, Some(4), "{name}: {lines:?}");
-        assert!(lines.iter().any(|l| l.contains("trigger=e_stop")), "{lines:?}");
+        assert!(
+            lines.iter().any(|l| l.contains("trigger=e_stop")),
+            "{lines:?}"
+        );
     }
 }
 
@@ -706,20 +738,27 @@ fn the_watchdog_stops_the_motors_when_the_loop_stalls() {
     assert!(fs.contains("trigger=guard_tripped"), "{fs}");
 }
 
-/// A log disk that fails mid-flight: the flight lands (here, with no ground under the
-/// emulator, until the descent timeout), never blocking, and the motors end stopped.
+/// A log disk that fails mid-flight: the flight lands, never blocking, and the motors end
+/// stopped: exit 3, landed after a fail-safe.
 #[test]
 fn a_failing_log_disk_lands_and_stops_the_motors() {
-    let (code, lines, _) =
-        exit_path("logerror", &[], &["--inject-fault", "log-error@0.8"], |_, _| {});
-    assert!(lines.iter().any(|l| l.starts_with("LOG_ERROR")), "{lines:?}");
+    let (code, lines, _) = exit_path(
+        "logerror",
+        &[],
+        &["--inject-fault", "log-error@0.8"],
+        |_, _| {},
+    );
+    assert!(
+        lines.iter().any(|l| l.starts_with("LOG_ERROR")),
+        "{lines:?}"
+    );
     assert!(
         lines
             .iter()
             .any(|l| l.contains("trigger=log_write_failed") && l.contains("Landing")),
         "{lines:?}"
     );
-    assert_eq!(code, Some(4), "{lines:?}");
+    assert_eq!(code, Some(3), "{lines:?}");
 }
 
 /// The E-stop key and file, a lost mocap stream (fail-safe descent) and the mission's end
@@ -733,13 +772,24 @@ fn estop_failsafe_and_mission_end_leave_the_motors_stopped() {
         stdin.flush().unwrap();
     });
     assert_eq!(code, Some(4), "{lines:?}");
-    let (code, lines, _) =
-        exit_path("failsafe", &["--stop-mocap-after", "1.5"], &[], |_, _| {});
-    assert!(lines.iter().any(|l| l.contains("trigger=stale_mocap") && l.contains("ControlledDescent")), "{lines:?}");
-    assert!(matches!(code, Some(3) | Some(4)), "{lines:?}");
+    let (code, lines, _) = exit_path("failsafe", &["--stop-mocap-after", "1.5"], &[], |_, _| {});
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("trigger=stale_mocap") && l.contains("ControlledDescent")),
+        "{lines:?}"
+    );
+    assert_eq!(code, Some(3), "{lines:?}");
+    // The mission's end is a landing, touchdown and disarm: never a cut in the air.
     let (code, lines, _) = exit_path("end", &[], &["--duration", "1"], |_, _| {});
-    assert!(lines.iter().any(|l| l.starts_with("COMPLETE")), "{lines:?}");
-    assert!(matches!(code, Some(0) | Some(4)), "{lines:?}");
+    let complete = lines.iter().position(|l| l.starts_with("COMPLETE"));
+    let touchdown = lines.iter().position(|l| l.starts_with("TOUCHDOWN"));
+    assert!(complete.is_some() && touchdown > complete, "{lines:?}");
+    assert!(
+        !lines.iter().any(|l| l.starts_with("FAILSAFE")),
+        "{lines:?}"
+    );
+    assert_eq!(code, Some(0), "{lines:?}");
 }
 
 /// `--arming operator`: nothing above the stop pulse reaches the ESCs until the operator types
@@ -752,17 +802,30 @@ fn fly_arms_only_on_the_operators_command() {
     let mut fly = start_fly(
         &dir,
         &ports,
-        &["--arming", "operator", "--duration", "1", "--max-descent-s", "1"],
+        &[
+            "--arming",
+            "operator",
+            "--duration",
+            "1",
+            "--max-descent-s",
+            "1",
+        ],
     );
     std::thread::sleep(Duration::from_secs(3));
     assert!(
-        !fly.seen.iter().chain(hil.seen.iter()).any(|l| l.starts_with("ARMED")),
+        !fly.seen
+            .iter()
+            .chain(hil.seen.iter())
+            .any(|l| l.starts_with("ARMED")),
         "armed without a command: {:?} {:?}",
         fly.seen,
         hil.seen
     );
     while let Ok(l) = hil.lines.try_recv() {
-        assert!(!l.starts_with("ARMED"), "the emulated ESCs got a pulse above stop: {l}");
+        assert!(
+            !l.starts_with("ARMED"),
+            "the emulated ESCs got a pulse above stop: {l}"
+        );
     }
     let stdin = fly.child.stdin.as_mut().expect("piped stdin");
     stdin.write_all(b"arm\n").unwrap();
@@ -822,7 +885,7 @@ fn a_critical_battery_lands() {
             .any(|l| l.contains("trigger=battery_critical") && l.contains("Landing")),
         "{lines:?}"
     );
-    assert!(code.is_some());
+    assert_eq!(code, Some(3), "{lines:?}");
 }
 /// Flies `fly_args` against a fresh `hil` with `hil_args` in `name`; returns the directory,
 /// fly's exit code and lines. A flight that should complete is flown once more when it ended
@@ -942,7 +1005,7 @@ fn a_firmware_serving_fewer_commands_than_the_schedule_fails_visibly_and_2000_hz
         .find(|l| l.starts_with("FAILSAFE"))
         .unwrap_or_else(|| panic!("no fail-safe at 100 commands/s: {lines:?}"));
     println!("100 Hz, 1 command per run: {fs}");
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     assert!(fs.contains("trigger=stale_imu"), "{fs}");
     let s = summary(&dir);
     println!("fly fc at 100 Hz: {}", s["fc"]);
@@ -1020,7 +1083,7 @@ fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
     );
     let fs = lines.iter().find(|l| l.starts_with("FAILSAFE"));
     println!("the turned board with the default frame: {fs:?}");
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     assert!(
         fs.is_some_and(|l| l.contains("trigger=tracking_deviation")),
         "{fs:?}"
@@ -1034,7 +1097,7 @@ fn fly_maps_a_turned_board_and_rewired_escs_from_the_hardware_file() {
     );
     let fs = lines.iter().find(|l| l.starts_with("FAILSAFE"));
     println!("the rewired ESCs with the default slots: {fs:?}");
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     assert!(
         fs.is_some_and(|l| l.contains("trigger=tracking_deviation")),
         "{fs:?}"
@@ -1106,7 +1169,7 @@ fn motor_test_spins_each_rotor_in_its_slot_and_stops_on_ctrl_c() {
     let (code, lines) = t.finish(Duration::from_secs(10));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
-    assert_eq!(code, Some(2), "{lines:?}");
+    assert_eq!(code, Some(4), "{lines:?}");
     assert!(lines
         .iter()
         .any(|l| l.starts_with("MOTOR_TEST_DONE interrupted=true")));

@@ -40,6 +40,7 @@ fn start_hil(dir: &Path, to: &str, extra: &[&str]) -> (Proc, PathBuf, String) {
         "40",
         "--motor-cut-ms",
         "400",
+        "--ground",
     ];
     args.extend_from_slice(extra);
     let mut hil = Proc::spawn(&args);
@@ -71,10 +72,13 @@ fn fly(
         "natnet",
         "--timeout-ms",
         "400",
+        "--arming",
+        "auto",
     ];
     args.extend_from_slice(extra);
     let fly = Proc::spawn(&args);
-    let (code, lines) = fly.finish(Duration::from_secs(30));
+    // Take-off (5 s), the mission, the landing.
+    let (code, lines) = fly.finish(Duration::from_secs(60));
     hil.signal(libc::SIGTERM);
     let (_, hl) = hil.finish(Duration::from_secs(5));
     let s = summary(dir);

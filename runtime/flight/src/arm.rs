@@ -165,9 +165,7 @@ impl ArmThread {
                                     last_seq = Some(s);
                                     let t = match clock {
                                         None => 0.0,
-                                        Some((us, t)) => {
-                                            t + f64::from(ts.wrapping_sub(us)) * 1e-6
-                                        }
+                                        Some((us, t)) => t + f64::from(ts.wrapping_sub(us)) * 1e-6,
                                     };
                                     clock = Some((ts, t));
                                     let mut sample = ArmSample {

@@ -162,7 +162,9 @@ impl FlightState {
     pub fn is_armed(&self) -> bool {
         matches!(
             self,
-            FlightState::Flying | FlightState::Landing { .. } | FlightState::ControlledDescent { .. }
+            FlightState::Flying
+                | FlightState::Landing { .. }
+                | FlightState::ControlledDescent { .. }
         )
     }
 
@@ -280,7 +282,9 @@ impl FailSafe {
             (Disarmed, Input::Trigger(Trigger::EStop)) => MotorStop { since_ns: now },
             (Disarmed, _) => Disarmed,
             (Flying, Input::MissionEnd) => Landing { since_ns: now },
-            (Landing { .. } | ControlledDescent { .. }, Input::Touchdown) => Landed { since_ns: now },
+            (Landing { .. } | ControlledDescent { .. }, Input::Touchdown) => {
+                Landed { since_ns: now }
+            }
             (_, Input::Arm | Input::MissionEnd | Input::Touchdown) => s,
             (Landed { .. }, Input::Trigger(t)) => match t {
                 Trigger::EStop | Trigger::GuardTripped => MotorStop { since_ns: now },
@@ -414,7 +418,11 @@ mod tests {
             let f = machine(s, FailAction::Descent);
             let armed = if s == Disarmed { Flying } else { s };
             assert_eq!(f.next(Input::Arm, T), armed, "arm in {s:?}");
-            let end = if s == Flying { Landing { since_ns: T } } else { s };
+            let end = if s == Flying {
+                Landing { since_ns: T }
+            } else {
+                s
+            };
             assert_eq!(f.next(Input::MissionEnd, T), end, "mission end in {s:?}");
             let down = match s {
                 Landing { .. } | ControlledDescent { .. } => Landed { since_ns: T },

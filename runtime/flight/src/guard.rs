@@ -57,7 +57,10 @@ impl Shared {
                 })
             };
             if let Some(mut p) = port {
-                if p.write_all(&self.stop_frame).and_then(|_| p.flush()).is_ok() {
+                if p.write_all(&self.stop_frame)
+                    .and_then(|_| p.flush())
+                    .is_ok()
+                {
                     self.frames_sent.fetch_add(1, Ordering::SeqCst);
                 }
             }
@@ -210,7 +213,10 @@ mod tests {
         drop(g.handle());
         assert!(rec.0.lock().unwrap().is_empty());
         drop(g);
-        assert_eq!(rec.0.lock().unwrap().as_slice(), b"STOP".repeat(STOP_REPEATS));
+        assert_eq!(
+            rec.0.lock().unwrap().as_slice(),
+            b"STOP".repeat(STOP_REPEATS)
+        );
     }
 
     #[test]

@@ -16,7 +16,6 @@
 //! | [`failsafe`] | the flight states and the escalation table, as a pure type (§10.4) |
 //! | [`prearm`] | the pre-arm checks |
 //! | [`maneuver`] | take-off, landing and fail-safe descent references |
-//! | [`touchdown`] | the land detector |
 //! | [`guard`] | stop frames on every exit: drop, panic hook |
 //! | [`watchdog`] | stops the motors when the main loop stalls |
 //! | [`log`] | the CSV flight log and events, on a writer thread |
@@ -37,23 +36,22 @@ pub mod arm;
 pub mod estimate;
 pub mod failsafe;
 pub mod fc;
-pub mod guard;
-pub mod inject;
 pub mod fc_frame;
 pub mod fc_requests;
+pub mod guard;
 pub mod hardware;
+pub mod inject;
 pub mod link;
 pub mod log;
 pub mod maneuver;
 pub mod mocap;
-pub mod prearm;
 pub mod motor_slots;
 pub mod motor_test;
+pub mod prearm;
 pub mod rt;
 pub mod run;
 pub mod signals;
 pub mod thrust_fit;
-pub mod touchdown;
 pub mod watchdog;
 
 pub use run::{run, ArmMode, FlightRobot, FlyOptions, FlySummary, Ports};

@@ -76,6 +76,8 @@ pub enum Event {
     },
 }
 
+// Rows by value, not boxed: the loop must not allocate.
+#[allow(clippy::large_enum_variant)]
 enum Entry {
     Row(Row),
     Event(Event),
@@ -404,7 +406,10 @@ mod tests {
         std::thread::sleep(std::time::Duration::from_millis(50));
         assert!(tx.failed());
         let stats = tx.finish(h);
-        assert!(stats.write_error.unwrap().contains("space"), "ENOSPC reported");
+        assert!(
+            stats.write_error.unwrap().contains("space"),
+            "ENOSPC reported"
+        );
         assert!(stats.rows_written < 400, "{}", stats.rows_written);
         assert!(waited > 0);
     }

@@ -96,7 +96,11 @@ impl Maneuver {
             }
             Vertical::Descend { rate } => {
                 if tau < RAMP_S {
-                    (-rate * tau * tau / (2.0 * RAMP_S), -rate * tau / RAMP_S, -rate / RAMP_S)
+                    (
+                        -rate * tau * tau / (2.0 * RAMP_S),
+                        -rate * tau / RAMP_S,
+                        -rate / RAMP_S,
+                    )
                 } else {
                     (-rate * (tau - RAMP_S / 2.0), -rate, 0.0)
                 }
@@ -162,14 +166,25 @@ mod tests {
         assert!((b.joints[0] - 0.5).abs() < 1e-12 && (a.joints[0]).abs() < 1e-12);
         assert_eq!(up.end(), 6.0);
 
-        let down =
-            Maneuver::new(0.0, [0.0; 3], 0.0, Vertical::Descend { rate: 0.4 }, &[], &[], 1.0, ee())
-                .unwrap();
+        let down = Maneuver::new(
+            0.0,
+            [0.0; 3],
+            0.0,
+            Vertical::Descend { rate: 0.4 },
+            &[],
+            &[],
+            1.0,
+            ee(),
+        )
+        .unwrap();
         let c = down.desired(3.0).unwrap();
         assert!((c.base_position.rate[2] + 0.4).abs() < 1e-12);
         assert!((c.base_position.value[2] + 0.4 * 2.5).abs() < 1e-12);
         // The ramp is continuous in position and speed.
-        let (x, y) = (down.desired(RAMP_S - 1e-9).unwrap(), down.desired(RAMP_S).unwrap());
+        let (x, y) = (
+            down.desired(RAMP_S - 1e-9).unwrap(),
+            down.desired(RAMP_S).unwrap(),
+        );
         assert!((x.base_position.value[2] - y.base_position.value[2]).abs() < 1e-8);
         assert!((x.base_position.rate[2] - y.base_position.rate[2]).abs() < 1e-8);
     }

@@ -15,6 +15,9 @@
 //!
 //! Pure: the caller measures, [`check`] judges.
 
+// `!(x <= limit)` on purpose: a NaN fails the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::failsafe::Detail;
 use aerovdc_core::control::MAX_ARM;
 use aerovdc_core::vdc::task::wrap;
@@ -136,9 +139,17 @@ pub fn check(x: &PrearmInputs, l: &PrearmLimits) -> Vec<Failure> {
     }
     let joint = (0..x.n_arm.min(MAX_ARM))
         .map(|j| (x.joints[j] - x.start_joints[j]).abs())
-        .fold(0.0, |a: f64, b| if b.is_nan() { f64::NAN } else { a.max(b) });
+        .fold(
+            0.0,
+            |a: f64, b| if b.is_nan() { f64::NAN } else { a.max(b) },
+        );
     if !(joint < l.max_joint_error) {
-        fail("joints_at_start", "|q − start| rad", joint, l.max_joint_error);
+        fail(
+            "joints_at_start",
+            "|q − start| rad",
+            joint,
+            l.max_joint_error,
+        );
     }
     if !x.configuration_ok {
         out.push(Failure {
@@ -176,7 +187,8 @@ mod tests {
             ..PrearmLimits::default()
         };
         assert!(check(&ready(), &limits).is_empty());
-        let cases: [(&str, fn(&mut PrearmInputs)); 10] = [
+        type Spoil = fn(&mut PrearmInputs);
+        let cases: [(&str, Spoil); 10] = [
             ("imu_stream", |x| x.imu.measured = 100.0),
             ("mocap_stream", |x| x.mocap.measured = f64::NAN),
             ("arm_stream", |x| x.arm.measured = 0.0),

@@ -6,9 +6,12 @@
 //!
 //! A flight: **disarmed** (stop pulses, streams measured, pre-arm checks, [`crate::prearm`])
 //! → the operator's arm command → **take-off** ([`crate::maneuver`]) → the **mission** →
-//! **landing** → touchdown ([`crate::touchdown`]) → **disarmed on the ground**. The fail-safes
+//! **landing** → touchdown (`aerovdc_core::land_detector`) → **disarmed on the ground**. The fail-safes
 //! and their escalation are [`crate::failsafe`]; the exits, [`crate::guard`]. After arming the
 //! loop does no blocking I/O: log rows and events go to the writer thread ([`crate::log`]).
+
+// `!(x <= limit)` on purpose: a NaN fails the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::actuate::{Actuator, SaturationCounts};
 use crate::arm::{ArmCommand, ArmFlags, ArmSample, ArmStats, ArmThread};
@@ -30,9 +33,9 @@ use crate::rt::{
     apply_realtime, latest, LatencyHistogram, LatencySummary, RateTimer, RealtimeRequest,
 };
 use crate::signals;
-use crate::touchdown::{Touchdown, TouchdownConfig, TouchdownInput};
 use crate::watchdog::{Heartbeat, Watchdog, WatchdogReport};
 use aerovdc_core::control::{Command, Controller, Measured, MAX_ARM};
+use aerovdc_core::land_detector::{LandDetector, LandDetectorConfig, LandInputs, LandState};
 use aerovdc_core::missions::{EeKinematics, Mission};
 use aerovdc_core::vdc::task::wrap;
 use aerovdc_model::Model;
@@ -106,7 +109,8 @@ pub struct FlyOptions {
     pub descent_rate: f64,
     /// A landing or descent not on the ground by then (s) ends in MotorStop.
     pub max_descent_s: f64,
-    pub touchdown: TouchdownConfig,
+    /// The land detector's thresholds (PX4's defaults).
+    pub touchdown: LandDetectorConfig,
     /// Battery: warn below `low`, land below `critical` (V); readings older than
     /// `battery_timeout_s` are the `stale_battery` trigger.
     pub low_battery_v: f64,
@@ -155,7 +159,12 @@ impl FlyOptions {
             ("--attitude-disagree", self.attitude_disagree_rad, 1e-3, 3.2),
             ("--stop-hold", self.stop_hold_s, 0.0, 60.0),
             ("--watchdog-ms", self.watchdog_s * 1e3, 5.0, 10_000.0),
-            ("--arm-command-timeout-ms", self.arm_command_timeout_s * 1e3, 1.0, 10_000.0),
+            (
+                "--arm-command-timeout-ms",
+                self.arm_command_timeout_s * 1e3,
+                1.0,
+                10_000.0,
+            ),
             ("--min-battery-v", self.prearm.min_battery_v, 0.0, 100.0),
         ];
         for (name, v, lo, hi) in checks {
@@ -560,7 +569,9 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             speed: (measured.velocity[..3].iter().map(|v| v * v).sum::<f64>()).sqrt(),
             body_rate: body_rate(&measured),
             start_yaw: d0.base_euler.value[2],
-            joints: measured.joints[..MAX_ARM].try_into().unwrap_or([0.0; MAX_ARM]),
+            joints: measured.joints[..MAX_ARM]
+                .try_into()
+                .unwrap_or([0.0; MAX_ARM]),
             start_joints: d0.joints,
             n_arm: n,
             configuration_ok,
@@ -645,7 +656,11 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     let mut fc_lost = false;
     let mut phases = Phases::default();
     let mut maneuver: Option<Maneuver> = None;
-    let mut touchdown = Touchdown::new(opts.touchdown);
+    let new_detector = || {
+        LandDetector::new(opts.touchdown)
+            .ok_or_else(|| anyhow!("land detector: thresholds not finite and ≥ 0"))
+    };
+    let mut touchdown = new_detector()?;
     let mut disagree_s = 0.0;
     let mut low_battery_warned = false;
     let mut injected = false;
@@ -677,7 +692,9 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         if let Some(f) = opts.inject.filter(|f| !injected && t >= f.at_s) {
             injected = true;
             match f.kind {
-                FaultKind::Panic => panic!("injected fault: panic in the main loop at t = {t:.3} s"),
+                FaultKind::Panic => {
+                    panic!("injected fault: panic in the main loop at t = {t:.3} s")
+                }
                 FaultKind::Stall(s) => std::thread::sleep(Duration::from_secs_f64(s)),
                 FaultKind::LogError => inject_log.store(true, Ordering::Relaxed),
             }
@@ -728,10 +745,16 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             }
         }
         if arm_flags.lost.load(Ordering::SeqCst) {
-            triggers.push(Trigger::ArmLinkLost, Detail::text("arm link read/write error"));
+            triggers.push(
+                Trigger::ArmLinkLost,
+                Detail::text("arm link read/write error"),
+            );
         }
         if arm_flags.fault.load(Ordering::SeqCst) {
-            triggers.push(Trigger::ArmFault, Detail::text("the arm MCU reported a fault"));
+            triggers.push(
+                Trigger::ArmFault,
+                Detail::text("the arm MCU reported a fault"),
+            );
         }
         if signals::stop_requested() {
             let s = signals::signal_name().unwrap_or("signal");
@@ -805,7 +828,8 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             (Some(k), _) if descending => k.desired(t),
             (_, FlightState::Flying) => match &takeoff {
                 Some(k) if t < t_mission => k.desired(t),
-                _ => mission.desired_with_feedback((t - t_mission).min(mission.duration()), &measured),
+                _ => mission
+                    .desired_with_feedback((t - t_mission).min(mission.duration()), &measured),
             },
             _ => mission.desired(0.0),
         };
@@ -816,8 +840,8 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         if let (true, Ok(d)) = (blind, &desired) {
             measured.position = d.base_position.value;
             let rot_t = body_from_inertial(&measured.euler);
-            for i in 0..3 {
-                measured.velocity[i] = (0..3).map(|k| rot_t[i][k] * d.base_position.rate[k]).sum();
+            for (v, row) in measured.velocity.iter_mut().zip(&rot_t) {
+                *v = (0..3).map(|k| row[k] * d.base_position.rate[k]).sum();
             }
         }
         let mut command = Command::zero(controller.actuation());
@@ -850,7 +874,10 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 }
                 Err(_) => {
                     nonfinite += 1;
-                    triggers.push(Trigger::NonFinite, Detail::text("measurement, reference or command"));
+                    triggers.push(
+                        Trigger::NonFinite,
+                        Detail::text("measurement, reference or command"),
+                    );
                 }
             }
         }
@@ -867,7 +894,13 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             }
         }
         if failsafe.state == FlightState::Flying && t - t_mission >= mission_duration {
-            failsafe.apply(Input::MissionEnd, Detail::text("mission end"), t, now, cycle);
+            failsafe.apply(
+                Input::MissionEnd,
+                Detail::text("mission end"),
+                t,
+                now,
+                cycle,
+            );
             phases.mission_end_s = Some(t);
             log.event(Event::Complete { t, mono_ns: now });
         }
@@ -908,9 +941,15 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                     ee.clone(),
                 )
                 .ok();
-                touchdown = Touchdown::new(opts.touchdown);
+                touchdown.reset();
                 if maneuver.is_none() {
-                    failsafe.apply(Input::Trigger(Trigger::NonFinite), Detail::text("descent reference"), t, now, cycle);
+                    failsafe.apply(
+                        Input::Trigger(Trigger::NonFinite),
+                        Detail::text("descent reference"),
+                        t,
+                        now,
+                        cycle,
+                    );
                 }
             }
         }
@@ -919,21 +958,29 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             FlightState::Landing { since_ns } | FlightState::ControlledDescent { since_ns } => {
                 let (vz, vh) = inertial_speeds(&measured);
                 let thrust = thrust_fraction(&model, &actuator.rotor_speeds());
-                let x = TouchdownInput {
+                let x = LandInputs {
                     vertical_speed: if mocap_fresh { vz } else { 0.0 },
                     horizontal_speed: if mocap_fresh { vh } else { 0.0 },
-                    body_rate: body_rate(&measured),
+                    angular_rate: measured.velocity[3].hypot(measured.velocity[4]),
                     thrust_fraction: thrust,
                 };
                 let below = measured.position[2] - ground_z;
-                let blind_done = blind && (t - (since_ns.saturating_sub(t0) as f64 * 1e-9)) > blind_descent_s(opts, below);
-                if touchdown.update(&x, dt) || blind_done {
+                let blind_done = blind
+                    && (t - (since_ns.saturating_sub(t0) as f64 * 1e-9))
+                        > blind_descent_s(opts, below);
+                if touchdown.update(&x, dt) == LandState::Landed || blind_done {
                     failsafe.apply(Input::Touchdown, Detail::text("touchdown"), t, now, cycle);
                     phases.touchdown_s = Some(t);
                     log.event(Event::Touchdown { t, mono_ns: now });
                 } else if now.saturating_sub(since_ns) as f64 * 1e-9 > opts.max_descent_s {
                     let detail = Detail::new("descent s", opts.max_descent_s, opts.max_descent_s);
-                    if failsafe.apply(Input::Trigger(Trigger::DescentTimeout), detail, t, now, cycle) {
+                    if failsafe.apply(
+                        Input::Trigger(Trigger::DescentTimeout),
+                        detail,
+                        t,
+                        now,
+                        cycle,
+                    ) {
                         phases.motor_stop_s = Some(t);
                         log.event(Event::Failsafe {
                             trigger: Trigger::DescentTimeout,
@@ -1147,8 +1194,8 @@ fn step(
 
 fn errors(m: &Measured, d: &aerovdc_core::control::Desired, n: usize) -> Tracking {
     let mut joints_rad = [0.0; MAX_ARM];
-    for j in 0..n {
-        joints_rad[j] = (m.joints[j] - d.joints[j]).abs();
+    for ((e, q), q_d) in joints_rad.iter_mut().zip(&m.joints).zip(&d.joints).take(n) {
+        *e = (q - q_d).abs();
     }
     Tracking {
         altitude_m: (m.position[2] - d.base_position.value[2]).abs(),

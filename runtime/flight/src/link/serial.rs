@@ -125,13 +125,7 @@ impl Read for Port {
             return Err(io::ErrorKind::WouldBlock.into());
         }
         // SAFETY: `buf` is valid for `buf.len()` bytes; the descriptor is this port's.
-        let n = unsafe {
-            libc::read(
-                self.tty.as_raw_fd(),
-                buf.as_mut_ptr().cast(),
-                buf.len(),
-            )
-        };
+        let n = unsafe { libc::read(self.tty.as_raw_fd(), buf.as_mut_ptr().cast(), buf.len()) };
         if n < 0 {
             Err(io::Error::last_os_error())
         } else if n == 0 && !buf.is_empty() {
