@@ -22,8 +22,10 @@ pub const RAMP_S: f64 = 1.0;
 pub enum Vertical {
     /// Up by `height` (m) in `duration` (s).
     Climb { height: f64, duration: f64 },
-    /// Down at `rate` (m/s, > 0).
-    Descend { rate: f64 },
+    /// Down at `rate` (m/s, > 0), from the vertical speed `from_speed` (m/s) at the start: a
+    /// descent begun while climbing first brakes the climb (without mocap the controller sees
+    /// only the reference's velocity, so the reference must start from the real one).
+    Descend { rate: f64, from_speed: f64 },
 }
 
 /// One manoeuvre from time `t0`.
@@ -60,7 +62,9 @@ impl Maneuver {
             Vertical::Climb { height, duration } => {
                 height.is_finite() && duration.is_finite() && duration > 0.0
             }
-            Vertical::Descend { rate } => rate.is_finite() && rate > 0.0,
+            Vertical::Descend { rate, from_speed } => {
+                rate.is_finite() && rate > 0.0 && from_speed.is_finite()
+            }
         };
         if !ok || !start.iter().chain([&yaw, &t0]).all(|x| x.is_finite()) {
             return Err(SimError::BadConfig(format!(
@@ -76,6 +80,11 @@ impl Maneuver {
             n_arm,
             ee,
         })
+    }
+
+    /// Where it began.
+    pub fn start(&self) -> [f64; 3] {
+        self.start
     }
 
     /// When the vertical part is done (a climb's end; a descent never is).
@@ -94,15 +103,17 @@ impl Maneuver {
                 let p = Quintic::new(0.0, duration, 0.0, height)?.eval(tau);
                 (p.value, p.rate, p.accel)
             }
-            Vertical::Descend { rate } => {
+            Vertical::Descend {
+                rate,
+                from_speed: v0,
+            } => {
+                // The speed ramps linearly from v0 to −rate in RAMP_S, then stays.
+                let a = (-rate - v0) / RAMP_S;
                 if tau < RAMP_S {
-                    (
-                        -rate * tau * tau / (2.0 * RAMP_S),
-                        -rate * tau / RAMP_S,
-                        -rate / RAMP_S,
-                    )
+                    (v0 * tau + a * tau * tau / 2.0, v0 + a * tau, a)
                 } else {
-                    (-rate * (tau - RAMP_S / 2.0), -rate, 0.0)
+                    let ramp = v0 * RAMP_S + a * RAMP_S * RAMP_S / 2.0;
+                    (ramp - rate * (tau - RAMP_S), -rate, 0.0)
                 }
             }
         };
@@ -170,7 +181,10 @@ mod tests {
             0.0,
             [0.0; 3],
             0.0,
-            Vertical::Descend { rate: 0.4 },
+            Vertical::Descend {
+                rate: 0.4,
+                from_speed: 0.0,
+            },
             &[],
             &[],
             1.0,
@@ -187,11 +201,31 @@ mod tests {
         );
         assert!((x.base_position.value[2] - y.base_position.value[2]).abs() < 1e-8);
         assert!((x.base_position.rate[2] - y.base_position.rate[2]).abs() < 1e-8);
+        // Begun while climbing at 0.5 m/s: the reference starts at that speed.
+        let braking = Maneuver::new(
+            0.0,
+            [0.0; 3],
+            0.0,
+            Vertical::Descend {
+                rate: 0.4,
+                from_speed: 0.5,
+            },
+            &[],
+            &[],
+            1.0,
+            ee(),
+        )
+        .unwrap();
+        assert!((braking.desired(0.0).unwrap().base_position.rate[2] - 0.5).abs() < 1e-12);
+        assert!((braking.desired(2.0).unwrap().base_position.rate[2] + 0.4).abs() < 1e-12);
     }
 
     #[test]
     fn bad_manoeuvres_are_refused() {
-        let bad = Vertical::Descend { rate: -1.0 };
+        let bad = Vertical::Descend {
+            rate: -1.0,
+            from_speed: 0.0,
+        };
         assert!(Maneuver::new(0.0, [0.0; 3], 0.0, bad, &[], &[], 1.0, ee()).is_err());
         let nan = Vertical::Climb {
             height: f64::NAN,

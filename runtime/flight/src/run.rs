@@ -930,11 +930,16 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                     Ok(d) if !mocap_fresh => d.base_position.value,
                     _ => measured.position,
                 };
+                // The vertical speed now: the reference's if mocap is stale, else the estimate's.
+                let from_speed = match &desired {
+                    Ok(d) if !mocap_fresh => d.base_position.rate[2],
+                    _ => inertial_speeds(&measured).0,
+                };
                 maneuver = Maneuver::new(
                     t,
                     from,
                     measured.euler[2],
-                    Vertical::Descend { rate },
+                    Vertical::Descend { rate, from_speed },
                     &measured.joints[..n],
                     &d_start.joints[..n],
                     2.0,
@@ -964,7 +969,9 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                     angular_rate: measured.velocity[3].hypot(measured.velocity[4]),
                     thrust_fraction: thrust,
                 };
-                let below = measured.position[2] - ground_z;
+                // The height where the descent began (the faked position falls with the
+                // reference).
+                let below = maneuver.as_ref().map_or(0.0, |k| k.start()[2]) - ground_z;
                 let blind_done = blind
                     && (t - (since_ns.saturating_sub(t0) as f64 * 1e-9))
                         > blind_descent_s(opts, below);
