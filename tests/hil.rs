@@ -491,7 +491,8 @@ fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
     let s = summary(&dir);
     assert_eq!(s["failsafe"]["trigger"], "stale_mocap");
     assert!(s["phases"]["touchdown_s"].is_number(), "{s}");
-    // The descent without mocap holds the attitude on the flight controller's all the way.
+    // The descent without mocap holds the attitude on the flight controller's all the way
+    // down, and ends on the ground.
     let cols = log_columns(&dir.join("fly/log.csv"), &["state", "roll", "pitch"]).unwrap();
     let worst = (0..cols[0].len())
         .filter(|&k| cols[0][k] == 1.0)
@@ -499,10 +500,11 @@ fn fly_notices_a_stopped_mocap_stream_within_its_timeout() {
         .fold(0.0, f64::max);
     println!("blind descent: worst roll/pitch {worst:.4} rad");
     assert!(worst < 0.1, "{worst}");
-    // Not yet on the ground: with the PID the blind descent climbs (seen: z = 6.7 m when the
-    // schedule declares touchdown), an open defect of issue 13, reported, not asserted.
+    // On the ground when the schedule declares touchdown (the emulator's ground is z = 0).
     let h = hil_stats(&hl);
-    println!("blind descent ends at z = {}", h["final_position"][2]);
+    let z = h["final_position"][2].as_f64().unwrap();
+    println!("blind descent ends at z = {z}");
+    assert!(z.abs() < 0.05, "on the ground: z = {z}");
     check_log(&dir, "4");
 }
 

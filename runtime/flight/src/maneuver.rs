@@ -82,6 +82,11 @@ impl Maneuver {
         })
     }
 
+    /// When it began (s).
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+
     /// Where it began.
     pub fn start(&self) -> [f64; 3] {
         self.start

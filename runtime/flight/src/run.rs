@@ -24,7 +24,7 @@ use crate::guard::{self, MotorGuard};
 use crate::inject::{FailingDisk, Fault, FaultKind};
 use crate::link::{open_serial, Direction, MspMessage, MspVersion, SetMotor, StreamStats};
 use crate::log::{self, say, Event, LogStats, Row};
-use crate::maneuver::{self, Maneuver, Vertical};
+use crate::maneuver::{Maneuver, Vertical};
 use crate::mocap::{self, MocapOptions, MocapSample, MocapStats};
 use crate::prearm::{self, PrearmInputs, PrearmLimits, Rate};
 use crate::rt::alloc_count::{self, AllocationCounts, Watched};
@@ -833,16 +833,22 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             },
             _ => mission.desired(0.0),
         };
-        // The fail-safe descent without fresh mocap: position and velocity from the
-        // reference, so that the controller holds attitude on the flight controller's and its
-        // model-based feed-forward is the thrust schedule of the descent (docs/flight.md).
+        // The fail-safe descent without fresh mocap: the controller holds the position where
+        // the descent began, fed that position as its measurement, so that it holds attitude
+        // on the flight controller's and gives hover thrust; a thrust schedule on its
+        // collective then descends (docs/flight.md).
         let blind = matches!(state, FlightState::ControlledDescent { .. }) && !mocap_fresh;
-        if let (true, Ok(d)) = (blind, &desired) {
-            measured.position = d.base_position.value;
-            let rot_t = body_from_inertial(&measured.euler);
-            for (v, row) in measured.velocity.iter_mut().zip(&rot_t) {
-                *v = (0..3).map(|k| row[k] * d.base_position.rate[k]).sum();
-            }
+        let mut thrust_scale = 1.0;
+        let mut desired = desired;
+        if let (true, Ok(d), Some(k)) = (blind, desired.as_mut(), &maneuver) {
+            d.base_position = aerovdc_core::control::Ref3 {
+                value: k.start(),
+                ..Default::default()
+            };
+            measured.position = k.start();
+            measured.velocity[..3].fill(0.0);
+            let tau = t - k.t0();
+            thrust_scale = blind_thrust_scale(tau, k.start()[2] - ground_z, opts.descent_rate);
         }
         let mut command = Command::zero(controller.actuation());
         let mut pwm = pwm_stop;
@@ -856,6 +862,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 &desired,
                 &speeds,
                 vbat,
+                thrust_scale,
             ) {
                 Ok((c, p)) => {
                     if state == FlightState::Flying && t >= t_mission {
@@ -974,7 +981,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 let below = maneuver.as_ref().map_or(0.0, |k| k.start()[2]) - ground_z;
                 let blind_done = blind
                     && (t - (since_ns.saturating_sub(t0) as f64 * 1e-9))
-                        > blind_descent_s(opts, below);
+                        > blind_descent_s(below, opts.descent_rate);
                 if touchdown.update(&x, dt) == LandState::Landed || blind_done {
                     failsafe.apply(Input::Touchdown, Detail::text("touchdown"), t, now, cycle);
                     phases.touchdown_s = Some(t);
@@ -1143,10 +1150,32 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     Ok(summary)
 }
 
-/// How long a descent without mocap lasts: the fall from `height` at the descent rate, plus
-/// the rate's ramp and two seconds on the ground (s).
-fn blind_descent_s(opts: &FlyOptions, height: f64) -> f64 {
-    height.max(0.0) / opts.descent_rate + maneuver::RAMP_S + 2.0
+/// Time to accelerate to the blind descent's rate (s).
+const BLIND_ACCEL_S: f64 = 0.5;
+
+/// When a blind descent from `height` at `rate` reaches the ground (s after its start).
+fn blind_ground_s(height: f64, rate: f64) -> f64 {
+    BLIND_ACCEL_S + (height - rate * BLIND_ACCEL_S / 2.0).max(0.0) / rate
+}
+
+/// The thrust schedule of a descent without mocap, as a factor on the hover thrust the
+/// controller holds: `1 − rate/(g·0.5 s)` for 0.5 s (down to `rate`), then 1 (a constant
+/// fall at `rate`; drag neglected) until 1 s after the expected ground contact, then down to
+/// 0.2 within a second, on the ground.
+fn blind_thrust_scale(tau: f64, height: f64, rate: f64) -> f64 {
+    let on_ground = blind_ground_s(height, rate) + 1.0;
+    if tau < BLIND_ACCEL_S {
+        1.0 - rate / (aerovdc_model::GRAVITY * BLIND_ACCEL_S)
+    } else if tau < on_ground {
+        1.0
+    } else {
+        (1.0 - 0.8 * (tau - on_ground)).max(0.2)
+    }
+}
+
+/// How long a descent without mocap lasts: its schedule, then half a second at low thrust (s).
+fn blind_descent_s(height: f64, rate: f64) -> f64 {
+    blind_ground_s(height, rate) + 2.5
 }
 
 /// The collective thrust as a fraction of hover, from the rotor-speed estimate.
@@ -1161,19 +1190,6 @@ fn thrust_fraction(model: &Model, speeds: &[f64]) -> f64 {
     thrust / hover
 }
 
-/// R_I,B0ᵀ as rows, for ZYX Euler angles.
-fn body_from_inertial(e: &[f64; 3]) -> [[f64; 3]; 3] {
-    let (sr, cr) = e[0].sin_cos();
-    let (sp, cp) = e[1].sin_cos();
-    let (sy, cy) = e[2].sin_cos();
-    // R = Rz(y)·Ry(p)·Rx(r); rows of Rᵀ are its columns.
-    [
-        [cy * cp, sy * cp, -sp],
-        [cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr],
-        [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr],
-    ]
-}
-
 #[allow(clippy::too_many_arguments)]
 fn step(
     controller: &mut dyn Controller,
@@ -1184,6 +1200,7 @@ fn step(
     desired: &Result<aerovdc_core::control::Desired, aerovdc_core::SimError>,
     speeds: &[f64; aerovdc_core::control::MAX_ROTORS],
     vbat: f64,
+    thrust_scale: f64,
 ) -> Result<(Command, [u16; 8]), &'static str> {
     if !is_finite(measured) {
         return Err("non-finite measurement");
@@ -1195,7 +1212,18 @@ fn step(
     if !c.is_finite() {
         return Err("non-finite controller command");
     }
-    let p = actuator.pwm(&c, speeds, vbat).map_err(|_| "actuation")?;
+    let mut scaled = c;
+    if thrust_scale != 1.0 {
+        // The collective: the base force along B0's z, or every rotor's torque (thrust and drag
+        // torque both go with the speed squared).
+        scaled.base_wrench[2] *= thrust_scale;
+        for tau in &mut scaled.rotor_torques {
+            *tau *= thrust_scale;
+        }
+    }
+    let p = actuator
+        .pwm(&scaled, speeds, vbat)
+        .map_err(|_| "actuation")?;
     Ok((c, p))
 }
 
