@@ -1,5 +1,5 @@
 //! A child `aerovdc` process whose stdout lines arrive on a channel, and the few helpers the
-//! hardware-in-the-loop tests share (the same shape as those of `tests/hil.rs`).
+//! hardware-in-the-loop tests share (`tests/hil.rs`, `tests/hil_mocap.rs`).
 #![allow(dead_code)]
 
 use serde_json::Value;
@@ -14,7 +14,7 @@ pub const BIN: &str = env!("CARGO_BIN_EXE_aerovdc");
 /// A running process whose stdout lines arrive on a channel.
 pub struct Proc {
     pub child: Child,
-    lines: Receiver<String>,
+    pub lines: Receiver<String>,
     pub seen: Vec<String>,
 }
 
