@@ -472,6 +472,14 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     let mut last_mocap_sample: Option<MocapSample> = None;
     let mut reported: Vec<&'static str> = Vec::new();
     let mut pwm_stop = actuator.stop();
+    let level_ee = !controller.tracks_roll_pitch();
+    let load_mission = |start: [f64; 3]| -> Result<Mission> {
+        Ok(Mission::load(&mission_name, &model, start)
+            .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
+            .with_ee_kinematics(ee.clone())
+            .with_level_ee_reference(level_ee))
+    };
+    let mut probe: Option<Mission> = None;
     let (mission, measured0) = loop {
         let tick = timer.wait();
         let now = tick.start_ns;
@@ -534,14 +542,15 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         }
         let speeds = actuator.rotor_speeds();
         let measured = estimate.measured(&speeds[..m]);
-        let mission = Mission::load(&mission_name, &model, {
-            let mut p = measured.position;
-            p[2] += opts.takeoff_height;
-            p
-        })
-        .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
-        .with_ee_kinematics(ee.clone())
-        .with_level_ee_reference(!controller.tracks_roll_pitch());
+        let mut start = measured.position;
+        start[2] += opts.takeoff_height;
+        // Parsed once for the checks; the mission flown starts where the aircraft is armed.
+        if probe.is_none() {
+            probe = Some(load_mission(start)?);
+        }
+        let Some(mission) = probe.as_ref() else {
+            continue;
+        };
         let first = mission.desired(0.0);
         let configuration_ok = first.as_ref().is_ok_and(|d| {
             controller.reset(&measured);
@@ -578,7 +587,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         };
         let failures = prearm::check(&inputs, &opts.prearm);
         if failures.is_empty() {
-            break (mission, measured);
+            break (load_mission(start)?, measured);
         }
         let names: Vec<&'static str> = failures.iter().map(|f| f.check).collect();
         if names != reported {
