@@ -326,6 +326,18 @@ impl Triggers {
     }
 }
 
+/// Samples published since sequence `*last` (then `*last = seq`); the first one seen counts
+/// as one, whatever came before the loop started.
+fn samples_since(last: &mut u64, seq: u64) -> u64 {
+    let n = if *last == 0 {
+        u64::from(seq != 0)
+    } else {
+        seq.wrapping_sub(*last)
+    };
+    *last = seq;
+    n
+}
+
 /// Counts new samples over one-second windows (the pre-arm stream rates).
 #[derive(Clone, Copy, Debug, Default)]
 struct RateMeter {
@@ -335,11 +347,11 @@ struct RateMeter {
 }
 
 impl RateMeter {
-    fn tick(&mut self, new: bool, now: u64) {
+    fn tick(&mut self, new: u64, now: u64) {
         if self.since_ns == 0 {
             self.since_ns = now;
         }
-        self.count += u64::from(new);
+        self.count += new;
         let span = now.saturating_sub(self.since_ns);
         if span >= 1_000_000_000 {
             self.hz = self.count as f64 / (span as f64 * 1e-9);
@@ -487,25 +499,24 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         fc.command(&pwm_stop)
             .context("flight-controller link before arming")?;
         let tel = fc.telemetry;
-        let imu_new = tel.attitude.is_some_and(|a| a.1 != seq_imu);
+        // Samples since the last cycle, from the sequence numbers: a stream as fast as the loop
+        // may deliver two samples in one cycle and none in the next.
+        let imu_new = samples_since(&mut seq_imu, fc.stats().attitude);
         if let (Some(a), Some(g)) = (tel.attitude, tel.gyro) {
-            seq_imu = a.1;
             estimate.imu(a.0, g.0);
         }
-        let mut mocap_new = false;
+        let mut mocap_new = 0;
         if let Some(s) = mocap_r.read() {
             if s.sequence != seq_mocap {
-                seq_mocap = s.sequence;
-                mocap_new = true;
+                mocap_new = samples_since(&mut seq_mocap, s.sequence);
                 estimate.mocap(&s.value);
                 last_mocap_sample = Some(s.value);
             }
         }
-        let mut arm_new = false;
+        let mut arm_new = 0;
         if let Some(s) = arm_r.read() {
             if s.sequence != seq_arm {
-                seq_arm = s.sequence;
-                arm_new = true;
+                arm_new = samples_since(&mut seq_arm, s.sequence);
                 estimate.arm(&s.value);
             }
         }
