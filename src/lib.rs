@@ -25,3 +25,4 @@ pub mod robots;
 pub mod sim_robot;
 pub mod hil;
 pub mod sim;
+pub mod thesis_figures;

@@ -20,6 +20,7 @@ use crate::controllers::ConfigSource;
 use crate::plot::{self, Figure, Panel, Series};
 use crate::robots::RobotInfo;
 pub use crate::sim_robot::SimRobot;
+use crate::thesis_figures::{self, ThesisFigures};
 use aerovdc_core::control::{Actuation, Controller, Measured};
 use aerovdc_core::land_detector::LandDetectorConfig;
 use aerovdc_core::pid::PidController;
@@ -172,6 +173,10 @@ pub struct Summary {
     /// missions that start in hover).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundReport>,
+    /// The quantities of Figs. 11.6–11.7 in their own time windows ([`crate::thesis_figures`]),
+    /// for `thesis-11.1` runs that reached 8 s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thesis_figures: Option<ThesisFigures>,
 }
 
 /// The ground part of `summary.json` ([`aerovdc_sim::touchdown`]); times in s.
@@ -599,6 +604,16 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         max_abs_error: total,
         phases,
         ground: ground_report,
+        thesis_figures: (mission_name == "thesis-11.1" && !diverged)
+            .then(|| {
+                thesis_figures::measure(&thesis_figures::Samples {
+                    t: &trace.t,
+                    base_xy: &trace.xy,
+                    ee: &trace.ee,
+                    ee_d: &trace.ee_d,
+                })
+            })
+            .flatten(),
     };
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
@@ -922,10 +937,25 @@ fn write_plots(trace: &Trace, s: &Summary, n: usize, m: usize, dir: &Path) -> Re
     Ok(())
 }
 
-/// The thesis' own numbers for the table: (what, value, source), per mission.
+/// The rows common to every mission: the maximum errors of the controlled coordinates.
+const ERROR_ROWS: [&str; 5] = [
+    "altitude (m)",
+    "roll (rad)",
+    "pitch (rad)",
+    "yaw (rad)",
+    "joints (rad)",
+];
+
+/// The thesis' own numbers for the table: (what, value, source), per mission; the first five
+/// rows are [`ERROR_ROWS`], the rest those of [`extra_rows`].
 fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
     let pid = s.controller == "pid";
     let ii = s.controller == "vdc-II" || s.controller == "vdc-II-rotors";
+    let untabled = |source: &'static str| {
+        ERROR_ROWS
+            .into_iter()
+            .map(move |what| (what, "—".to_string(), source))
+    };
     match s.mission.as_str() {
         "thesis-11.1" => vec![
             (
@@ -938,22 +968,31 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
             ("yaw (rad)", "< 0.015".into(), "§11.1.1, Fig. 11.3"),
             ("joints (rad)", "< 0.02".into(), "§11.1.1, Fig. 11.3"),
             (
-                "base XY drift 4–8 s (m)",
+                "base Y movement 4–6 s (m)",
                 if ii {
-                    "≈ 0 (\"perfectly remains in its place\")".into()
+                    "0 (\"perfectly remains in its place\")".into()
                 } else {
                     "≈ 0.04 (VDC I and PID)".into()
                 },
                 "§11.1.2, Fig. 11.6",
             ),
             (
-                "ee position 6–8 s (m)",
+                "ee Y, Z vs ref 6–8 s (m)",
                 if pid {
-                    "> 0.10 in Y, 0.03 in Z".into()
+                    "> 0.10, > 0.03".into()
                 } else {
-                    "≈ 0 (both VDC)".into()
+                    "≈ 0, ≈ 0 (both VDC)".into()
                 },
                 "§11.1.2, Fig. 11.7",
+            ),
+            (
+                "ee Y, Z moved 6–8 s (m)",
+                if pid {
+                    "> 0.10, > 0.03".into()
+                } else {
+                    "≈ 0, ≈ 0 (both VDC)".into()
+                },
+                "§11.1.2, Fig. 11.7 (from 6 s)",
             ),
         ],
         "thesis-11.2-I" => vec![
@@ -973,26 +1012,12 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
             ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
             ("ee position 6–8 s (m)", "—".into(), ""),
         ],
-        "generic" => [
-            "altitude (m)",
-            "roll (rad)",
-            "pitch (rad)",
-            "yaw (rad)",
-            "joints (rad)",
-        ]
-        .into_iter()
-        .map(|what| {
-            (
-                what,
-                "—".to_string(),
-                "(generic mission, not in the thesis)",
-            )
-        })
-        .chain([
-            ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
-            ("ee position 6–8 s (m)", "—".into(), ""),
-        ])
-        .collect(),
+        "generic" => untabled("(generic mission, not in the thesis)")
+            .chain([
+                ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
+                ("ee position 6–8 s (m)", "—".into(), ""),
+            ])
+            .collect(),
         _ => vec![
             (
                 "altitude (m)",
@@ -1009,6 +1034,26 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
     }
 }
 
+/// This run's values of the rows after [`ERROR_ROWS`]: the Fig. 11.6–11.7 quantities for
+/// `thesis-11.1`, else the base XY drift over 4–8 s and the end-effector error over 6–8 s.
+fn extra_rows(
+    s: &Summary,
+    phase: &dyn Fn(f64, f64, &dyn Fn(&Errors) -> f64) -> f64,
+) -> Vec<String> {
+    let pair = |x: [f64; 2]| format!("{:.4}, {:.4}", x[0], x[1]);
+    match &s.thesis_figures {
+        Some(f) => vec![
+            format!("{:.4}", f.fig_11_6_base_y_movement_4_6_s_m),
+            pair(f.fig_11_7_ee_error_6_8_s_m),
+            pair(f.fig_11_7_ee_movement_6_8_s_m),
+        ],
+        None => vec![
+            format!("{:.4}", phase(4.0, 8.0, &|e| e.base_xy_drift_m)),
+            format!("{:.4}", phase(6.0, 8.0, &|e| e.ee_position_m)),
+        ],
+    }
+}
+
 /// The table printed after a run: maximum errors beside the thesis' numbers.
 pub fn table(s: &Summary) -> String {
     use std::fmt::Write;
@@ -1020,7 +1065,7 @@ pub fn table(s: &Summary) -> String {
             .map(|p| f(&p.max_abs_error))
             .fold(0.0f64, f64::max)
     };
-    let ours = [
+    let mut ours = vec![
         format!("{:.4}", e.altitude_m),
         format!("{:.4}", e.roll_rad),
         format!("{:.4}", e.pitch_rad),
@@ -1030,9 +1075,8 @@ pub fn table(s: &Summary) -> String {
             .map(|x| format!("{x:.4}"))
             .collect::<Vec<_>>()
             .join(", "),
-        format!("{:.4}", phase(4.0, 8.0, &|e| e.base_xy_drift_m)),
-        format!("{:.4}", phase(6.0, 8.0, &|e| e.ee_position_m)),
     ];
+    ours.extend(extra_rows(s, &phase));
     let mut out = format!(
         "{} · {} · {}{} · {:.0} Hz{}\n",
         s.robot,
@@ -1065,7 +1109,14 @@ pub fn table(s: &Summary) -> String {
         "{:<26} {:>22}   {:<36} source",
         "max |error|", "this run", "thesis"
     );
-    for ((what, thesis, source), ours) in thesis_numbers(s).into_iter().zip(ours) {
+    // A diverged run's maxima are those of the divergence, not of the controller.
+    let diverged = format!("diverged at {:.2} s", s.flown_s);
+    for (k, (what, thesis, source)) in thesis_numbers(s).into_iter().enumerate() {
+        let ours = match ours.get(k) {
+            _ if s.diverged => diverged.as_str(),
+            Some(x) => x.as_str(),
+            None => "—",
+        };
         let _ = writeln!(out, "{what:<26} {ours:>22}   {thesis:<36} {source}");
     }
     out

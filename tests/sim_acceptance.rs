@@ -88,24 +88,29 @@ fn pid_baseline_loses_the_end_effector() {
     );
     let ee = phase_max(&s, 6.0, 8.0, |e| e.ee_position_m);
     println!("PID: ee 6–8 s {ee}, {:?}", s.max_abs_error);
+    // Loses it by lagging, not by diverging: the run is whole and the errors finite.
+    assert!(!s.diverged, "{:?}", s.failure);
     assert!(ee > 0.05, "PID ee error {ee}");
+    assert!(ee < 1.0, "PID ee error {ee}");
 }
 
 /// Scenario II holds the base and the end-effector: on the 3-DOF arm (thesis_octo_arm3,
 /// §11.2.3's mission) the base stays within 1 cm of its reference and the end-effector within
-/// 1 cm, with rotor dynamics.
+/// 1 cm, in both forms.
 #[test]
 fn scenario_ii_holds_base_and_end_effector_on_the_3_dof_arm() {
-    let s = fly(
-        "thesis_octo_arm3",
-        "thesis-11.2-IV",
-        ControllerChoice::Vdc(Scenario::II),
-        Some(true),
-    );
-    println!("II: {:?}", s.max_abs_error);
-    assert!(!s.diverged, "{:?}", s.failure);
-    assert!(s.max_abs_error.base_xy_drift_m < 0.01);
-    assert!(s.max_abs_error.ee_position_m < 0.01);
+    for rotors in [true, false] {
+        let s = fly(
+            "thesis_octo_arm3",
+            "thesis-11.2-IV",
+            ControllerChoice::Vdc(Scenario::II),
+            Some(rotors),
+        );
+        println!("II rotors={rotors}: {:?}", s.max_abs_error);
+        assert!(!s.diverged, "rotors={rotors}: {:?}", s.failure);
+        assert!(s.max_abs_error.base_xy_drift_m < 0.01, "rotors={rotors}");
+        assert!(s.max_abs_error.ee_position_m < 0.01, "rotors={rotors}");
+    }
 }
 
 /// §11.1.2 (Figs. 11.6–11.7): VDC Scenario II keeps the base within 1 cm of its reference while
@@ -134,7 +139,7 @@ fn thesis_11_1_scenario_ii_holds_base_and_end_effector() {
 
 /// All eight VDC variants fly their mission without divergence: I, II and III on thesis-11.1
 /// (II: the test above), IV on thesis-11.2-IV (§11.2.3), both forms each; and I on
-/// thesis-11.2-I (§11.2.2).
+/// thesis-11.2-I (§11.2.2), every row within the experiment's errors.
 #[test]
 fn vdc_variants_fly_their_missions() {
     let cases = [
@@ -151,7 +156,22 @@ fn vdc_variants_fly_their_missions() {
             );
             assert!(!s.diverged, "{sc:?} rotors={rotors}: {:?}", s.failure);
             assert!(s.max_abs_error.altitude_m < 0.05);
-            if sc != Scenario::I {
+            if sc == Scenario::I {
+                // §11.2.2 (Figs. 11.10–11.16): every row within the experiment's errors.
+                let e = &s.max_abs_error;
+                let rows = [
+                    ("altitude", e.altitude_m, 0.035),
+                    ("roll", e.roll_rad, 0.02),
+                    ("pitch", e.pitch_rad, 0.02),
+                    ("yaw", e.yaw_rad, 0.03),
+                    ("joint 1", e.joints_rad[0], 0.015),
+                    ("joint 2", e.joints_rad[1], 0.015),
+                    ("joint 3", e.joints_rad[2], 0.04),
+                ];
+                for (what, x, thesis) in rows {
+                    assert!(x < thesis, "I rotors={rotors}: {what} {x} ≥ {thesis}");
+                }
+            } else {
                 // III holds the base position, IV the end-effector.
                 let held = if sc == Scenario::III {
                     s.max_abs_error.base_xy_drift_m

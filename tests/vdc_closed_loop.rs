@@ -162,58 +162,114 @@ fn diagnostics_of<K: aerovdc_core::vdc::VdcKernels>(c: &aerovdc_core::vdc::Vdc<K
     )
 }
 
-/// I, III and IV in both forms track to within 1e-5 (m, rad; the zero-order hold at 1 kHz is the
-/// only model error, see `tracking_error_is_the_zero_order_hold_only`); the unactuated required
-/// wrench and the Lemma 2 sum stay at rounding level. II: see
+/// The tracking error of every row a scenario controls (m, rad): I altitude, attitude and
+/// joints (Ch. 6); III base position, yaw and joints (§6.4 remark); IV the end-effector's x and
+/// z, altitude and attitude (§7.3 remark).
+fn row_errors(info: &RobotInfo, sc: Scenario, p: &Plant, d: &Desired) -> Vec<(&'static str, f64)> {
+    let pos = |i: usize| (p.position[i] - d.base_position.value[i]).abs();
+    let att = |i: usize| (p.euler[i] - d.base_euler.value[i]).abs();
+    let joint = |j: usize| (p.q[j] - d.joints[j]).abs();
+    match sc {
+        Scenario::I => vec![
+            ("altitude", pos(2)),
+            ("roll", att(0)),
+            ("pitch", att(1)),
+            ("yaw", att(2)),
+            ("q1", joint(0)),
+            ("q2", joint(1)),
+        ],
+        Scenario::III => vec![
+            ("x", pos(0)),
+            ("y", pos(1)),
+            ("z", pos(2)),
+            ("yaw", att(2)),
+            ("q1", joint(0)),
+            ("q2", joint(1)),
+        ],
+        Scenario::II | Scenario::IV => {
+            let ee = end_effector(info, p);
+            vec![
+                ("ee_x", (ee[0] - d.ee_position.value[0]).abs()),
+                ("ee_z", (ee[2] - d.ee_position.value[2]).abs()),
+                ("altitude", pos(2)),
+                ("roll", att(0)),
+                ("pitch", att(1)),
+                ("yaw", att(2)),
+            ]
+        }
+    }
+}
+
+/// The references of the perfect-plant runs: IV keeps the altitude, since the arm (0.2 + 0.2 m,
+/// 1.25 cm short of stretched at Q0) cannot follow a 30 cm climb with the end-effector held.
+fn desired_for(sc: Scenario, t: f64, p_ee0: [f64; 3]) -> Desired {
+    let mut d = desired(t, 1.0, p_ee0);
+    if sc == Scenario::IV {
+        d.base_position = Default::default();
+    }
+    d
+}
+
+/// I, III and IV in both forms track every controlled row to within 10× of the worst row
+/// measured for that case (m, rad; measured 2.8e-6 to 6.5e-6, and 4.2e-5 on III's q1 with rotor
+/// dynamics): the zero-order hold at 1 kHz is the only model error
+/// (`tracking_error_is_the_zero_order_hold_only`). The unactuated required wrench and the
+/// Lemma 2 sum stay at rounding level. II: see
 /// `scenario_ii_tracks_where_its_internal_dynamics_are_stable`.
 #[test]
 fn perfect_plant_tracks_and_constraints_hold() {
+    let bound = |sc: Scenario, rotors: bool| match (sc, rotors) {
+        (Scenario::I, false) => 4e-5,
+        (Scenario::III, false) => 7e-5,
+        (Scenario::IV, false) => 3e-5,
+        (Scenario::I, true) => 5e-5,
+        (Scenario::III, true) => 4.5e-4,
+        _ => 4e-5,
+    };
     let info = robot("thesis_sim_octo_arm2").unwrap();
     let model = info.model().unwrap();
     for rotors in [false, true] {
         for sc in [Scenario::I, Scenario::III, Scenario::IV] {
             let mut c = perfect_controller(info, &model, sc, Some(rotors)).unwrap();
-            let amp = 1.0;
             let mut worst = (0.0f64, 0.0f64);
             let mut plant = initial_plant(info, &mut c);
             let mut c = perfect_controller(info, &model, sc, Some(rotors)).unwrap();
             c.reset(&plant.measured());
             let p_ee0 = end_effector(info, &plant);
-            let mut error = 0.0f64;
+            let mut rows: Vec<(&str, f64)> = Vec::new();
             for k in 0..2000 {
                 let t = k as f64 * DT;
-                let mut d = desired(t, amp, p_ee0);
-                if sc == Scenario::IV {
-                    // The arm (0.2 + 0.2 m, 1.25 cm short of stretched at Q0) cannot follow a
-                    // 30 cm climb with the end-effector held: keep the altitude.
-                    d.base_position = Default::default();
-                }
-                let cmd = c.step(t, DT, &plant.measured(), &d).unwrap();
+                let cmd = c
+                    .step(t, DT, &plant.measured(), &desired_for(sc, t, p_ee0))
+                    .unwrap();
                 let (u, v) = diagnostics_of(&c);
                 worst = (worst.0.max(u), worst.1.max(v));
                 plant.step(&cmd, DT);
                 // Compare with the references at the time the plant has reached.
-                let mut d = desired(t + DT, amp, p_ee0);
-                if sc == Scenario::IV {
-                    d.base_position = Default::default();
-                }
-                if sc != Scenario::IV {
-                    error = error.max((plant.position[2] - d.base_position.value[2]).abs());
+                let e = row_errors(info, sc, &plant, &desired_for(sc, t + DT, p_ee0));
+                if rows.is_empty() {
+                    rows = e;
                 } else {
-                    let ee = end_effector(info, &plant);
-                    error = error
-                        .max((ee[0] - d.ee_position.value[0]).abs())
-                        .max((ee[2] - d.ee_position.value[2]).abs());
+                    for (r, (_, x)) in rows.iter_mut().zip(e) {
+                        r.1 = r.1.max(x);
+                    }
                 }
             }
             println!(
-                "{sc:?} rotors={rotors}: error {error:.2e}, unactuated {:.1e}, Lemma 2 {:.1e}",
-                worst.0, worst.1
+                "{sc:?} rotors={rotors}: {}; unactuated {:.1e}, Lemma 2 {:.1e}",
+                rows.iter()
+                    .map(|(n, x)| format!("{n} {x:.1e}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                worst.0,
+                worst.1
             );
-            assert!(
-                error < 1e-3,
-                "{sc:?} rotors={rotors}: tracking error {error}"
-            );
+            for (name, x) in &rows {
+                assert!(
+                    *x < bound(sc, rotors),
+                    "{sc:?} rotors={rotors}: {name} error {x}"
+                );
+            }
             assert!(
                 worst.0 < 1e-9,
                 "{sc:?} rotors={rotors}: unactuated wrench {}",
@@ -319,9 +375,27 @@ fn desired_ii(model: &aerovdc_model::Model, q0: [f64; 2], t: f64, amp: f64) -> D
     d
 }
 
+/// How a Scenario II run failed.
+#[derive(Debug)]
+enum IiFailure {
+    /// The base left the 1 m box around its reference at t (s), every step having succeeded.
+    Diverged(f64),
+    /// A step returned an error.
+    Error(f64, String),
+}
+
+impl std::fmt::Display for IiFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            IiFailure::Diverged(t) => write!(f, "diverged at t = {t:.3} s"),
+            IiFailure::Error(t, e) => write!(f, "step failed at t = {t:.3} s: {e}"),
+        }
+    }
+}
+
 /// Flies Scenario II on the perfect plant from rest at `q0` for `steps` cycles; returns the
-/// largest heading-frame end-effector x, z error and the constraint diagnostics, or `None` when
-/// the run diverges.
+/// largest heading-frame end-effector x, z error and the constraint diagnostics, or how the run
+/// failed.
 /// `thesis` selects the thesis' design, `gains.pitch_to_ee_z` = 0, instead of the config's
 /// damping of the internal dynamics.
 fn fly_ii(
@@ -330,7 +404,21 @@ fn fly_ii(
     q0: [f64; 2],
     amp: f64,
     steps: usize,
-) -> Option<(f64, (f64, f64))> {
+) -> Result<(f64, (f64, f64)), IiFailure> {
+    fly_ii_with(rotors, thesis, q0, amp, steps, DT, None)
+}
+
+/// [`fly_ii`] at the step `dt`; with `track`, θ̂ starts off ([`perturbed_theta`]) and (9.7) is
+/// recorded.
+fn fly_ii_with(
+    rotors: bool,
+    thesis: bool,
+    q0: [f64; 2],
+    amp: f64,
+    steps: usize,
+    dt: f64,
+    mut track: Option<&mut LyapunovTrack>,
+) -> Result<(f64, (f64, f64)), IiFailure> {
     let info = robot("thesis_sim_octo_arm2").unwrap();
     let model = info.model().unwrap();
     let mut c = if thesis {
@@ -359,36 +447,42 @@ fn fly_ii(
         let cmd = c
             .step(
                 0.0,
-                DT,
+                dt,
                 &plant.measured(),
                 &desired_ii(&model, q0, 0.0, amp),
             )
-            .ok()?;
+            .map_err(|e| IiFailure::Error(0.0, e.to_string()))?;
         plant.v[8..16].copy_from_slice(&cmd.rotor_speeds[..8]);
         if cmd.rotor_speeds[0] == 0.0 {
             break;
         }
     }
     c.reset(&plant.measured());
+    if track.is_some() {
+        assert!(c.set_theta(&perturbed_theta(c.theta())));
+    }
     let (mut error, mut worst) = (0.0f64, (0.0f64, 0.0f64));
     for k in 0..steps {
-        let t = k as f64 * DT;
+        let t = k as f64 * dt;
         let cmd = c
-            .step(t, DT, &plant.measured(), &desired_ii(&model, q0, t, amp))
-            .ok()?;
+            .step(t, dt, &plant.measured(), &desired_ii(&model, q0, t, amp))
+            .map_err(|e| IiFailure::Error(t, e.to_string()))?;
         let (u, v) = diagnostics_of(&c);
         worst = (worst.0.max(u), worst.1.max(v));
-        plant.step(&cmd, DT);
+        if let Some(tr) = track.as_deref_mut() {
+            tr.observe(c.diagnostics().lyapunov);
+        }
+        plant.step(&cmd, dt);
         if !plant.position.iter().all(|x| x.abs() < 1.0) {
-            return None;
+            return Err(IiFailure::Diverged(t));
         }
         let e = heading_error(
             &end_effector(info, &plant),
-            &desired_ii(&model, q0, t + DT, amp),
+            &desired_ii(&model, q0, t + dt, amp),
         );
         error = error.max(e[0].abs()).max(e[2].abs());
     }
-    Some((error, worst))
+    Ok((error, worst))
 }
 
 /// The end-effector position error in the heading frame (I turned by the desired yaw), the frame
@@ -414,8 +508,8 @@ fn scenario_ii_tracks_where_its_internal_dynamics_are_stable() {
     for thesis in [true, false] {
         for rotors in [false, true] {
             for q0 in [[0.2, -0.4], [1.378, -0.946]] {
-                let (error, worst) = fly_ii(rotors, thesis, q0, 0.5, 3000).unwrap_or_else(|| {
-                    panic!("II thesis={thesis} rotors={rotors} at {q0:?} diverged")
+                let (error, worst) = fly_ii(rotors, thesis, q0, 0.5, 3000).unwrap_or_else(|f| {
+                    panic!("II thesis={thesis} rotors={rotors} at {q0:?}: {f}")
                 });
                 println!(
                     "II thesis={thesis} rotors={rotors} q0={q0:?}: ee error {error:.2e}, \
@@ -432,9 +526,15 @@ fn scenario_ii_tracks_where_its_internal_dynamics_are_stable() {
             }
         }
     }
+    // Unstable internal dynamics: every step succeeds while the base drifts away.
+    let elbow_back = fly_ii(false, true, [0.3, 0.5], 0.0, 3000);
+    if let Err(f) = &elbow_back {
+        println!("II elbow-back hover: {f}");
+    }
     assert!(
-        fly_ii(false, true, [0.3, 0.5], 0.0, 3000).is_none(),
-        "Scenario II now holds the elbow-back hover: update the notes and tests"
+        matches!(elbow_back, Err(IiFailure::Diverged(t)) if t > 0.1),
+        "Scenario II at the elbow-back hover should diverge by drifting away, every step \
+         succeeding (if it now holds, update the notes and tests): {elbow_back:?}"
     );
 }
 
@@ -538,5 +638,104 @@ fn tracking_error_is_the_zero_order_hold_only() {
             (1.8..2.2).contains(&(e1 / e2)),
             "{sc:?}: not first order: {e1} {e2}"
         );
+    }
+}
+
+/// θ̂ of the base and the links 5 % off the plant's (the URDF's) in mass and first moments,
+/// within the projection's bounds.
+fn perturbed_theta(theta: &[f64]) -> Vec<f64> {
+    let mut t = theta.to_vec();
+    for b in 0..3 {
+        for i in 0..4 {
+            t[13 * b + i] *= 1.05;
+        }
+    }
+    t
+}
+
+/// The Lyapunov function (9.7) along a run: its first and last values and the largest rise
+/// from one cycle to the next.
+#[derive(Debug, Default)]
+struct LyapunovTrack {
+    first: Option<f64>,
+    last: f64,
+    worst_rise: f64,
+}
+
+impl LyapunovTrack {
+    fn observe(&mut self, v: f64) {
+        assert!(v.is_finite() && v >= 0.0, "V = {v}");
+        if self.first.is_none() {
+            self.first = Some(v);
+        } else {
+            self.worst_rise = self.worst_rise.max(v - self.last);
+        }
+        self.last = v;
+    }
+}
+
+/// I, III or IV on the perfect plant for 1 s at the step `dt`, θ̂ off, (9.7) recorded.
+fn lyapunov_run(info: &'static RobotInfo, sc: Scenario, rotors: bool, dt: f64) -> LyapunovTrack {
+    let model = info.model().unwrap();
+    let mut c = perfect_controller(info, &model, sc, Some(rotors)).unwrap();
+    let mut plant = initial_plant(info, &mut c);
+    let mut c = perfect_controller(info, &model, sc, Some(rotors)).unwrap();
+    assert!(c.set_theta(&perturbed_theta(c.theta())));
+    c.reset(&plant.measured());
+    let p_ee0 = end_effector(info, &plant);
+    let mut track = LyapunovTrack::default();
+    for k in 0..(1.0 / dt).round() as usize {
+        let t = k as f64 * dt;
+        let cmd = c
+            .step(t, dt, &plant.measured(), &desired_for(sc, t, p_ee0))
+            .unwrap();
+        track.observe(c.diagnostics().lyapunov);
+        plant.step(&cmd, dt);
+    }
+    track
+}
+
+/// Chapter 9 (Theorem 1): with adaptation on and θ̂ 5 % off, the Lyapunov function (9.7),
+/// `Σ ½Ṽᵀ·M·Ṽ + ½θ̃ᵀΓ⁻¹θ̃`, does not increase along the perfect-plant runs of every scenario,
+/// lumped and with rotor dynamics. Sampled at 1 kHz it falls over the run, and what it rises
+/// from one cycle to the next is the zero-order hold's, not the control law's: the largest rise
+/// falls at least 3× when the step is halved (O(Δt²); measured 3.7–8.8×), and stays below 2e-3
+/// of V(0) at 1 kHz (measured 4e-5 lumped, 4.6e-4 to 8.1e-4 with rotor dynamics). (With θ̂ 10 %
+/// off, II leaves the 1 m box within 0.3 s, also with `pitch_to_ee_z`.)
+#[test]
+fn the_lyapunov_function_does_not_increase() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    for rotors in [false, true] {
+        for sc in [Scenario::I, Scenario::II, Scenario::III, Scenario::IV] {
+            let run = |dt: f64| {
+                if sc == Scenario::II {
+                    let mut track = LyapunovTrack::default();
+                    let steps = (1.0 / dt).round() as usize;
+                    fly_ii_with(rotors, false, [0.2, -0.4], 0.5, steps, dt, Some(&mut track))
+                        .unwrap();
+                    track
+                } else {
+                    lyapunov_run(info, sc, rotors, dt)
+                }
+            };
+            let (a, b) = (run(DT), run(DT / 2.0));
+            let v0 = a.first.unwrap();
+            let ratio = a.worst_rise / b.worst_rise.max(1e-300);
+            println!(
+                "{sc:?} rotors={rotors}: V(0) {v0:.4e}, V(1 s) {:.4e}; largest rise per cycle \
+                 {:.2e} of V(0) at 1 kHz, {ratio:.2}× less at 2 kHz",
+                a.last,
+                a.worst_rise / v0
+            );
+            assert!(
+                a.last < 0.95 * v0,
+                "{sc:?} rotors={rotors}: V does not fall"
+            );
+            assert!(a.worst_rise < 2e-3 * v0, "{sc:?} rotors={rotors}: {a:?}");
+            assert!(
+                a.worst_rise < 1e-12 * v0 || ratio > 3.0,
+                "{sc:?} rotors={rotors}: the rise is not the hold's: {ratio}"
+            );
+        }
     }
 }

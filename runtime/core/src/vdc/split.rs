@@ -16,7 +16,8 @@
 //!
 //! which is C¹ in λ. λ and its unit eigenvector u come from inverse iteration on the Cholesky
 //! factor, warm-started from the previous cycle ([`SplitState`]); `λ̇ = uᵀ·Ṡ·u` with
-//! `Ṡ = L̇_v·L_vᵀ + L_v·L̇_vᵀ`. Then `Ȧ = Ṡ + d(μ²)/dt·I`, and the exact derivative
+//! `Ṡ = L̇_v·L_vᵀ + L_v·L̇_vᵀ`, and `ṡ = Ṡ_ii` at the largest diagonal entry. Then
+//! `Ȧ = Ṡ + d(μ²)/dt·I`, and the exact derivative
 //! `Ṗ = L̇_vᵀ·A⁻¹ − P·Ȧ·A⁻¹` keeps `𝒱̇_v` the time derivative of `𝒱_v` also while damped. Away
 //! from singular poses μ = 0 and nothing changes.
 
@@ -140,8 +141,21 @@ impl Split {
         let lambda_dot: f64 = 2.0 * (0..ni).map(|k| lvdt_u[k] * lvt_u[k]).sum::<f64>();
         let (eps, mu0) = (SR_EPS * scale, SR_MU2 * scale);
         let (mu2, mu2_dot) = if lambda < eps {
+            // The scale moves with the pose too: ṡ = Ṡ_ii = 2·L̇_v,i·L_v,i at the largest
+            // diagonal entry i, and d(λ/ε)/dt = (λ̇ − λ·ṡ/s)/ε.
+            let i = (0..nr)
+                .max_by(|&p, &q| a_diag(&lv, p, ni).total_cmp(&a_diag(&lv, q, ni)))
+                .unwrap_or(0);
+            let scale_dot: f64 = 2.0
+                * (0..ni)
+                    .map(|k| lvd[i * ni + k] * lv[i * ni + k])
+                    .sum::<f64>();
             let x = 1.0 - lambda / eps;
-            (mu0 * x * x, -2.0 * mu0 * x * lambda_dot / eps)
+            let ratio_dot = (lambda_dot - lambda * scale_dot / scale) / eps;
+            (
+                mu0 * x * x,
+                SR_MU2 * scale_dot * x * x - 2.0 * mu0 * x * ratio_dot,
+            )
         } else {
             (0.0, 0.0)
         };
@@ -202,9 +216,227 @@ impl Split {
     }
 }
 
+/// S_ii = |L_v,i|², the i-th diagonal entry of S = L_v·L_vᵀ.
+fn a_diag(lv: &[f64], i: usize, ni: usize) -> f64 {
+    lv[i * ni..(i + 1) * ni].iter().map(|x| x * x).sum()
+}
+
 fn normalise(u: &mut [f64]) {
     let norm = u.iter().map(|x| x * x).sum::<f64>().sqrt();
     if norm > 0.0 {
         u.iter_mut().for_each(|x| *x /= norm);
+    }
+}
+
+/// The split against an independent computation (nalgebra's SVD) and its time derivative
+/// against central finite differences, on random redundant rows (more independent columns than
+/// task rows, so that P = L_v† is a true minimum-norm pseudo-inverse with a null space).
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+
+    const DEP: [usize; 2] = [0, 2];
+    const VU: [f64; 2] = [0.3, -0.7];
+
+    /// Rows moving in time: `L(t) = L0 + t·L1 + t²·L2`, `y(t) = y0 + t·y1 + t²·y2`.
+    struct Moving {
+        nr: usize,
+        nl: usize,
+        l: [Vec<f64>; 3],
+        y: [Vec<f64>; 3],
+    }
+
+    impl Moving {
+        fn random(rng: &mut StdRng, nr: usize, nl: usize) -> Self {
+            let mut v =
+                |n: usize, s: f64| (0..n).map(|_| s * rng.random_range(-1.0..1.0)).collect();
+            Moving {
+                nr,
+                nl,
+                l: [v(nr * nl, 1.0), v(nr * nl, 0.5), v(nr * nl, 0.2)],
+                y: [v(nr, 1.0), v(nr, 0.5), v(nr, 0.2)],
+            }
+        }
+
+        fn rows(&self, t: f64) -> TaskRows {
+            let mut r = TaskRows {
+                rows: self.nr,
+                cols: self.nl,
+                l: [0.0; MAX_ROWS * MAX_COLS],
+                l_dot: [0.0; MAX_ROWS * MAX_COLS],
+                y: [0.0; MAX_ROWS],
+                y_dot: [0.0; MAX_ROWS],
+            };
+            let [l0, l1, l2] = &self.l;
+            for k in 0..self.nr * self.nl {
+                r.l[k] = l0[k] + t * l1[k] + t * t * l2[k];
+                r.l_dot[k] = l1[k] + 2.0 * t * l2[k];
+            }
+            let [y0, y1, y2] = &self.y;
+            for i in 0..self.nr {
+                r.y[i] = y0[i] + t * y1[i] + t * t * y2[i];
+                r.y_dot[i] = y1[i] + 2.0 * t * y2[i];
+            }
+            r
+        }
+    }
+
+    /// L_v (independent columns) and L_u (the dependent ones) as matrices.
+    fn blocks(r: &TaskRows) -> (DMatrix<f64>, DMatrix<f64>) {
+        let ind: Vec<usize> = (0..r.cols).filter(|c| !DEP.contains(c)).collect();
+        let lv = DMatrix::from_fn(r.rows, ind.len(), |i, k| r.l[i * r.cols + ind[k]]);
+        let lu = DMatrix::from_fn(r.rows, 2, |i, k| r.l[i * r.cols + DEP[k]]);
+        (lv, lu)
+    }
+
+    /// A state converged to the eigenvector of λ_min(S) at these rows.
+    fn converged(r: &TaskRows) -> SplitState {
+        let mut s = SplitState::default();
+        for _ in 0..200 {
+            Split::new(r, DEP, &VU, &mut s).unwrap();
+        }
+        s
+    }
+
+    fn split_at(m: &Moving, t: f64, state: &SplitState) -> Split {
+        Split::new(&m.rows(t), DEP, &VU, &mut state.clone()).unwrap()
+    }
+
+    fn rel(a: &[f64], b: &[f64]) -> f64 {
+        let d = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        d / b.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300)
+    }
+
+    /// w against the central difference of 𝒱_v (𝒱_u is held constant, so 𝒱̇_v = w).
+    fn check_derivative(m: &Moving, t: f64, h: f64, tol: f64) -> (f64, Split) {
+        let state = converged(&m.rows(t));
+        let s = split_at(m, t, &state);
+        let (p, q) = (split_at(m, t + h, &state), split_at(m, t - h, &state));
+        let fd: Vec<f64> = (0..s.ni).map(|k| (p.vv[k] - q.vv[k]) / (2.0 * h)).collect();
+        let e = rel(&s.wv[..s.ni], &fd);
+        assert!(
+            e < tol,
+            "w against the finite difference: relative error {e:e} (μ² = {})",
+            s.mu2
+        );
+        (e, s)
+    }
+
+    #[test]
+    fn pseudo_inverse_matches_the_svd_on_redundant_rows() {
+        let mut rng = StdRng::seed_from_u64(7);
+        for (nr, nl) in [(4, 8), (6, 10), (5, 12), (6, 8)] {
+            let m = Moving::random(&mut rng, nr, nl);
+            let r = m.rows(0.0);
+            let s = Split::new(&r, DEP, &VU, &mut SplitState::default()).unwrap();
+            assert_eq!((s.ni, s.mu2), (nl - 2, 0.0));
+            let (lv, lu) = blocks(&r);
+            let pinv = lv.clone().svd(true, true).pseudo_inverse(1e-12).unwrap();
+            let e = DVector::from_column_slice(&r.y[..nr]) - &lu * DVector::from_column_slice(&VU);
+            let vv = &pinv * e;
+            assert!(
+                rel(&s.vv[..s.ni], vv.as_slice()) < 1e-12,
+                "𝒱_v = L_v†·(y − L_u·𝒱_u)"
+            );
+            let mm = &pinv * &lu;
+            for k in 0..s.ni {
+                for c in 0..2 {
+                    assert!((s.m[2 * k + c] - mm[(k, c)]).abs() < 1e-12, "M = L_v†·L_u");
+                }
+            }
+            // Minimum norm: the rows are met exactly and 𝒱_v has no null-space component.
+            let res = &lv * DVector::from_column_slice(&s.vv[..s.ni])
+                + &lu * DVector::from_column_slice(&VU)
+                - DVector::from_column_slice(&r.y[..nr]);
+            assert!(res.norm() < 1e-12, "L·𝒱 = y: residual {}", res.norm());
+            let svd = lv.svd(false, true);
+            let vt = svd.v_t.unwrap();
+            for j in nr..vt.nrows() {
+                let along: f64 = (0..s.ni).map(|k| vt[(j, k)] * s.vv[k]).sum();
+                assert!(along.abs() < 1e-12, "null-space component {along}");
+            }
+        }
+    }
+
+    #[test]
+    fn its_time_derivative_matches_a_central_difference() {
+        let mut rng = StdRng::seed_from_u64(11);
+        for (nr, nl) in [(4, 8), (6, 10), (6, 8)] {
+            let m = Moving::random(&mut rng, nr, nl);
+            let (e, s) = check_derivative(&m, 0.1, 1e-5, 1e-6);
+            assert_eq!(s.mu2, 0.0);
+            println!("{nr}×{}: d(L_v†)/dt relative error {e:e}", nl - 2);
+        }
+    }
+
+    /// Two task rows that nearly coincide: λ_min(S) below ε, so μ² > 0.
+    fn near_singular(seed: u64, delta: f64) -> Moving {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let mut m = Moving::random(&mut rng, 5, 9);
+        for l in &mut m.l {
+            for c in 0..m.nl {
+                l[m.nl + c] = l[c] + delta * l[m.nl + c];
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn the_damped_inverse_near_a_singularity_is_bounded_and_exact_in_its_derivative() {
+        // λ/scale ≈ δ²: 3e-4 → ≈ 1e-7, below SR_EPS = 1e-6.
+        let m = near_singular(3, 3e-4);
+        let r = m.rows(0.1);
+        let s = Split::new(&r, DEP, &VU, &mut converged(&r)).unwrap();
+        assert!(
+            s.mu2 > 0.0 && s.conditioning < SR_EPS,
+            "damped: {} {}",
+            s.mu2,
+            s.conditioning
+        );
+        // The damped least-squares inverse, from the μ² it reports.
+        let (lv, lu) = blocks(&r);
+        let a = &lv * lv.transpose() + DMatrix::identity(r.rows, r.rows) * s.mu2;
+        let e = DVector::from_column_slice(&r.y[..r.rows]) - &lu * DVector::from_column_slice(&VU);
+        let vv = lv.transpose() * a.lu().solve(&e).unwrap();
+        assert!(
+            rel(&s.vv[..s.ni], vv.as_slice()) < 1e-8,
+            "𝒱_v = L_vᵀ(S + μ²I)⁻¹e"
+        );
+        // Bounded where the undamped pseudo-inverse is not.
+        let pinv = lv.svd(true, true).pseudo_inverse(1e-14).unwrap();
+        let undamped = (&pinv * &e).norm();
+        let damped = DVector::from_column_slice(&s.vv[..s.ni]).norm();
+        println!("near-singular: |𝒱_v| damped {damped:.3}, undamped {undamped:.3}");
+        assert!(damped < 0.1 * undamped, "{damped} against {undamped}");
+        // w stays the time derivative of 𝒱_v while μ² varies with the pose.
+        let (err, s) = check_derivative(&m, 0.1, 1e-4, 1e-6);
+        println!("damped: d𝒱_v/dt relative error {err:e}, μ² = {:e}", s.mu2);
+    }
+
+    #[test]
+    fn an_exactly_singular_pose_is_damped_to_finite_values() {
+        let m = near_singular(5, 0.0);
+        let r = m.rows(0.0);
+        let s = Split::new(&r, DEP, &VU, &mut converged(&r)).unwrap();
+        let (lv, _) = blocks(&r);
+        let scale = (&lv * lv.transpose()).diagonal().max();
+        assert!(s.conditioning < 1e-12, "{}", s.conditioning);
+        assert!(
+            (s.mu2 / (SR_MU2 * scale) - 1.0).abs() < 1e-6,
+            "μ² = μ₀² at λ = 0: {}",
+            s.mu2
+        );
+        assert!(s.vv[..s.ni]
+            .iter()
+            .chain(&s.wv[..s.ni])
+            .all(|x| x.is_finite()));
     }
 }
