@@ -357,6 +357,20 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
+    if choice == ControllerChoice::Vdc(Scenario::IV) {
+        if let Some(o) = aerovdc_core::reach::scenario_iv_out_of_reach(&model, &mission, 1e-3) {
+            bail!(
+                "Scenario IV cannot fly {mission_name} on {module}: its base's X–Y motion is \
+                 dependent, and the mission's roll/pitch schedule accelerates it by g·tan(tilt) \
+                 away from the held end-effector, {:.2} m by t = {:.2} s, more than twice the \
+                 arm's reach of {:.2} m (aerovdc_core::reach). Fly Scenario I or II on it, or a \
+                 mission without the tilt",
+                o.drift_m,
+                o.t,
+                o.reach_m
+            );
+        }
+    }
     // A mission from the ground flies VDC in its lumped form unless told otherwise: the
     // rotor-dynamics controllers of Ch. 8 integrate the required rotor speeds from the measured
     // ones and neither spin a rotor up from rest nor idle it on the ground.
@@ -1009,13 +1023,13 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
                 "< 0.015, 0.015, 0.04".into(),
                 "§11.2.2, Figs. 11.14–11.16",
             ),
-            ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
-            ("ee position 6–8 s (m)", "—".into(), ""),
+            ("base XY drift (m)", "—".into(), "(lateral PD, §11.2)"),
+            ("ee position (m)", "—".into(), ""),
         ],
         "generic" => untabled("(generic mission, not in the thesis)")
             .chain([
-                ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
-                ("ee position 6–8 s (m)", "—".into(), ""),
+                ("base XY drift (m)", "—".into(), "(lateral PD, §11.2)"),
+                ("ee position (m)", "—".into(), ""),
             ])
             .collect(),
         _ => vec![
@@ -1028,18 +1042,15 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
             ("pitch (rad)", "—".into(), ""),
             ("yaw (rad)", "—".into(), ""),
             ("joints (rad)", "joint 1 locked".into(), "§11.2.3"),
-            ("base XY drift 4–8 s (m)", "—".into(), "(lateral PD, §11.2)"),
-            ("ee position 6–8 s (m)", "X, Z regulated".into(), "§11.2.3"),
+            ("base XY drift (m)", "—".into(), "(lateral PD, §11.2)"),
+            ("ee position (m)", "X, Z regulated".into(), "§11.2.3"),
         ],
     }
 }
 
 /// This run's values of the rows after [`ERROR_ROWS`]: the Fig. 11.6–11.7 quantities for
-/// `thesis-11.1`, else the base XY drift over 4–8 s and the end-effector error over 6–8 s.
-fn extra_rows(
-    s: &Summary,
-    phase: &dyn Fn(f64, f64, &dyn Fn(&Errors) -> f64) -> f64,
-) -> Vec<String> {
+/// `thesis-11.1`, else the base XY drift and the end-effector error over the whole mission.
+fn extra_rows(s: &Summary) -> Vec<String> {
     let pair = |x: [f64; 2]| format!("{:.4}, {:.4}", x[0], x[1]);
     match &s.thesis_figures {
         Some(f) => vec![
@@ -1048,8 +1059,8 @@ fn extra_rows(
             pair(f.fig_11_7_ee_movement_6_8_s_m),
         ],
         None => vec![
-            format!("{:.4}", phase(4.0, 8.0, &|e| e.base_xy_drift_m)),
-            format!("{:.4}", phase(6.0, 8.0, &|e| e.ee_position_m)),
+            format!("{:.4}", s.max_abs_error.base_xy_drift_m),
+            format!("{:.4}", s.max_abs_error.ee_position_m),
         ],
     }
 }
@@ -1058,13 +1069,6 @@ fn extra_rows(
 pub fn table(s: &Summary) -> String {
     use std::fmt::Write;
     let e = &s.max_abs_error;
-    let phase = |from: f64, to: f64, f: &dyn Fn(&Errors) -> f64| {
-        s.phases
-            .iter()
-            .filter(|p| p.start_s >= from - 1e-9 && p.end_s <= to + 1e-9)
-            .map(|p| f(&p.max_abs_error))
-            .fold(0.0f64, f64::max)
-    };
     let mut ours = vec![
         format!("{:.4}", e.altitude_m),
         format!("{:.4}", e.roll_rad),
@@ -1076,7 +1080,7 @@ pub fn table(s: &Summary) -> String {
             .collect::<Vec<_>>()
             .join(", "),
     ];
-    ours.extend(extra_rows(s, &phase));
+    ours.extend(extra_rows(s));
     let mut out = format!(
         "{} · {} · {}{} · {:.0} Hz{}\n",
         s.robot,

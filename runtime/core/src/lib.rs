@@ -6,6 +6,7 @@
 //! - [`vdc`]: the eight VDC controllers (Scenarios I–IV, lumped (Ch. 6–7) or with rotor
 //!   dynamics (Ch. 8)), adaptation (4.3) with projection, their configuration;
 //! - [`pid`]: the per-DOF PID baseline of §11.1.2;
+//! - [`reach`]: whether Scenario IV can fly a mission's tilts within the arm's reach;
 //! - [`actuation`]: allocation, thrust ↔ speed, the thrust → PWM map (11.1), the speed loop;
 //! - [`motor`]: the dc motor and ESC model (A.8)–(A.13);
 //! - [`trajectory`], [`missions`], [`generic_mission`], [`lateral`]: quintic schedules, the
@@ -35,6 +36,7 @@ pub mod mission_file;
 pub mod missions;
 pub mod motor;
 pub mod pid;
+pub mod reach;
 pub mod takeoff_landing;
 pub mod trajectory;
 pub mod vdc;
