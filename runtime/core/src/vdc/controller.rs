@@ -91,6 +91,11 @@ pub struct Diagnostics {
     pub virtual_power: f64,
     /// The scale of the terms of that sum (W).
     pub virtual_power_scale: f64,
+    /// Ch. 8 forms: `Σ Ṽ_Piᵀ·(F_Pi^aero(q̇_p) − F_Pi^aero(q̇_p^(r)))`, what Lemma 2's sum gains
+    /// when the aerodynamic wrench (3.28) of the actual recursion (at the measured rotor speeds)
+    /// replaces the one of the required recursion (at the required speeds) (W; 0 lumped). The
+    /// proof of Ch. 9 needs `F̃*_Pi = F̃_Pi`, i.e. this term zero; it is not sign-definite.
+    pub aero_mismatch_power: f64,
     /// Lyapunov function (9.7): `Σ_α ½Ṽ_αᵀM_αṼ_α + ½θ̃_αᵀΓ_αθ̃_α` over adapting entries, with the
     /// true parameters if given ([`Vdc::set_true_parameters`]), else the URDF ones.
     pub lyapunov: f64,
@@ -912,6 +917,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             return Err(ControlError::NonFinite("command"));
         }
         let (vp, vp_scale) = self.virtual_power(&cmd);
+        let aero_mismatch_power = self.aero_mismatch_power();
         let lyapunov = self.lyapunov();
         let mut projected = 0;
         for (bi, ad) in self.adaptation.iter().enumerate() {
@@ -932,6 +938,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             wrench_scale: scale,
             virtual_power: vp,
             virtual_power_scale: vp_scale,
+            aero_mismatch_power,
             lyapunov,
             damped: split.mu2 > 0.0,
             conditioning: split.conditioning,
@@ -1033,6 +1040,29 @@ impl<K: VdcKernels> Vdc<K> {
             }
         }
         (sum, scale)
+    }
+
+    /// [`Diagnostics::aero_mismatch_power`].
+    fn aero_mismatch_power(&self) -> f64 {
+        if !self.rotors {
+            return 0.0;
+        }
+        let (n, m) = (self.dims.n_arm, self.dims.n_rotors);
+        let w = &self.work;
+        let mut sum = 0.0;
+        for i in 0..m {
+            let r = &self.rotor_const[i];
+            let (actual, required) = (w.v[6 + n + i], self.wr[i]);
+            let thrust = r.kt * (actual * actual - required * required);
+            let drag = -r.kq * (actual * actual.abs() - required * required.abs());
+            let b = 6 * (n + 2 + i);
+            for k in 0..3 {
+                let dv = w.vr_body[b + k] - w.v_body[b + k];
+                let dw = w.vr_body[b + 3 + k] - w.v_body[b + 3 + k];
+                sum += dv * r.axis[k] * thrust + dw * r.axis[k] * drag;
+            }
+        }
+        sum
     }
 
     /// (9.7): `Σ ½Ṽᵀ·M(θ)·Ṽ` with the true θ plus `½θ̃ᵀΓθ̃` over adapting entries (Γ_ii = 1/ρ_i).
