@@ -1,22 +1,23 @@
 //! The plant's equations of motion (3.36)–(3.37): `𝓜·𝒱̇ + 𝒞·𝒱 + 𝒢 = [F_B0; τ_m; τ_p]`.
 //!
-//! - `mass_matrix`: 𝓜 = 𝒥_eᵀ·𝓜_e·𝒥_e, column k being the inverse dynamics of a unit
-//!   acceleration 𝒱̇ = e_k at rest without gravity (the symbolic engine folds the unit vector,
-//!   so each column costs only what it touches). Only the lower triangle is computed; the upper
-//!   one reuses it.
-//! - `bias_forces`: 𝒞·𝒱 + 𝒢 = inverse dynamics at 𝒱̇ = 0 (rigid part, no aerodynamics).
+//! - `mass_matrix_by_columns`: 𝓜 = 𝒥_eᵀ·𝓜_e·𝒥_e, column k being the inverse dynamics of a
+//!   unit acceleration 𝒱̇ = e_k at rest without gravity (the symbolic engine folds the unit
+//!   vector). The generated `mass_matrix` is [`super::crba::mass_matrix`]; this one is the
+//!   straightforward construction its tests compare against.
+//! - `bias_forces`: 𝒞·𝒱 + 𝒢 = inverse dynamics at 𝒱̇ = 0 (rigid part, no aerodynamics), by
+//!   [`super::inverse_dynamics::rnea_split`].
 //! - `rotor_aero_forces`: the generalized force of the rotor aerodynamics (3.28) — the
 //!   `−𝒞^aero·𝒱` term of (3.37) — so that `𝓜·𝒱̇ = τ + aero − bias`.
 
 use super::chain::inputs;
 use super::chain::StandardInputs;
-use super::inverse_dynamics::{base_spatial, rnea};
+use super::inverse_dynamics::{base_spatial, rnea, rnea_split};
 use super::spatial::{v3, Spatial, Transform};
 use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::sym::{constant, section, var, Expr};
 
-pub fn mass_matrix(model: &Model) -> Kernel {
+pub fn mass_matrix_by_columns(model: &Model) -> Kernel {
     let nd = model.n_dof();
     let zero = |_: usize| constant(0.0);
     let mut m = vec![constant(0.0); nd * nd];
@@ -40,7 +41,7 @@ pub fn mass_matrix(model: &Model) -> Kernel {
 
 pub fn bias_forces(model: &Model) -> Kernel {
     let zero = |_: usize| constant(0.0);
-    let bias = rnea(
+    let bias = rnea_split(
         model,
         base_spatial(inputs::V),
         Spatial::zero(),

@@ -10,6 +10,7 @@
 
 use super::chain::StandardInputs;
 use super::chain::{bodies, inputs, propagate, ChainBody};
+use super::rotor_split;
 use super::spatial::{add, cross, m3, mat_vec, motion_axis, scale, sub, v3, Spatial, V3};
 use crate::kernel::Kernel;
 use crate::model::{Inertia, Model, GRAVITY};
@@ -113,13 +114,70 @@ pub fn rnea(
     generalized_force(&bodies, &f, model.n_dof())
 }
 
+/// [`rnea`] with the rotors that [`rotor_split::split`] accepts taken out of the recursion: their
+/// constant part is welded into the base and their angle enters only through the spin moment
+/// (module doc of [`rotor_split`]). Equal to [`rnea`] (the parity tests pin it at 1e-12); rotors
+/// that do not qualify stay bodies.
+pub fn rnea_split(
+    model: &Model,
+    base_v: Spatial,
+    base_a: Spatial,
+    qd: &dyn Fn(usize) -> Expr,
+    qdd: &dyn Fn(usize) -> Expr,
+    gravity: bool,
+) -> Vec<Expr> {
+    let split = rotor_split::split_all(model);
+    let n = model.n_arm();
+    let mut bodies = bodies(model, true);
+    bodies[0].inertia = rotor_split::lumped_base(model, &split);
+    let first_rotor = n + 2;
+    let mut keep = 0;
+    bodies.retain(|_| {
+        let k = keep;
+        keep += 1;
+        k < first_rotor || split[k - first_rotor].is_none()
+    });
+    let mut base_a = base_a;
+    if gravity {
+        section("Base 'gravity'");
+        base_a.lin = add(&base_a.lin, &gravity_in_base());
+    }
+    let (omega_b, alpha_b) = (base_v.ang, base_a.ang);
+    let (twists, rates) = propagate(&bodies, base_v, Some(base_a), qd, qdd);
+    let net: Vec<Spatial> = bodies
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            section(b.label("net wrench (3.21)"));
+            net_wrench(&b.inertia, &twists[k], &rates[k])
+        })
+        .collect();
+    let mut f = backward(&bodies, net);
+    let mut spin_tau = Vec::new();
+    for r in split.iter().flatten() {
+        let rotor = &model.rotors[r.index];
+        section(format!("Rotor '{}' (spin moment)", rotor.body.link));
+        let col = 6 + n + r.index;
+        let q = var(inputs::Q, n + r.index);
+        let (moment, tau) = r.spin_moment(&omega_b, &alpha_b, q, qd(col), qdd(col));
+        f[0].ang = add(&f[0].ang, &moment);
+        spin_tau.push((col, tau));
+    }
+    section("Generalized force (3.31)-(3.32)");
+    let mut out = generalized_force(&bodies, &f, model.n_dof());
+    for (col, tau) in spin_tau {
+        out[col] = tau;
+    }
+    out
+}
+
 /// The base twist (or rate) as the first six entries of an input group.
 pub fn base_spatial(group: &str) -> Spatial {
     Spatial::from_slice(&(0..6).map(|k| var(group, k)).collect::<Vec<_>>())
 }
 
 pub fn kernel(model: &Model) -> Kernel {
-    let tau = rnea(
+    let tau = rnea_split(
         model,
         base_spatial(inputs::V),
         base_spatial(inputs::A),

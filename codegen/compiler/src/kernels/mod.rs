@@ -3,10 +3,12 @@
 
 pub mod chain;
 pub mod constraints;
+pub mod crba;
 pub mod dynamics;
 pub mod inverse_dynamics;
 pub mod kinematics;
 pub mod regressor;
+pub mod rotor_split;
 pub mod spatial;
 pub mod vdc;
 
@@ -18,7 +20,7 @@ use crate::model::Model;
 pub fn build_kernels(model: &Model) -> Vec<Kernel> {
     let builders: Vec<fn(&Model) -> Kernel> = vec![
         inverse_dynamics::kernel,
-        dynamics::mass_matrix,
+        crba::mass_matrix,
         dynamics::bias_forces,
         dynamics::rotor_aero_forces,
         kinematics::transforms,
