@@ -49,3 +49,6 @@ pub fn build_kernels(model: &Model) -> Vec<Kernel> {
     }
     kernels
 }
+
+#[cfg(test)]
+mod structure_tests;
