@@ -11,7 +11,7 @@
 //! d' = d·cos 2q − σ·e·sin 2q,   e' = σ·d·sin 2q + e·cos 2q,
 //! ```
 //!
-//! with (u, v, k) cyclic, `d = (I_uu − I_vv)/2`, `e = I_uv` of the rotor's inertia at q = 0 and
+//! (cos 2q = 1 − 2·sin² q, sin 2q = 2·cos q·sin q in the generated code) with (u, v, k) cyclic, `d = (I_uu − I_vv)/2`, `e = I_uv` of the rotor's inertia at q = 0 and
 //! λ = I_kk its axial inertia. A two-blade propeller has `d ≠ 0` (its inertia is not
 //! axisymmetric); a disc has `d = e = 0` and Δ vanishes.
 //!
@@ -29,7 +29,8 @@
 //!   the gyroscopic moment `λ·q̇·ω × a` of Featherstone's rotor example (RBDA §9.5) plus the
 //!   blade terms of Δ. The base gets `R0·n_j` ([`spin_moment`]).
 //! - In the mass matrix (3.37) the rotor's column is the constant `[0; λ·R0·a]` and its
-//!   composite inertia adds `R0·Δ(q)·R0ᵀ` to the base block ([`delta_sum_in_base`]).
+//!   composite inertia adds `R0·Δ(q)·R0ᵀ` to the base block ([`delta_sum_in_base`]); rotors of
+//!   the same kind (geometry and blade inertia) share it, of `Σ sin² q_j` and `Σ cos q_j·sin q_j`.
 //!
 //! A rotor that does not meet the conditions (tilted axis, off-axis centre of mass, axis not
 //! principal) returns `None` from [`split`] and stays a body of the general recursion.
@@ -132,12 +133,16 @@ impl SplitRotor {
         a
     }
 
-    /// (d', e') of Δ(q) from `cos 2q` and `sin 2q` (module doc).
-    fn delta_coefficients(&self, cos2: Expr, sin2: Expr) -> (Expr, Expr) {
-        let s = self.sign;
+    /// (d', e') of the sum of Δ over `count` rotors of this kind from `Σ sin² q` and
+    /// `Σ cos q·sin q`: with `cos 2q = 1 − 2·sin² q` and `sin 2q = 2·cos q·sin q` (module doc),
+    /// `d' = d − 2d·sin² q − 2σe·cos q sin q`, `e' = e − 2e·sin² q + 2σd·cos q sin q`. Written
+    /// with the sin and cos of q itself, so that they come from the kernel's one vectorised
+    /// sin/cos call of all input angles.
+    fn delta_coefficients(&self, count: f64, s2: Expr, cs: Expr) -> (Expr, Expr) {
+        let (d, e, s) = (self.d, self.e, self.sign);
         (
-            self.d * cos2 - (s * self.e) * sin2,
-            (s * self.d) * sin2 + self.e * cos2,
+            constant(count * d) - (2.0 * d) * s2 - (2.0 * s * e) * cs,
+            constant(count * e) - (2.0 * e) * s2 + (2.0 * s * d) * cs,
         )
     }
 
@@ -154,8 +159,8 @@ impl SplitRotor {
 
     /// Δ(q) in the joint frame.
     pub fn delta(&self, q: Expr) -> [[Expr; 3]; 3] {
-        let q2 = 2.0 * q;
-        let (dp, ep) = self.delta_coefficients(q2.cos(), q2.sin());
+        let (s, c) = (q.sin(), q.cos());
+        let (dp, ep) = self.delta_coefficients(1.0, s * s, c * s);
         self.delta_matrix(dp, ep)
     }
 
@@ -199,21 +204,24 @@ impl SplitRotor {
 /// `Σ_j R0_j·Δ_j(q_j)·R0_jᵀ` over the split rotors, in B0: rotors of the same kind share one
 /// Δ, of `Σ cos 2q_j` and `Σ sin 2q_j`.
 pub fn delta_sum_in_base(rotors: &[&SplitRotor], q: &dyn Fn(usize) -> Expr) -> [[Expr; 3]; 3] {
-    let mut groups: Vec<(&SplitRotor, Expr, Expr)> = Vec::new();
+    // (rotor, count, Σ sin² q, Σ cos q·sin q) per kind.
+    let mut groups: Vec<(&SplitRotor, f64, Expr, Expr)> = Vec::new();
     for r in rotors.iter().filter(|r| r.d != 0.0 || r.e != 0.0) {
-        let q2 = 2.0 * q(r.index);
-        let (c, s) = (q2.cos(), q2.sin());
+        let qj = q(r.index);
+        let (s, c) = (qj.sin(), qj.cos());
+        let (s2, cs) = (s * s, c * s);
         match groups.iter_mut().find(|g| g.0.same_kind(r)) {
             Some(g) => {
-                g.1 = g.1 + c;
-                g.2 = g.2 + s;
+                g.1 += 1.0;
+                g.2 = g.2 + s2;
+                g.3 = g.3 + cs;
             }
-            None => groups.push((r, c, s)),
+            None => groups.push((r, 1.0, s2, cs)),
         }
     }
     let mut out = [[constant(0.0); 3]; 3];
-    for (r, c, s) in groups {
-        let (dp, ep) = r.delta_coefficients(c, s);
+    for (r, count, s2, cs) in groups {
+        let (dp, ep) = r.delta_coefficients(count, s2, cs);
         let local = r.delta_matrix(dp, ep);
         let r0 = m3(&r.r0);
         // R0·Δ·R0ᵀ, upper triangle, mirrored.
