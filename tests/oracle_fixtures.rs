@@ -1,6 +1,7 @@
 //! The interpreted reference against Pinocchio (`tests/oracle/pinocchio_fixtures.py`): inverse
 //! dynamics (rnea), forward dynamics (aba) and the mass matrix (crba) for every robot in
-//! `robots/`, on randomized states with rotors at hundreds of rad/s.
+//! `robots/`, on randomized states with rotors at hundreds of rad/s; and the generated
+//! `inverse_dynamics` and `mass_matrix` kernels (CRBA, split rotors) against the same numbers.
 //!
 //! Fixtures come from `tests/fixtures/` (committed) or, when `AEROVDC_FIXTURES` names a
 //! directory, from there (`.ci/run` regenerates them live and points this test at them).
@@ -185,5 +186,66 @@ fn reference_matches_pinocchio() {
             "{}: mass matrix error {worst_mass:e}",
             fx.robot
         );
+    }
+}
+
+/// The generated kernels of the compiled-in robot against Pinocchio: `inverse_dynamics` on every
+/// fixture state, `mass_matrix` on the fixture's mass-matrix state.
+#[test]
+fn generated_kernels_match_pinocchio() {
+    for file in fixture_files() {
+        let fx: Fixture = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        let module = Path::new(&fx.urdf).file_stem().unwrap().to_str().unwrap();
+        let info = aerovdc::robots::robot(module).unwrap_or_else(|| panic!("robot {module}"));
+        let model = info.model().unwrap();
+        let nd = model.n_dof();
+        let names: Vec<&str> = model.joint_names().collect();
+        let id = (info.kernel_fn)("inverse_dynamics").unwrap();
+        let mut worst_inverse: f64 = 0.0;
+        for (i, (s, t)) in fx.states.iter().zip(&fx.inverse.results).enumerate() {
+            let (state, accel) = s.to_state(&model, i).unwrap();
+            let euler: Vec<f64> = state.base_euler.iter().copied().collect();
+            let mut tau = vec![0.0; nd];
+            assert!(id(
+                &[
+                    &euler,
+                    state.joint_positions.as_slice(),
+                    state.velocity.as_slice(),
+                    accel.as_slice()
+                ],
+                &mut [&mut tau]
+            ));
+            let want = generalized(&model, &t.base_wrench, &t.joint_effort);
+            for k in 0..nd {
+                worst_inverse = worst_inverse.max(err(tau[k], want[k]));
+            }
+        }
+        let mm = &fx.mass_matrix;
+        let (state, _) = fx.states[mm.state_index].to_state(&model, 0).unwrap();
+        let mut m = vec![0.0; nd * nd];
+        let f = (info.kernel_fn)("mass_matrix").unwrap();
+        assert!(f(&[state.joint_positions.as_slice()], &mut [&mut m]));
+        let index = |k: usize| -> usize {
+            if k < 6 {
+                k
+            } else {
+                6 + names
+                    .iter()
+                    .position(|n| *n == mm.joint_order[k - 6])
+                    .unwrap()
+            }
+        };
+        let mut worst_mass: f64 = 0.0;
+        for (r, row) in mm.rows.iter().enumerate() {
+            for (c, theirs) in row.iter().enumerate() {
+                worst_mass = worst_mass.max(err(m[index(r) * nd + index(c)], *theirs));
+            }
+        }
+        println!(
+            "{} generated: inverse dynamics {worst_inverse:.2e}, mass matrix {worst_mass:.2e}",
+            fx.robot
+        );
+        assert!(worst_inverse < TOLERANCE, "{}: {worst_inverse:e}", fx.robot);
+        assert!(worst_mass < TOLERANCE, "{}: {worst_mass:e}", fx.robot);
     }
 }
