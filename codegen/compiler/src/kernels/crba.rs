@@ -15,6 +15,9 @@
 //! - The robot's constants (the end-effector object on the last link, the base and the welded
 //!   rotors) are summed at generation time.
 
+// Index loops over symmetric 3×3 matrices read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use super::chain::{inputs, StandardInputs};
 use super::rotor_split::{self, SplitRotor};
 use super::spatial::{cross, m3, mat_vec, motion_axis, v3, Spatial, Transform, M3, V3};
@@ -270,7 +273,10 @@ pub fn mass_matrix(model: &Model) -> Kernel {
     // The object is welded to the last link (or the base), at generation time.
     let mut object = Some(model.end_effector.object);
     if n > 0 && model.end_effector.object.mass > 0.0 {
-        let welded = model.end_effector.object.expressed_in_parent(&model.end_effector.pose);
+        let welded = model
+            .end_effector
+            .object
+            .expressed_in_parent(&model.end_effector.pose);
         tree[n - 1].inertia = tree[n - 1].inertia.combined(&welded);
         object = None;
     }

@@ -35,6 +35,9 @@
 //! A rotor that does not meet the conditions (tilted axis, off-axis centre of mass, axis not
 //! principal) returns `None` from [`split`] and stays a body of the general recursion.
 
+// Index loops over symmetric 3×3 matrices read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use super::spatial::{add, cross, dot, m3, mat_t_vec, mat_vec, scale, V3};
 use crate::model::{Inertia, JointKind, Model};
 use crate::sym::{constant, Expr};
@@ -166,7 +169,11 @@ impl SplitRotor {
 
     /// Same rotor geometry and Δ: rotors whose Δ terms can be summed before they are scaled.
     fn same_kind(&self, o: &SplitRotor) -> bool {
-        self.axis == o.axis && self.sign == o.sign && self.r0 == o.r0 && self.d == o.d && self.e == o.e
+        self.axis == o.axis
+            && self.sign == o.sign
+            && self.r0 == o.r0
+            && self.d == o.d
+            && self.e == o.e
     }
 
     /// The rotor's moment on the base `R0·n_j` and its effort τ_p (module doc), given the base
@@ -195,7 +202,7 @@ impl SplitRotor {
             let w_r = add(&w, &scale(qd, &a));
             let gyro = cross(&w_r, &dw);
             n = add(&n, &add(&mat_vec(&delta, &alpha_p), &gyro));
-            tau = tau + dot(&a, &gyro);
+            tau += dot(&a, &gyro);
         }
         (mat_vec(&r0, &n), tau)
     }
@@ -213,8 +220,8 @@ pub fn delta_sum_in_base(rotors: &[&SplitRotor], q: &dyn Fn(usize) -> Expr) -> [
         match groups.iter_mut().find(|g| g.0.same_kind(r)) {
             Some(g) => {
                 g.1 += 1.0;
-                g.2 = g.2 + s2;
-                g.3 = g.3 + cs;
+                g.2 += s2;
+                g.3 += cs;
             }
             None => groups.push((r, 1.0, s2, cs)),
         }
@@ -226,12 +233,14 @@ pub fn delta_sum_in_base(rotors: &[&SplitRotor], q: &dyn Fn(usize) -> Expr) -> [
         let r0 = m3(&r.r0);
         // R0·Δ·R0ᵀ, upper triangle, mirrored.
         let t: [[Expr; 3]; 3] = std::array::from_fn(|i| {
-            std::array::from_fn(|j| (0..3).fold(constant(0.0), |acc, l| acc + r0[i][l] * local[l][j]))
+            std::array::from_fn(|j| {
+                (0..3).fold(constant(0.0), |acc, l| acc + r0[i][l] * local[l][j])
+            })
         });
         for i in 0..3 {
             for j in i..3 {
                 let x = (0..3).fold(constant(0.0), |acc, l| acc + t[i][l] * r0[j][l]);
-                out[i][j] = out[i][j] + x;
+                out[i][j] += x;
                 out[j][i] = out[i][j];
             }
         }

@@ -67,8 +67,22 @@ fn check(model: &Model) -> (usize, usize) {
     let plain = rnea(model, v(), base_spatial(inputs::A), &qd, &qdd, true);
     let w = worst(model, &fast, &plain);
     assert!(w < 1e-12, "{} inverse dynamics: {w:e}", model.name);
-    let fast = rnea_split(model, v(), super::spatial::Spatial::zero(), &qd, &zero, true);
-    let plain = rnea(model, v(), super::spatial::Spatial::zero(), &qd, &zero, true);
+    let fast = rnea_split(
+        model,
+        v(),
+        super::spatial::Spatial::zero(),
+        &qd,
+        &zero,
+        true,
+    );
+    let plain = rnea(
+        model,
+        v(),
+        super::spatial::Spatial::zero(),
+        &qd,
+        &zero,
+        true,
+    );
     let w = worst(model, &fast, &plain);
     assert!(w < 1e-12, "{} bias forces: {w:e}", model.name);
     (op_counts(&crba).total(), op_counts(&columns).total())
@@ -80,7 +94,10 @@ fn built_in_robots_take_the_split_and_match() {
         let model = robot(name);
         assert!((0..model.n_rotors()).all(|j| split(&model, j).is_some()));
         let (crba, columns) = check(&model);
-        assert!(crba * 3 < columns, "{name}: CRBA {crba} ops, columns {columns}");
+        assert!(
+            crba * 3 < columns,
+            "{name}: CRBA {crba} ops, columns {columns}"
+        );
     }
 }
 
@@ -98,10 +115,11 @@ fn axisymmetric_rotors() {
     reset();
     let m = crba::mass_matrix(&model).all_outputs();
     let rotor_angle = var(inputs::Q, model.n_arm());
-    assert!(!crate::sym::schedule(&m)
-        .iter()
-        .any(|&e| crate::sym::node(e) == crate::sym::Node::Sin(rotor_angle)
-            || crate::sym::node(e) == crate::sym::Node::Cos(rotor_angle)));
+    assert!(
+        !crate::sym::schedule(&m).iter().any(|&e| crate::sym::node(e)
+            == crate::sym::Node::Sin(rotor_angle)
+            || crate::sym::node(e) == crate::sym::Node::Cos(rotor_angle))
+    );
 }
 
 /// Rotor inertias with a product of inertia in the blade plane (e ≠ 0), axes −z and x, and a
@@ -115,7 +133,8 @@ fn rotated_rotor_frames_and_axes() {
     model.rotors[2].joint.axis = Vector3::new(1.0, 0.0, 0.0);
     model.rotors[2].body.inertia.com = Vector3::new(0.01, 0.0, 0.0);
     model.rotors[3].joint.origin = Pose::from_xyz_rpy([0.3, -0.2, 0.05], [0.3, -0.2, 0.7]);
-    model.rotors[4].joint.origin = Pose::from_xyz_rpy([0.3, 0.2, 0.05], [1.5707963267948966, 0.0, 0.0]);
+    model.rotors[4].joint.origin =
+        Pose::from_xyz_rpy([0.3, 0.2, 0.05], [std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
     assert!((0..5).all(|j| split(&model, j).is_some()));
     check(&model);
 }
@@ -145,7 +164,8 @@ fn tilted_and_prismatic_arm_joints() {
     model.arm[1].joint.origin = Pose::from_xyz_rpy([0.05, 0.02, -0.1], [0.4, 0.1, -0.3]);
     model.arm[2].joint.kind = JointKind::Prismatic;
     model.arm[2].joint.axis = Vector3::new(0.0, 0.6, -0.8);
-    model.arm[1].body.inertia.inertia_com += Matrix3::new(0.0, 1e-4, 2e-4, 1e-4, 0.0, -1e-4, 2e-4, -1e-4, 0.0);
+    model.arm[1].body.inertia.inertia_com +=
+        Matrix3::new(0.0, 1e-4, 2e-4, 1e-4, 0.0, -1e-4, 2e-4, -1e-4, 0.0);
     model.end_effector.object.mass = 0.3;
     model.end_effector.object.com = Vector3::new(0.01, 0.02, -0.03);
     check(&model);
