@@ -154,7 +154,15 @@ pub fn rnea_split(
         .collect();
     let mut f = backward(&bodies, net);
     let mut spin_tau = Vec::new();
-    for r in split.iter().flatten() {
+    let split_rotors: Vec<&rotor_split::SplitRotor> = split.iter().flatten().collect();
+    if !split_rotors.is_empty() {
+        section("Rotors (axial moments, rotor_split)");
+        let col = |j: usize| 6 + n + j;
+        let axial =
+            rotor_split::axial_moments(&split_rotors, &omega_b, &|j| qd(col(j)), &|j| qdd(col(j)));
+        f[0].ang = add(&f[0].ang, &axial);
+    }
+    for r in &split_rotors {
         let rotor = &model.rotors[r.index];
         section(format!("Rotor '{}' (spin moment)", rotor.body.link));
         let col = 6 + n + r.index;

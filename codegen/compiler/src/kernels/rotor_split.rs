@@ -27,7 +27,8 @@
 //! ```
 //!
 //!   the gyroscopic moment `λ·q̇·ω × a` of Featherstone's rotor example (RBDA §9.5) plus the
-//!   blade terms of Δ. The base gets `R0·n_j` ([`spin_moment`]).
+//!   blade terms of Δ. The base gets `R0·n_j` ([`SplitRotor::spin_moment`] for the blade
+//!   terms, [`axial_moments`] for the axial ones, summed over rotors of the same axis first).
 //! - In the mass matrix (3.37) the rotor's column is the constant `[0; λ·R0·a]` and its
 //!   composite inertia adds `R0·Δ(q)·R0ᵀ` to the base block ([`delta_sum_in_base`]); rotors of
 //!   the same kind (geometry and blade inertia) share it, of `Σ sin² q_j` and `Σ cos q_j·sin q_j`.
@@ -121,11 +122,29 @@ pub fn split_all(model: &Model) -> Vec<Option<SplitRotor>> {
 }
 
 /// The base with the constant parts of the split rotors welded in (parallel-axis theorem).
+/// Entries that cancel to rounding residue (the centre of mass of a symmetric rotor ring, say,
+/// 1e-18 m from the axis) are set to zero, so that they fold: a change far below the parity
+/// tolerance.
 pub fn lumped_base(model: &Model, split: &[Option<SplitRotor>]) -> Inertia {
-    split
+    let parts: Vec<&Inertia> = std::iter::once(&model.base.inertia)
+        .chain(split.iter().flatten().map(|r| &r.mean))
+        .collect();
+    let mut out = parts
         .iter()
-        .flatten()
-        .fold(model.base.inertia, |acc, r| acc.combined(&r.mean))
+        .skip(1)
+        .fold(*parts[0], |acc, r| acc.combined(r));
+    if out.mass <= 0.0 {
+        return out;
+    }
+    let reach = parts.iter().map(|p| p.mass * p.com.norm()).sum::<f64>() / out.mass;
+    out.com = out
+        .com
+        .map(|c| if c.abs() <= 1e-14 * reach { 0.0 } else { c });
+    let scale = out.inertia_com.abs().max();
+    out.inertia_com = out
+        .inertia_com
+        .map(|x| if x.abs() <= 1e-14 * scale { 0.0 } else { x });
+    out
 }
 
 impl SplitRotor {
@@ -176,8 +195,9 @@ impl SplitRotor {
             && self.e == o.e
     }
 
-    /// The rotor's moment on the base `R0·n_j` and its effort τ_p (module doc), given the base
-    /// angular velocity and acceleration in B0 and the rotor's q, q̇, q̈.
+    /// The blade part of the rotor's moment on the base, `R0·(Δ·α' + ω_r × Δ·ω_J)`, and its
+    /// effort τ_p (module doc), given the base angular velocity and acceleration in B0 and the
+    /// rotor's q, q̇, q̈. The axial part `λ·R0·(a·q̈ + q̇·ω_J × a)` is [`axial_moments`].
     pub fn spin_moment(
         &self,
         omega_b: &V3,
@@ -190,26 +210,60 @@ impl SplitRotor {
         let a = super::spatial::v3(&self.axis_vector());
         let w = mat_t_vec(&r0, omega_b);
         let al = mat_t_vec(&r0, alpha_b);
-        let lam = constant(self.axial);
-        let w_x_a = cross(&w, &a);
-        // λ·(a·q̈ + q̇·ω × a)
-        let mut n = scale(lam, &add(&scale(qdd, &a), &scale(qd, &w_x_a)));
-        let mut tau = lam * (dot(&a, &al) + qdd);
+        let mut tau = constant(self.axial) * (dot(&a, &al) + qdd);
+        let mut n = [constant(0.0); 3];
         if self.d != 0.0 || self.e != 0.0 {
             let delta = self.delta(q);
-            let alpha_p = add(&al, &scale(qd, &w_x_a));
+            let alpha_p = add(&al, &scale(qd, &cross(&w, &a)));
             let dw = mat_vec(&delta, &w);
             let w_r = add(&w, &scale(qd, &a));
             let gyro = cross(&w_r, &dw);
-            n = add(&n, &add(&mat_vec(&delta, &alpha_p), &gyro));
+            n = add(&mat_vec(&delta, &alpha_p), &gyro);
             tau += dot(&a, &gyro);
         }
         (mat_vec(&r0, &n), tau)
     }
+
+    /// `b = λ·R0·a`: the rotor's axial inertia along its axis, in B0.
+    fn axial_in_base(&self) -> Vector3<f64> {
+        self.r0 * self.axis_vector() * self.axial
+    }
+}
+
+/// `Σ_j λ_j·R0_j·(a_j·q̈_j + q̇_j·ω_J × a_j) = Σ_j (b_j·q̈_j + q̇_j·ω_B0 × b_j)` with
+/// `b_j = λ_j·R0_j·a_j`: the axial (gyroscopic) moments of the split rotors on the base
+/// (Featherstone, RBDA §9.5). Rotors with the same b share one product, of `Σ q̇_j` and `Σ q̈_j`.
+pub fn axial_moments(
+    rotors: &[&SplitRotor],
+    omega_b: &V3,
+    qd: &dyn Fn(usize) -> Expr,
+    qdd: &dyn Fn(usize) -> Expr,
+) -> V3 {
+    let mut groups: Vec<(Vector3<f64>, Expr, Expr)> = Vec::new();
+    for r in rotors {
+        let b = r.axial_in_base();
+        let (v, a) = (qd(r.index), qdd(r.index));
+        match groups.iter_mut().find(|g| g.0 == b) {
+            Some(g) => {
+                g.1 += v;
+                g.2 += a;
+            }
+            None => groups.push((b, v, a)),
+        }
+    }
+    let mut out = [constant(0.0); 3];
+    for (b, sum_qd, sum_qdd) in groups {
+        let b = super::spatial::v3(&b);
+        out = add(
+            &out,
+            &add(&scale(sum_qdd, &b), &scale(sum_qd, &cross(omega_b, &b))),
+        );
+    }
+    out
 }
 
 /// `Σ_j R0_j·Δ_j(q_j)·R0_jᵀ` over the split rotors, in B0: rotors of the same kind share one
-/// Δ, of `Σ cos 2q_j` and `Σ sin 2q_j`.
+/// Δ, of `Σ sin² q_j` and `Σ cos q_j·sin q_j`.
 pub fn delta_sum_in_base(rotors: &[&SplitRotor], q: &dyn Fn(usize) -> Expr) -> [[Expr; 3]; 3] {
     // (rotor, count, Σ sin² q, Σ cos q·sin q) per kind.
     let mut groups: Vec<(&SplitRotor, f64, Expr, Expr)> = Vec::new();
