@@ -12,6 +12,10 @@ pub const MAX_ARM: usize = 8;
 pub const MAX_ROTORS: usize = 12;
 /// Largest N_d = 6 + n + m.
 pub const MAX_DOF: usize = 6 + MAX_ARM + MAX_ROTORS;
+/// Largest N_b = n + m + 2 (base, arm links, held object, rotors; §3.1.2).
+pub const MAX_BODIES: usize = MAX_ARM + MAX_ROTORS + 2;
+/// Entries of one body's parameter vector θ (3.22).
+pub const N_THETA: usize = aerovdc_model::N_THETA;
 
 /// Sizes of one robot: n arm joints and m rotors (thesis §3.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -149,6 +153,39 @@ pub enum ControlError {
     KernelSize(&'static str),
 }
 
+/// What a controller computes besides its command, for the logs (`docs/logs.md`): fixed size,
+/// filled without allocating. NaN where a controller has no such quantity (the PID has none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Internals {
+    /// θ̂_α per body in the order B0, B1..Bn, B(n+1), P1..Pm (3.22); first N_b rows used. The
+    /// lumped forms (Ch. 6–7) adapt no rotor body: its rows stay NaN.
+    pub theta: [[f64; N_THETA]; MAX_BODIES],
+    /// The Lyapunov function V of (9.7).
+    pub lyapunov: f64,
+    /// The virtual-power sum of Lemma 2 (9.4) (W).
+    pub lemma2: f64,
+    /// Largest |F_B0^(r)| entry in the unactuated directions, (6.20) or (8.6) (N or N·m).
+    pub unactuated_wrench: f64,
+    /// μ², the damping added to L_v·L_vᵀ by the pseudo-inverse of (7.12) (0 away from a
+    /// singular pose).
+    pub damping: f64,
+    /// λ_min(L_v·L_vᵀ) relative to its largest diagonal entry (1 well conditioned, 0 singular).
+    pub conditioning: f64,
+}
+
+impl Default for Internals {
+    fn default() -> Self {
+        Internals {
+            theta: [[f64::NAN; N_THETA]; MAX_BODIES],
+            lyapunov: f64::NAN,
+            lemma2: f64::NAN,
+            unactuated_wrench: f64::NAN,
+            damping: f64::NAN,
+            conditioning: f64::NAN,
+        }
+    }
+}
+
 /// A controller run at a fixed rate: `step` is called once per cycle with the cycle time dt.
 pub trait Controller {
     /// Short name for logs, e.g. `vdc-I-rotors` or `pid`.
@@ -172,4 +209,8 @@ pub trait Controller {
         measured: &Measured,
         desired: &Desired,
     ) -> Result<Command, ControlError>;
+    /// The internals of the last step, for the logs; the default reports none (NaN).
+    fn internals(&self, out: &mut Internals) {
+        *out = Internals::default();
+    }
 }

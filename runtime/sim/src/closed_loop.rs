@@ -64,6 +64,9 @@ pub struct LoopRecord {
     pub input: PlantInput,
     /// The electrical operating point at the start of the hold interval.
     pub electrical: Electrical,
+    /// Ages (ms) of the newest IMU, mocap and encoder samples the controller saw (0 with
+    /// perfect feedback, NaN before a stream's first sample): `fly`'s `*_age_ms`.
+    pub ages_ms: [f64; 3],
 }
 
 /// Rate and length of a closed-loop run.
@@ -144,6 +147,7 @@ impl ClosedLoop {
             v_batt = electrical.battery_voltage;
             log(&LoopRecord {
                 t,
+                ages_ms: sample_ages(feedback, t),
                 truth: perfect_measurement(sim.state()),
                 measured,
                 desired,
@@ -159,6 +163,21 @@ impl ClosedLoop {
             }
         }
         Ok(())
+    }
+}
+
+/// [`LoopRecord::ages_ms`] at time `t`.
+fn sample_ages(feedback: &Feedback, t: f64) -> [f64; 3] {
+    match feedback {
+        Feedback::Perfect => [0.0; 3],
+        Feedback::Estimated { sensors, .. } => {
+            let age = |time: Option<f64>| time.map_or(f64::NAN, |s| (t - s) * 1e3);
+            [
+                age(sensors.imu.latest().map(|s| s.time)),
+                age(sensors.mocap.latest().map(|s| s.time)),
+                age(sensors.encoders.latest().map(|s| s.time)),
+            ]
+        }
     }
 }
 

@@ -1,20 +1,30 @@
-//! Seeded Gaussian noise for the sensors: the Box–Muller transform over `rand`'s `StdRng`
-//! (no `rand_distr`). Both values of each transform are used.
+//! Seeded Gaussian noise for the sensors: the Box–Muller transform over ChaCha8
+//! (`rand_chacha`, no `rand_distr`). Both values of each transform are used.
+//!
+//! Portable: ChaCha8's stream and `seed_from_u64` are specified (unlike `StdRng`, documented as
+//! free to change between `rand` versions), and uniforms are formed here from the top 53 bits of
+//! `next_u64`, not by a library's float conversion. The same seed gives the same samples, bit
+//! for bit, on every platform and dependency version (`sim --seed`, `docs/logs.md`).
 
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A uniform in [0, 1) from the top 53 bits of one 64-bit draw.
+fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
 
 /// A reproducible stream of standard normal samples.
 #[derive(Clone, Debug)]
 pub struct Gaussian {
-    rng: StdRng,
+    rng: ChaCha8Rng,
     spare: Option<f64>,
 }
 
 impl Gaussian {
     pub fn new(seed: u64) -> Self {
         Gaussian {
-            rng: StdRng::seed_from_u64(seed),
+            rng: ChaCha8Rng::seed_from_u64(seed),
             spare: None,
         }
     }
@@ -24,8 +34,8 @@ impl Gaussian {
         if let Some(z) = self.spare.take() {
             return z;
         }
-        let u1: f64 = 1.0 - self.rng.random::<f64>();
-        let u2: f64 = self.rng.random::<f64>();
+        let u1 = 1.0 - uniform(&mut self.rng);
+        let u2 = uniform(&mut self.rng);
         let r = (-2.0 * u1.ln()).sqrt();
         let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
         self.spare = Some(r * s);

@@ -49,7 +49,8 @@ use super::kernels::{KernelId, VdcKernels};
 use super::split::{Split, SplitState};
 use super::task::{self, EeInputs, EeSelection, TaskGains, TaskInputs};
 use crate::control::{
-    Actuation, Command, ControlError, Controller, Desired, Dims, Measured, MAX_ARM, MAX_ROTORS,
+    Actuation, Command, ControlError, Controller, Desired, Dims, Internals, Measured, MAX_ARM,
+    MAX_ROTORS,
 };
 use crate::prelude::*;
 use aerovdc_model::{Model, N_THETA};
@@ -97,6 +98,8 @@ pub struct Diagnostics {
     /// The pseudo-inverse of (7.12) was damped this cycle (near a singular pose,
     /// [`super::split`]).
     pub damped: bool,
+    /// μ² of that damping (0 when undamped).
+    pub damping: f64,
     /// λ_min(L_v·L_vᵀ) relative to its largest diagonal entry: how far the independent rows of
     /// (7.12) are from singular (1 = well conditioned, 0 = singular).
     pub conditioning: f64,
@@ -517,6 +520,21 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         matches!(self.scenario, Scenario::I | Scenario::IV)
     }
 
+    fn internals(&self, out: &mut Internals) {
+        let d = &self.diagnostics;
+        *out = Internals {
+            lyapunov: d.lyapunov,
+            lemma2: d.virtual_power,
+            unactuated_wrench: d.unactuated_wrench,
+            damping: d.damping,
+            conditioning: d.conditioning,
+            ..Internals::default()
+        };
+        for (row, th) in out.theta.iter_mut().zip(self.theta.chunks_exact(N_THETA)) {
+            row.copy_from_slice(th);
+        }
+    }
+
     fn reset(&mut self, measured: &Measured) {
         let dep = self.dependent_columns();
         self.vu = [measured.velocity[dep[0]], measured.velocity[dep[1]]];
@@ -934,6 +952,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             virtual_power_scale: vp_scale,
             lyapunov,
             damped: split.mu2 > 0.0,
+            damping: split.mu2,
             conditioning: split.conditioning,
             newton_iterations: iterations,
             projected,
