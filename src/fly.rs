@@ -83,5 +83,6 @@ pub fn flight_robot(
         model,
         controller,
         ee,
+        kernels: Box::new(crate::controllers::generated_kernels(info)?),
     })
 }

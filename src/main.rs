@@ -125,6 +125,13 @@ enum Command {
         /// Shorthand for --sensors noisy.
         #[arg(long, conflicts_with = "sensors")]
         noise: bool,
+        /// The seed of the sensor noise: the same seed gives the same logs, bit for bit
+        /// (docs/logs.md).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The log files: log.csv, log.mcap (Foxglove, PlotJuggler) or both (docs/logs.md).
+        #[arg(long, default_value = "csv")]
+        log: aerovdc_log::LogFormat,
         /// Output directory.
         #[arg(long, default_value = "sim-out")]
         out: PathBuf,
@@ -208,6 +215,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             sensors,
             esc,
             noise,
+            seed,
+            log,
             out,
         } => {
             let target = match &urdf {
@@ -241,12 +250,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     sensors
                 },
                 esc,
+                seed,
+                log,
                 out: out.clone(),
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
             };
             let summary = aerovdc::sim::run_on(target, &opts)?;
             print!("{}", aerovdc::sim::table(&summary));
-            println!("wrote {}/{{log.csv, summary.json, *.png}}", out.display());
+            println!(
+                "wrote {}/{{{}summary.json, *.png}}",
+                out.display(),
+                log_files(log)
+            );
             if summary.diverged {
                 anyhow::bail!("the run diverged");
             }
@@ -556,9 +571,25 @@ struct FlyArgs {
     /// Encoder counts per joint revolution; overrides encoder.counts_per_rev (default 5000).
     #[arg(long)]
     encoder_counts: Option<f64>,
+    /// The log files: log.csv, log.mcap (written by the log-writer thread) or both
+    /// (docs/logs.md).
+    #[arg(long, default_value = "csv")]
+    log: aerovdc_log::LogFormat,
     /// Output directory: log.csv, summary.json, cycle_latency.csv, wake_lateness.csv.
     #[arg(long, default_value = "fly-out")]
     out: PathBuf,
+}
+
+/// `log.csv, log.mcap, ` as `--log` writes them.
+fn log_files(log: aerovdc_log::LogFormat) -> String {
+    let mut s = String::new();
+    if log.csv() {
+        s.push_str("log.csv, ");
+    }
+    if log.mcap() {
+        s.push_str("log.mcap, ");
+    }
+    s
 }
 
 /// `aerovdc hil` (docs/flight.md).
@@ -945,6 +976,7 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         arm_command_timeout_s: a.arm_command_timeout_ms * 1e-3,
         inject: a.inject_fault,
         out: a.out,
+        log: a.log,
         realtime: a.realtime,
         estop_file: a.estop_file,
         estop_stdin: a.estop_stdin
@@ -971,8 +1003,9 @@ fn fly(a: FlyArgs) -> Result<ExitCode> {
         s.mocap.rejected
     );
     println!(
-        "wrote {}/{{log.csv, summary.json, cycle_latency.csv, wake_lateness.csv}}",
-        opts.out.display()
+        "wrote {}/{{{}summary.json, cycle_latency.csv, wake_lateness.csv}}",
+        opts.out.display(),
+        log_files(opts.log)
     );
     Ok(match s.final_state {
         aerovdc_flight::failsafe::FlightState::Landed { .. } if s.failsafe.is_none() => {

@@ -33,7 +33,9 @@ use aerovdc_sim::{
 };
 use aerovdc_sim::{ReferenceRobot, Robot, RotorDrive, TouchdownMonitor};
 use anyhow::{anyhow, bail, Context, Result};
+use aerovdc_log::{Kinematics, Layout, LogFormat, Row, SCHEMA_VERSION};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Which controller flies.
@@ -73,6 +75,10 @@ pub struct SimOptions {
     pub sensors: Sensors,
     /// How the ESCs of a base-wrench controller turn thrusts into rotor speeds.
     pub esc: EscMode,
+    /// The seed of the sensor noise (`SensorConfig::seed`).
+    pub seed: u64,
+    /// Which log files (`docs/logs.md`).
+    pub log: LogFormat,
     pub out: PathBuf,
     pub progress: bool,
 }
@@ -153,6 +159,13 @@ pub struct Phase {
 /// `summary.json`.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Summary {
+    /// The log schema of `log.csv` / `log.mcap` (`docs/logs.md`).
+    pub schema_version: u32,
+    /// The version of aerovdc that ran.
+    pub version: String,
+    /// The seed of the sensor noise.
+    pub seed: u64,
+    pub log: LogFormat,
     pub robot: String,
     pub mission: String,
     pub controller: String,
@@ -172,6 +185,25 @@ pub struct Summary {
     /// missions that start in hover).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundReport>,
+    /// What ran, to run it again: the robot, the mission and the controller configuration.
+    pub run: RunRecord,
+}
+
+/// The inputs of a run (`summary.json`'s `run`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct RunRecord {
+    /// The robot's URDF (as given), its sizes and mass.
+    pub robot_urdf: String,
+    pub n_arm: usize,
+    pub n_rotors: usize,
+    pub mass_kg: f64,
+    /// The mission as asked (a built-in name or a file), with the file's text.
+    pub mission_arg: String,
+    pub mission_file: Option<String>,
+    pub mission_duration_s: f64,
+    /// Where the controller configuration came from, and the configuration in effect as TOML.
+    pub config_source: String,
+    pub config_toml: String,
 }
 
 /// The ground part of `summary.json` ([`aerovdc_sim::touchdown`]); times in s.
@@ -368,6 +400,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         other => other,
     };
     let rate = config.config.control_rate_hz;
+    let mut config_toml = aerovdc_core::vdc::defaults::to_commented_toml(&config.config, &model);
     let mut controller: Box<dyn Controller> = match choice {
         ControllerChoice::Vdc(sc) => {
             let (_, config) = robot.config(
@@ -376,6 +409,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
                 Some(sc),
                 rotor_dynamics_choice,
             )?;
+            config_toml = aerovdc_core::vdc::defaults::to_commented_toml(&config.config, &model);
             Box::new(robot.vdc(&model, &config)?)
         }
         ControllerChoice::Pid => {
@@ -421,7 +455,11 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         Sensors::Perfect => None,
         Sensors::Sampled => Some(SensorConfig::links()),
         Sensors::Noisy => Some(SensorConfig::thesis_noisy()),
-    };
+    }
+    .map(|c| SensorConfig {
+        seed: opts.seed,
+        ..c
+    });
     let mut feedback = match sensor_cfg {
         Some(cfg) => Feedback::estimated(
             cfg,
@@ -470,6 +508,27 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let mut log_error: Option<anyhow::Error> = None;
     let n = model.n_arm();
     let m = model.n_rotors();
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("creating {}", opts.out.display()))?;
+    let about = BTreeMap::from([
+        ("schema_version".to_string(), SCHEMA_VERSION.to_string()),
+        ("command".to_string(), "sim".to_string()),
+        ("robot".to_string(), module.clone()),
+        ("mission".to_string(), mission_name.clone()),
+        ("controller".to_string(), controller_name.clone()),
+        ("seed".to_string(), opts.seed.to_string()),
+        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+    ]);
+    let mut logs = crate::sim_log::SimLogs::create(
+        &opts.out,
+        opts.log,
+        Layout::new(n, m),
+        Kinematics::new(&model, robot.kernels()?, controller.actuation())
+            .map_err(|e| anyhow!("log kinematics: {e}"))?,
+        about,
+    )?;
+    let spin: Vec<f64> = model.rotors.iter().map(|r| r.direction.sign()).collect();
+    let mut cycle = 0u64;
     let mut record = |r: &LoopRecord| {
         if log_error.is_some() {
             return;
@@ -477,6 +536,14 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         if let Err(e) = push(&mut trace, ee_kernels.as_ref(), r, n, m) {
             log_error = Some(e);
         }
+        let state = match &monitor {
+            Some(mon) if mon.borrow().disarmed() => LANDED,
+            _ => FLYING,
+        };
+        if let Err(e) = logs.write(log_row(r, cycle, state, n, &spin)) {
+            log_error = Some(e);
+        }
+        cycle += 1;
         if let (Some(mon), Some(g)) = (&monitor, &ground) {
             let x = &r.truth;
             let rot = aerovdc_model::rotation_zyx(x.euler[0], x.euler[1], x.euler[2]);
@@ -519,6 +586,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     if let Some(e) = log_error {
         return Err(e);
     }
+    logs.finish()?;
     let failure = match &result {
         Ok(()) => None,
         Err(e) => Some(e.to_string()),
@@ -584,7 +652,24 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         }
         _ => None,
     };
+    let mission_arg = opts.mission.clone().unwrap_or_else(|| mission_name.clone());
+    let run = RunRecord {
+        robot_urdf: model.source.clone(),
+        n_arm: n,
+        n_rotors: m,
+        mass_kg: model.total_mass(),
+        mission_file: std::fs::read_to_string(&mission_arg).ok(),
+        mission_arg,
+        mission_duration_s: closed.duration,
+        config_source: config_source.to_string(),
+        config_toml,
+    };
     let summary = Summary {
+        schema_version: SCHEMA_VERSION,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        seed: opts.seed,
+        log: opts.log,
+        run,
         robot: module.clone(),
         mission: mission_name.clone(),
         controller: controller_name,
@@ -600,9 +685,6 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         phases,
         ground: ground_report,
     };
-    std::fs::create_dir_all(&opts.out)
-        .with_context(|| format!("creating {}", opts.out.display()))?;
-    write_csv(&trace, n, m, &opts.out.join("log.csv"))?;
     if !trace.ground.is_empty() {
         write_ground_csv(&trace, &opts.out.join("ground.csv"))?;
     }
@@ -678,48 +760,59 @@ fn push(
     Ok(())
 }
 
-fn write_csv(trace: &Trace, n: usize, m: usize, path: &Path) -> Result<()> {
-    use std::fmt::Write;
-    let mut s = String::from("t,z,z_d,roll,roll_d,pitch,pitch_d,yaw,yaw_d,x,x_d,y,y_d");
-    for j in 0..n {
-        let _ = write!(s, ",q{0},q{0}_d,tau_m{0}", j + 1);
-    }
-    s.push_str(",ee_x,ee_y,ee_z,ee_x_d,ee_y_d,ee_z_d");
+/// The fail-safe state codes of `docs/flight.md` the simulator uses: flying, and landed once
+/// the land detector disarmed.
+const FLYING: u8 = 0;
+const LANDED: u8 = 4;
+
+/// The log row of one cycle: the true state (what `fly` logs is its estimate), the references,
+/// the command, the controller's internals and the sensor ages.
+fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row {
+    let x = &r.truth;
+    let d = &r.desired;
+    let m = spin.len();
+    let mut row = Row {
+        cycle,
+        t: r.t,
+        mono_ns: (r.t * 1e9).round() as u64,
+        state,
+        base: [
+            x.position[0],
+            x.position[1],
+            x.position[2],
+            x.euler[0],
+            x.euler[1],
+            x.euler[2],
+        ],
+        base_d: [
+            d.base_position.value[0],
+            d.base_position.value[1],
+            d.base_position.value[2],
+            d.base_euler.value[0],
+            d.base_euler.value[1],
+            d.base_euler.value[2],
+        ],
+        joints_d: d.joints,
+        wrench: r.command.base_wrench,
+        joint_torques: r.command.joint_torques,
+        rotor_torques: r.command.rotor_torques,
+        rotor_speeds_r: r.command.rotor_speeds,
+        vbat: r.electrical.battery_voltage,
+        internals: r.internals,
+        ages_ms: r.ages_ms,
+        ..Row::default()
+    };
+    row.joints[..n].copy_from_slice(&x.joints[..n]);
+    row.twist.copy_from_slice(&x.velocity[..6]);
+    row.joint_rates[..n].copy_from_slice(&x.velocity[6..6 + n]);
     for i in 0..m {
-        let _ = write!(s, ",rotor{0}_speed,rotor{0}_torque", i + 1);
+        row.rotor_speeds[i] = spin[i] * x.velocity[6 + n + i];
     }
-    s.push_str(",battery_v\n");
-    for k in 0..trace.t.len() {
-        let _ = write!(s, "{}", trace.t[k]);
-        for i in 0..4 {
-            let _ = write!(s, ",{},{}", trace.base[k][i], trace.base_d[k][i]);
-        }
-        for i in 0..2 {
-            let _ = write!(s, ",{},{}", trace.xy[k][i], trace.xy_d[k][i]);
-        }
-        for j in 0..n {
-            let _ = write!(
-                s,
-                ",{},{},{}",
-                trace.joints[k][j], trace.joints_d[k][j], trace.joint_torques[k][j]
-            );
-        }
-        for i in 0..3 {
-            let _ = write!(s, ",{}", trace.ee[k][i]);
-        }
-        for i in 0..3 {
-            let _ = write!(s, ",{}", trace.ee_d[k][i]);
-        }
-        for i in 0..m {
-            let _ = write!(
-                s,
-                ",{},{}",
-                trace.rotor_speeds[k][i], trace.rotor_torques[k][i]
-            );
-        }
-        let _ = writeln!(s, ",{}", trace.battery_v[k]);
+    match &r.input.rotors {
+        RotorDrive::Pwm(p) => row.pulses[..m].copy_from_slice(&p[..m]),
+        RotorDrive::Torque(_) => row.pulses[..m].fill(f64::NAN),
     }
-    std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
+    row
 }
 
 /// `ground.csv` of a ground mission: the gear's height, the land detector and the disarm.

@@ -9,15 +9,21 @@
 //!   [`LogSender::failed`]; the loop turns that into the `log_write_failed` trigger, which lands.
 //! - Every row carries `mono_ns`, the CLOCK_MONOTONIC time of its cycle start: the log's time
 //!   origin is the first row's `mono_ns − t·1e9`.
+//! - `--log mcap|both`: the writer also writes `log.mcap` ([`aerovdc_log::mcap`]) from the same
+//!   rows; the loop does nothing more for it.
 //!
-//! Columns: `cycle, t, mono_ns, state, lateness_us, compute_us`, then `{x,y,z,roll,pitch,yaw}`
-//! each with `_d`, then per joint `qJ, qJ_d, tauJ`, per rotor `pwmI`, then `vbat,
-//! imu_age_ms, mocap_age_ms, arm_age_ms` (`docs/flight.md`).
+//! The rows and their columns are `aerovdc_log`'s, the same as `sim`'s (`docs/logs.md`); the
+//! writer thread fills the derived ones (end-effector position, thrusts) with the robot's
+//! kernels before writing.
 
 use crate::failsafe::{Detail, FlightState, Trigger};
-use aerovdc_core::control::MAX_ARM;
+use aerovdc_core::vdc::VdcKernels;
+use aerovdc_log::csv::CsvLog;
+use aerovdc_log::mcap::McapLog;
+pub use aerovdc_log::schema::Row;
+use aerovdc_log::{Kinematics, Layout};
 use serde::Serialize;
-use std::fmt::Write as _;
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -28,27 +34,6 @@ use std::thread::JoinHandle;
 
 /// Entries the channel holds.
 pub const LOG_CAPACITY: usize = 4096;
-
-/// One cycle, by value.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Row {
-    pub cycle: u64,
-    pub t: f64,
-    pub mono_ns: u64,
-    pub state: u8,
-    pub lateness_us: f64,
-    pub compute_us: f64,
-    /// [x, y, z, roll, pitch, yaw] measured and desired.
-    pub base: [f64; 6],
-    pub base_d: [f64; 6],
-    pub joints: [f64; MAX_ARM],
-    pub joints_d: [f64; MAX_ARM],
-    pub joint_torques: [f64; MAX_ARM],
-    pub pwm: [u16; 8],
-    pub vbat: f64,
-    /// Ages (ms) of the newest IMU, mocap and encoder samples.
-    pub ages_ms: [f64; 3],
-}
 
 /// Something the operator reads on standard output (and tests parse), one line each.
 #[derive(Clone, Copy, Debug)]
@@ -92,6 +77,8 @@ pub struct LogStats {
     pub events_dropped: u64,
     /// The first write error, if any.
     pub write_error: Option<String>,
+    /// Messages written to `log.mcap` (0 without it).
+    pub mcap_messages: u64,
 }
 
 /// The loop's end of the log.
@@ -147,6 +134,19 @@ pub struct Header {
     pub rate_hz: f64,
 }
 
+/// The kinematics the flight's log writer derives with: on the robot's generated kernels.
+pub type FlightKinematics = Kinematics<Box<dyn VdcKernels + Send>>;
+
+/// What the writer thread writes to.
+pub struct Outputs {
+    /// `log.csv`, if written.
+    pub csv: Option<Box<dyn Write + Send>>,
+    /// `log.mcap` and its `aerovdc` metadata, if written (needs `kinematics`).
+    pub mcap: Option<(File, BTreeMap<String, String>)>,
+    /// The derived columns and the frames; without it they are NaN and no MCAP is written.
+    pub kinematics: Option<FlightKinematics>,
+}
+
 /// Creates `path` (header written) and starts the writer thread.
 pub fn spawn(
     path: &Path,
@@ -164,15 +164,41 @@ pub fn spawn_to(
     n_rotors: usize,
     header: Header,
 ) -> std::io::Result<(LogSender, JoinHandle<LogStats>)> {
-    let mut out = BufWriter::new(out);
-    out.write_all(csv_header(n_arm, n_rotors).as_bytes())?;
-    out.flush()?;
+    let outputs = Outputs {
+        csv: Some(out),
+        mcap: None,
+        kinematics: None,
+    };
+    spawn_outputs(outputs, Layout::new(n_arm, n_rotors), header)
+}
+
+/// Starts the writer thread on `outputs`, headers written.
+pub fn spawn_outputs(
+    outputs: Outputs,
+    layout: Layout,
+    header: Header,
+) -> std::io::Result<(LogSender, JoinHandle<LogStats>)> {
+    let csv = match outputs.csv {
+        Some(out) => {
+            let mut c = CsvLog::new(BufWriter::new(out), layout)?;
+            c.flush()?;
+            Some(c)
+        }
+        None => None,
+    };
+    let mcap = match (outputs.mcap, &outputs.kinematics) {
+        (Some((file, about)), Some(_)) => Some(McapLog::new(BufWriter::new(file), layout, about)?),
+        (Some(_), None) => {
+            return Err(std::io::Error::other("an MCAP log needs the robot's kinematics"))
+        }
+        (None, _) => None,
+    };
     let (tx, rx) = sync_channel(LOG_CAPACITY);
     let failed = Arc::new(AtomicBool::new(false));
     let writer = Writer {
-        out,
-        n_arm,
-        n_rotors,
+        csv,
+        mcap,
+        kinematics: outputs.kinematics,
         header,
         failed: failed.clone(),
         error: Arc::new(Mutex::new(None)),
@@ -191,25 +217,10 @@ pub fn spawn_to(
     ))
 }
 
-fn csv_header(n_arm: usize, n_rotors: usize) -> String {
-    let mut h = String::from("cycle,t,mono_ns,state,lateness_us,compute_us");
-    for a in ["x", "y", "z", "roll", "pitch", "yaw"] {
-        let _ = write!(h, ",{a},{a}_d");
-    }
-    for j in 1..=n_arm {
-        let _ = write!(h, ",q{j},q{j}_d,tau{j}");
-    }
-    for i in 1..=n_rotors {
-        let _ = write!(h, ",pwm{i}");
-    }
-    h.push_str(",vbat,imu_age_ms,mocap_age_ms,arm_age_ms\n");
-    h
-}
-
 struct Writer {
-    out: BufWriter<Box<dyn Write + Send>>,
-    n_arm: usize,
-    n_rotors: usize,
+    csv: Option<CsvLog<BufWriter<Box<dyn Write + Send>>>>,
+    mcap: Option<McapLog<BufWriter<File>>>,
+    kinematics: Option<FlightKinematics>,
     header: Header,
     failed: Arc<AtomicBool>,
     error: Arc<Mutex<Option<String>>>,
@@ -218,7 +229,6 @@ struct Writer {
 impl Writer {
     fn run(mut self, rx: Receiver<Entry>) -> LogStats {
         let mut stats = LogStats::default();
-        let mut line = String::with_capacity(1024);
         let mut pending = false;
         loop {
             let entry = match rx.try_recv() {
@@ -226,8 +236,10 @@ impl Writer {
                 Err(TryRecvError::Empty) => {
                     if pending {
                         pending = false;
-                        let r = self.out.flush();
-                        self.check(r, &mut stats);
+                        if let Some(c) = self.csv.as_mut() {
+                            let r = c.flush();
+                            self.check(r, &mut stats);
+                        }
                     }
                     match rx.recv() {
                         Ok(e) => e,
@@ -237,14 +249,23 @@ impl Writer {
                 Err(TryRecvError::Disconnected) => break,
             };
             match entry {
-                Entry::Row(r) => {
+                Entry::Row(mut r) => {
                     if self.failed.load(Ordering::Relaxed) {
                         continue;
                     }
-                    line.clear();
-                    self.format(&r, &mut line);
-                    let w = self.out.write_all(line.as_bytes());
-                    if self.check(w, &mut stats) {
+                    if let Some(k) = &self.kinematics {
+                        k.complete(&mut r);
+                    }
+                    let mut ok = true;
+                    if let Some(c) = self.csv.as_mut() {
+                        let w = c.write(&r);
+                        ok &= self.check(w, &mut stats);
+                    }
+                    if let (Some(m), Some(k)) = (self.mcap.as_mut(), &self.kinematics) {
+                        let w = m.write(&r, k).map(|n| stats.mcap_messages += n);
+                        ok &= self.check(w, &mut stats);
+                    }
+                    if ok {
                         stats.rows_written += 1;
                         pending = true;
                     }
@@ -252,8 +273,14 @@ impl Writer {
                 Entry::Event(e) => say(&self.event_line(&e)),
             }
         }
-        let r = self.out.flush();
-        self.check(r, &mut stats);
+        if let Some(mut c) = self.csv.take() {
+            let r = c.flush();
+            self.check(r, &mut stats);
+        }
+        if let Some(m) = self.mcap.take() {
+            let r = m.finish().and_then(|mut w| w.flush());
+            self.check(r, &mut stats);
+        }
         stats.write_error = self.error.lock().ok().and_then(|e| e.clone());
         stats
     }
@@ -272,32 +299,6 @@ impl Writer {
                 false
             }
         }
-    }
-
-    fn format(&self, r: &Row, l: &mut String) {
-        let _ = write!(
-            l,
-            "{},{:.6},{},{},{:.1},{:.1}",
-            r.cycle, r.t, r.mono_ns, r.state, r.lateness_us, r.compute_us
-        );
-        for k in 0..6 {
-            let _ = write!(l, ",{},{}", r.base[k], r.base_d[k]);
-        }
-        for j in 0..self.n_arm.min(MAX_ARM) {
-            let _ = write!(
-                l,
-                ",{},{},{}",
-                r.joints[j], r.joints_d[j], r.joint_torques[j]
-            );
-        }
-        for p in &r.pwm[..self.n_rotors.min(8)] {
-            let _ = write!(l, ",{p}");
-        }
-        let _ = writeln!(
-            l,
-            ",{},{:.2},{:.2},{:.2}",
-            r.vbat, r.ages_ms[0], r.ages_ms[1], r.ages_ms[2]
-        );
     }
 
     fn event_line(&self, e: &Event) -> String {

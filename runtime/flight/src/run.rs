@@ -38,6 +38,9 @@ use aerovdc_core::control::{Command, Controller, Measured, MAX_ARM};
 use aerovdc_core::land_detector::{LandDetector, LandDetectorConfig, LandInputs, LandState};
 use aerovdc_core::missions::{EeKinematics, Mission};
 use aerovdc_core::vdc::task::wrap;
+use aerovdc_core::vdc::VdcKernels;
+use aerovdc_log::{LogFormat, SCHEMA_VERSION};
+use std::collections::BTreeMap;
 use aerovdc_model::Model;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -66,6 +69,8 @@ pub struct FlightRobot {
     /// The missions' end-effector kinematics, on the generated `end_effector` kernel
     /// (allocation-free).
     pub ee: EeKinematics,
+    /// The generated kernels, for the log writer's frames and derived columns (off the loop).
+    pub kernels: Box<dyn VdcKernels + Send>,
 }
 
 /// How the flight is armed.
@@ -126,6 +131,8 @@ pub struct FlyOptions {
     /// The arm thread disables the drivers when its newest command is older (s).
     pub arm_command_timeout_s: f64,
     pub out: PathBuf,
+    /// Which log files: `log.csv`, `log.mcap` or both (`docs/logs.md`).
+    pub log: LogFormat,
     pub realtime: bool,
     pub estop_file: Option<PathBuf>,
     /// Read standard input: `arm`, and any other line as the E-stop.
@@ -244,6 +251,10 @@ pub struct Phases {
 /// `summary.json` of a flight.
 #[derive(Clone, Debug, Serialize)]
 pub struct FlySummary {
+    /// The log schema of `log.csv` / `log.mcap` (`docs/logs.md`).
+    pub schema_version: u32,
+    /// The version of aerovdc that flew.
+    pub version: String,
     pub robot: String,
     pub mission: String,
     pub controller: String,
@@ -383,6 +394,7 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         model,
         mut controller,
         ee,
+        kernels,
     } = robot;
     let (n, m) = (model.n_arm(), model.n_rotors());
     if n > MAX_ARM {
@@ -650,23 +662,45 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
             rate_hz: opts.rate_hz,
         };
         let path = opts.out.join("log.csv");
-        match opts.inject.map(|f| f.kind) {
-            Some(FaultKind::LogError) => {
-                let file = std::fs::File::create(&path)
-                    .with_context(|| format!("creating {}", path.display()))?;
-                log::spawn_to(
-                    Box::new(FailingDisk {
-                        inner: file,
-                        fail: inject_log.clone(),
-                    }),
-                    n,
-                    m,
-                    header,
-                )
-            }
-            _ => log::spawn(&path, n, m, header),
-        }
-        .with_context(|| format!("creating {}", path.display()))?
+        let csv: Option<Box<dyn std::io::Write + Send>> = if !opts.log.csv() {
+            None
+        } else {
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("creating {}", path.display()))?;
+            Some(match opts.inject.map(|f| f.kind) {
+                Some(FaultKind::LogError) => Box::new(FailingDisk {
+                    inner: file,
+                    fail: inject_log.clone(),
+                }),
+                _ => Box::new(file),
+            })
+        };
+        let mcap = if opts.log.mcap() {
+            let p = opts.out.join("log.mcap");
+            let file =
+                std::fs::File::create(&p).with_context(|| format!("creating {}", p.display()))?;
+            let about = BTreeMap::from([
+                ("schema_version".to_string(), SCHEMA_VERSION.to_string()),
+                ("command".to_string(), "fly".to_string()),
+                ("robot".to_string(), robot_name.clone()),
+                ("mission".to_string(), mission_name.clone()),
+                ("controller".to_string(), controller.name().to_string()),
+                ("rate_hz".to_string(), opts.rate_hz.to_string()),
+                ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+            ]);
+            Some((file, about))
+        } else {
+            None
+        };
+        let kinematics = aerovdc_log::Kinematics::new(&model, kernels, controller.actuation())
+            .map_err(|e| anyhow!("log kinematics: {e}"))?;
+        let outputs = log::Outputs {
+            csv,
+            mcap,
+            kinematics: Some(kinematics),
+        };
+        log::spawn_outputs(outputs, aerovdc_log::Layout::new(n, m), header)
+            .with_context(|| format!("creating the log in {}", opts.out.display()))?
     };
 
     let mut failsafe = FailSafe::new(opts.fail_action);
@@ -1090,13 +1124,22 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
                 d.base_euler.value[2],
             ],
             joints_d: d.joints,
+            wrench: command.base_wrench,
             joint_torques: command.joint_torques,
-            pwm,
+            rotor_torques: command.rotor_torques,
+            rotor_speeds: speeds,
+            rotor_speeds_r: command.rotor_speeds,
             vbat,
             ages_ms: ages,
             ..Row::default()
         };
         row.joints.copy_from_slice(&measured.joints[..MAX_ARM]);
+        row.twist.copy_from_slice(&measured.velocity[..6]);
+        row.joint_rates[..n].copy_from_slice(&measured.velocity[6..6 + n]);
+        for (p, &u) in row.pulses.iter_mut().zip(&pwm) {
+            *p = f64::from(u);
+        }
+        controller.internals(&mut row.internals);
         log.row(row);
         cycle += 1;
         let held_for = match failsafe.state {
@@ -1135,6 +1178,8 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
         _ => "stopped".to_string(),
     };
     let summary = FlySummary {
+        schema_version: SCHEMA_VERSION,
+        version: env!("CARGO_PKG_VERSION").to_string(),
         robot: robot_name,
         mission: mission_name,
         controller: controller.name().to_string(),

@@ -32,10 +32,9 @@ pub fn log_time_ns(row: &Row) -> u64 {
 }
 
 /// An MCAP log on a seekable writer.
-pub struct McapLog<W: Write + Seek, K> {
+pub struct McapLog<W: Write + Seek> {
     writer: Writer<W>,
     layout: Layout,
-    kinematics: Kinematics<K>,
     tf: u16,
     /// Channel ids by [`Topic::ALL`] index.
     channels: [u16; 8],
@@ -86,12 +85,11 @@ fn mcap_err(e: mcap::McapError) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 
-impl<W: Write + Seek, K: VdcKernels> McapLog<W, K> {
+impl<W: Write + Seek> McapLog<W> {
     /// Writes the header, schemas, channels and the `aerovdc` metadata (`about`).
     pub fn new(
         out: W,
         layout: Layout,
-        kinematics: Kinematics<K>,
         about: BTreeMap<String, String>,
     ) -> std::io::Result<Self> {
         let mut writer = WriteOptions::new()
@@ -129,21 +127,19 @@ impl<W: Write + Seek, K: VdcKernels> McapLog<W, K> {
         Ok(McapLog {
             writer,
             layout,
-            kinematics,
             tf,
             channels,
             bodies: Default::default(),
         })
     }
 
-    /// The kinematics the log derives with (for [`Kinematics::complete`] before writing).
-    pub fn kinematics(&self) -> &Kinematics<K> {
-        &self.kinematics
-    }
-
-    /// One cycle: the frame transforms and one message per topic. `row` should be
-    /// [`Kinematics::complete`]d.
-    pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
+    /// One cycle: the frame transforms by `kinematics` and one message per topic; returns the
+    /// number of messages. `row` should be [`Kinematics::complete`]d.
+    pub fn write<K: VdcKernels>(
+        &mut self,
+        row: &Row,
+        kinematics: &Kinematics<K>,
+    ) -> std::io::Result<u64> {
         let time = log_time_ns(row);
         let header = |channel_id| MessageHeader {
             channel_id,
@@ -151,7 +147,7 @@ impl<W: Write + Seek, K: VdcKernels> McapLog<W, K> {
             log_time: time,
             publish_time: time,
         };
-        let tf = tf_json(&self.kinematics.transforms(row), time);
+        let tf = tf_json(&kinematics.transforms(row), time);
         self.writer
             .write_to_known_channel(&header(self.tf), tf.as_bytes())
             .map_err(mcap_err)?;
@@ -164,7 +160,7 @@ impl<W: Write + Seek, K: VdcKernels> McapLog<W, K> {
                 .write_to_known_channel(&header(self.channels[t as usize]), b.as_bytes())
                 .map_err(mcap_err)?;
         }
-        Ok(())
+        Ok(1 + Topic::ALL.len() as u64)
     }
 
     /// Writes the summary and the footer; returns the writer.

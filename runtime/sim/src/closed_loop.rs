@@ -10,7 +10,7 @@ use crate::plant::{Electrical, PlantInput, PlantState};
 use crate::robot::Robot;
 use crate::sensors::{SensorConfig, SensorSuite};
 use crate::simulator::Simulator;
-use aerovdc_core::control::{Command, Controller, Desired, Measured, MAX_ROTORS};
+use aerovdc_core::control::{Command, Controller, Desired, Internals, Measured, MAX_ROTORS};
 use aerovdc_core::error::SimError;
 use aerovdc_core::missions::Mission;
 
@@ -67,6 +67,8 @@ pub struct LoopRecord {
     /// Ages (ms) of the newest IMU, mocap and encoder samples the controller saw (0 with
     /// perfect feedback, NaN before a stream's first sample): `fly`'s `*_age_ms`.
     pub ages_ms: [f64; 3],
+    /// The controller's internals after its step ([`Controller::internals`]).
+    pub internals: Internals,
 }
 
 /// Rate and length of a closed-loop run.
@@ -145,9 +147,12 @@ impl ClosedLoop {
             let input = actuate(&command, &measured, v_batt)?;
             let electrical = sim.plant().electrical(sim.state(), &input)?;
             v_batt = electrical.battery_voltage;
+            let mut internals = Internals::default();
+            controller.internals(&mut internals);
             log(&LoopRecord {
                 t,
                 ages_ms: sample_ages(feedback, t),
+                internals,
                 truth: perfect_measurement(sim.state()),
                 measured,
                 desired,
