@@ -34,6 +34,8 @@ fn every_robot_flies_the_generic_mission_with_default_gains() {
                 config: Some(config),
                 sensors: Sensors::Perfect,
                 esc: EscMode::SpeedLoop,
+                seed: 1,
+                log: aerovdc_log::LogFormat::Csv,
                 out,
                 progress: false,
             };

@@ -192,6 +192,8 @@ fn tracks_like_the_simulation(
             config: config.map(Into::into),
             sensors: aerovdc::sim::Sensors::Sampled,
             esc: aerovdc::sim::EscMode::Observer,
+            seed: 1,
+            log: aerovdc_log::LogFormat::Csv,
             out: sim_dir.clone(),
             progress: false,
         },

@@ -19,6 +19,8 @@ fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool
         config: None,
         sensors: aerovdc::sim::Sensors::Perfect,
         esc: aerovdc::sim::EscMode::SpeedLoop,
+        seed: 1,
+        log: aerovdc_log::LogFormat::Csv,
         out: out.clone(),
         progress: false,
     };

@@ -21,6 +21,8 @@ fn fly(robot_name: &str) -> (Summary, Vec<[f64; 6]>) {
         config: None,
         sensors: aerovdc::sim::Sensors::Perfect,
         esc: aerovdc::sim::EscMode::SpeedLoop,
+        seed: 1,
+        log: aerovdc_log::LogFormat::Csv,
         out: out.clone(),
         progress: false,
     };
