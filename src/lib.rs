@@ -23,6 +23,6 @@ pub mod plot;
 pub mod robots;
 #[macro_use]
 pub mod sim_robot;
-pub mod sim_log;
 pub mod hil;
 pub mod sim;
+pub mod sim_log;

@@ -26,6 +26,7 @@ use aerovdc_core::pid::PidController;
 use aerovdc_core::pid::PidLoopGains;
 use aerovdc_core::vdc::config::Scenario;
 use aerovdc_core::vdc::{KernelId, VdcKernels};
+use aerovdc_log::{Kinematics, Layout, LogFormat, Row, SCHEMA_VERSION};
 use aerovdc_model::Model;
 use aerovdc_sim::touchdown::STOP_PULSE_US;
 use aerovdc_sim::{
@@ -33,7 +34,6 @@ use aerovdc_sim::{
 };
 use aerovdc_sim::{ReferenceRobot, Robot, RotorDrive, TouchdownMonitor};
 use anyhow::{anyhow, bail, Context, Result};
-use aerovdc_log::{Kinematics, Layout, LogFormat, Row, SCHEMA_VERSION};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -40,7 +40,9 @@ impl<K: VdcKernels> SimLogs<K> {
             false => None,
         };
         let mcap = match format.mcap() {
-            true => Some(McapLog::new(open("log.mcap")?, layout, about).context("writing log.mcap")?),
+            true => {
+                Some(McapLog::new(open("log.mcap")?, layout, about).context("writing log.mcap")?)
+            }
             false => None,
         };
         Ok(SimLogs {
@@ -58,7 +60,8 @@ impl<K: VdcKernels> SimLogs<K> {
             c.write(&row).context("writing log.csv")?;
         }
         if let Some(m) = self.mcap.as_mut() {
-            m.write(&row, &self.kinematics).context("writing log.mcap")?;
+            m.write(&row, &self.kinematics)
+                .context("writing log.mcap")?;
         }
         Ok(())
     }

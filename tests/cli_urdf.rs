@@ -25,7 +25,11 @@ fn max_relative_difference(a: &Path, b: &Path) -> (f64, String) {
     for (ra, rb) in la.zip(lb) {
         for ((x, y), name) in ra.split(',').zip(rb.split(',')).zip(&header) {
             if let (Ok(x), Ok(y)) = (x.parse::<f64>(), y.parse::<f64>()) {
-                let d = (x - y).abs() / x.abs().max(1.0);
+                // Both NaN (a quantity the controller does not have) is agreement.
+                let d = match x.is_nan() && y.is_nan() {
+                    true => 0.0,
+                    false => (x - y).abs() / x.abs().max(1.0),
+                };
                 if d > worst.0 || d.is_nan() {
                     worst = (d, name.to_string());
                 }

@@ -112,7 +112,9 @@ fn read_mcap(path: &Path) -> (Messages, BTreeMap<String, String>) {
             String::from_utf8(m.data.to_vec()).unwrap(),
         ));
     }
-    let summary = mcap::read::Summary::read(&bytes).unwrap().expect("a summary");
+    let summary = mcap::read::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary");
     let mut about = BTreeMap::new();
     for idx in &summary.metadata_indexes {
         let md = mcap::read::metadata(&bytes, idx).unwrap();
@@ -131,7 +133,10 @@ fn check_against_csv(mcap: &Path, csv: &Path, links: usize) -> usize {
     let mut topics: Vec<&str> = Topic::ALL.iter().map(|t| t.name()).collect();
     topics.push("/tf");
     topics.sort();
-    assert_eq!(by_topic.keys().map(String::as_str).collect::<Vec<_>>(), topics);
+    assert_eq!(
+        by_topic.keys().map(String::as_str).collect::<Vec<_>>(),
+        topics
+    );
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let (t_col, cycle_col) = (col("t"), col("cycle"));
     let mut seen = vec![0usize; header.len()];
@@ -141,7 +146,11 @@ fn check_against_csv(mcap: &Path, csv: &Path, links: usize) -> usize {
         total += msgs.len();
         for (k, (seq, time, body)) in msgs.iter().enumerate() {
             let row = &rows[k];
-            assert_eq!(u64::from(*seq), cell(&row[cycle_col]) as u64, "{topic} sequence");
+            assert_eq!(
+                u64::from(*seq),
+                cell(&row[cycle_col]) as u64,
+                "{topic} sequence"
+            );
             let t = cell(&row[t_col]);
             assert_eq!(*time, (t * 1e9).round() as u64, "{topic} log time, row {k}");
             if topic == "/tf" {
@@ -160,7 +169,10 @@ fn check_against_csv(mcap: &Path, csv: &Path, links: usize) -> usize {
                     .map(|c| q[c].as_f64().unwrap().powi(2))
                     .sum();
                 assert!((norm - 1.0).abs() < 1e-12);
-                assert_eq!(tf[0]["timestamp"]["nsec"].as_u64().unwrap(), time % 1_000_000_000);
+                assert_eq!(
+                    tf[0]["timestamp"]["nsec"].as_u64().unwrap(),
+                    time % 1_000_000_000
+                );
                 continue;
             }
             for (name, v) in flat_json(body) {
@@ -201,7 +213,10 @@ fn sim_mcap_channels_match_the_csv_and_the_seed_reproduces_the_logs() {
 
     // The schema's columns, for the default robot (n = 2, m = 8).
     let (header, rows) = read_csv(&a.join("log.csv"));
-    let names: Vec<String> = columns(&Layout::new(2, 8)).into_iter().map(|c| c.name).collect();
+    let names: Vec<String> = columns(&Layout::new(2, 8))
+        .into_iter()
+        .map(|c| c.name)
+        .collect();
     assert_eq!(header, names);
     assert_eq!(rows.len(), 1500, "1.5 s at 1 kHz");
     let messages = check_against_csv(&a.join("log.mcap"), &a.join("log.csv"), urdf_links());
@@ -267,7 +282,9 @@ fn fly_log_writer_thread_writes_the_same_rows_to_csv_and_mcap() {
     .unwrap();
     let dir = tmp("fly");
     let outputs = Outputs {
-        csv: Some(Box::new(std::fs::File::create(dir.join("log.csv")).unwrap())),
+        csv: Some(Box::new(
+            std::fs::File::create(dir.join("log.csv")).unwrap(),
+        )),
         mcap: Some((
             std::fs::File::create(dir.join("log.mcap")).unwrap(),
             BTreeMap::from([("schema_version".into(), SCHEMA_VERSION.to_string())]),

@@ -189,7 +189,9 @@ pub fn spawn_outputs(
     let mcap = match (outputs.mcap, &outputs.kinematics) {
         (Some((file, about)), Some(_)) => Some(McapLog::new(BufWriter::new(file), layout, about)?),
         (Some(_), None) => {
-            return Err(std::io::Error::other("an MCAP log needs the robot's kinematics"))
+            return Err(std::io::Error::other(
+                "an MCAP log needs the robot's kinematics",
+            ))
         }
         (None, _) => None,
     };

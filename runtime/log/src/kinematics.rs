@@ -36,7 +36,8 @@ impl Pose {
 
     /// The rotation as a unit quaternion [x, y, z, w].
     pub fn quaternion(&self) -> [f64; 4] {
-        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rotation));
+        let q =
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rotation));
         [q.i, q.j, q.k, q.w]
     }
 }

@@ -87,11 +87,7 @@ fn mcap_err(e: mcap::McapError) -> std::io::Error {
 
 impl<W: Write + Seek> McapLog<W> {
     /// Writes the header, schemas, channels and the `aerovdc` metadata (`about`).
-    pub fn new(
-        out: W,
-        layout: Layout,
-        about: BTreeMap<String, String>,
-    ) -> std::io::Result<Self> {
+    pub fn new(out: W, layout: Layout, about: BTreeMap<String, String>) -> std::io::Result<Self> {
         let mut writer = WriteOptions::new()
             .compression(None)
             .profile("")

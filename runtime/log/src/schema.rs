@@ -244,62 +244,239 @@ pub fn walk(l: &Layout, r: &Row, s: &mut dyn Sink) {
     let sym = l.symbolic;
     let j_ = |j| Idx(j, "J", sym);
     let i_ = |i| Idx(i, "I", sym);
-    s.column(Time, format_args!("cycle"), "", "control cycle, from 0", Int(r.cycle));
-    s.column(Time, format_args!("t"), "s", "time since the mission start (sim) or arming (fly)", Real(r.t));
-    s.column(Time, format_args!("mono_ns"), "ns", "CLOCK_MONOTONIC at the cycle start (fly); t in ns (sim)", Int(r.mono_ns));
+    s.column(
+        Time,
+        format_args!("cycle"),
+        "",
+        "control cycle, from 0",
+        Int(r.cycle),
+    );
+    s.column(
+        Time,
+        format_args!("t"),
+        "s",
+        "time since the mission start (sim) or arming (fly)",
+        Real(r.t),
+    );
+    s.column(
+        Time,
+        format_args!("mono_ns"),
+        "ns",
+        "CLOCK_MONOTONIC at the cycle start (fly); t in ns (sim)",
+        Int(r.mono_ns),
+    );
     s.column(Failsafe, format_args!("state"), "", "fail-safe state: 0 flying, 1 controlled descent, 2 motor stop, 3 landing, 4 landed, 5 disarmed", Int(u64::from(r.state)));
-    s.column(Time, format_args!("lateness_us"), "µs", "wake-up lateness of the cycle (fly; 0 in sim)", Real(r.lateness_us));
-    s.column(Time, format_args!("compute_us"), "µs", "compute time of the cycle (fly; 0 in sim)", Real(r.compute_us));
+    s.column(
+        Time,
+        format_args!("lateness_us"),
+        "µs",
+        "wake-up lateness of the cycle (fly; 0 in sim)",
+        Real(r.lateness_us),
+    );
+    s.column(
+        Time,
+        format_args!("compute_us"),
+        "µs",
+        "compute time of the cycle (fly; 0 in sim)",
+        Real(r.compute_us),
+    );
     for k in 0..6 {
         let (a, u) = (BASE[k], BASE_UNITS[k]);
-        s.column(State, format_args!("{a}"), u, "base position ᴵP_B0 / Euler angle E (3.15), measured", Real(r.base[k]));
-        s.column(Reference, format_args!("{a}_d"), u, "its reference", Real(r.base_d[k]));
+        s.column(
+            State,
+            format_args!("{a}"),
+            u,
+            "base position ᴵP_B0 / Euler angle E (3.15), measured",
+            Real(r.base[k]),
+        );
+        s.column(
+            Reference,
+            format_args!("{a}_d"),
+            u,
+            "its reference",
+            Real(r.base_d[k]),
+        );
         let e = r.base[k] - r.base_d[k];
         let e = if k >= 3 { wrap(e) } else { e };
-        s.column(Error, format_args!("{a}_e"), u, "measured − reference (angles wrapped to (−π, π])", Real(e));
+        s.column(
+            Error,
+            format_args!("{a}_e"),
+            u,
+            "measured − reference (angles wrapped to (−π, π])",
+            Real(e),
+        );
     }
     for k in 0..6 {
-        s.column(State, format_args!("{}", TWIST[k]), TWIST_UNITS[k], "twist of B0 in B0: v_B0, ω_B0 (3.10)", Real(r.twist[k]));
+        s.column(
+            State,
+            format_args!("{}", TWIST[k]),
+            TWIST_UNITS[k],
+            "twist of B0 in B0: v_B0, ω_B0 (3.10)",
+            Real(r.twist[k]),
+        );
     }
     for j in 0..l.n_arm {
-        s.column(State, format_args!("q{}", j_(j)), "rad", "arm joint J, measured", Real(r.joints[j]));
-        s.column(Reference, format_args!("q{}_d", j_(j)), "rad", "its reference", Real(r.joints_d[j]));
-        s.column(Error, format_args!("q{}_e", j_(j)), "rad", "measured − reference", Real(r.joints[j] - r.joints_d[j]));
-        s.column(State, format_args!("q{}_dot", j_(j)), "rad/s", "joint rate, measured or estimated", Real(r.joint_rates[j]));
+        s.column(
+            State,
+            format_args!("q{}", j_(j)),
+            "rad",
+            "arm joint J, measured",
+            Real(r.joints[j]),
+        );
+        s.column(
+            Reference,
+            format_args!("q{}_d", j_(j)),
+            "rad",
+            "its reference",
+            Real(r.joints_d[j]),
+        );
+        s.column(
+            Error,
+            format_args!("q{}_e", j_(j)),
+            "rad",
+            "measured − reference",
+            Real(r.joints[j] - r.joints_d[j]),
+        );
+        s.column(
+            State,
+            format_args!("q{}_dot", j_(j)),
+            "rad/s",
+            "joint rate, measured or estimated",
+            Real(r.joint_rates[j]),
+        );
     }
     for k in 0..3 {
-        s.column(State, format_args!("ee_{}", XYZ[k]), "m", "end-effector position ᴵP_B(n+1), forward kinematics of the measured state", Real(r.ee[k]));
+        s.column(
+            State,
+            format_args!("ee_{}", XYZ[k]),
+            "m",
+            "end-effector position ᴵP_B(n+1), forward kinematics of the measured state",
+            Real(r.ee[k]),
+        );
     }
     for k in 0..3 {
-        s.column(Reference, format_args!("ee_{}_d", XYZ[k]), "m", "forward kinematics of the base and joint references", Real(r.ee_d[k]));
+        s.column(
+            Reference,
+            format_args!("ee_{}_d", XYZ[k]),
+            "m",
+            "forward kinematics of the base and joint references",
+            Real(r.ee_d[k]),
+        );
     }
-    let ee_e = (0..3).map(|k| (r.ee[k] - r.ee_d[k]).powi(2)).sum::<f64>().sqrt();
+    let ee_e = (0..3)
+        .map(|k| (r.ee[k] - r.ee_d[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
     s.column(Error, format_args!("ee_e"), "m", "|ee − ee_d|", Real(ee_e));
     for k in 0..6 {
-        s.column(Command, format_args!("{}", WRENCH[k]), WRENCH_UNITS[k], "base wrench F_B0 in B0 (6.19); 0 for the rotor-torque forms", Real(r.wrench[k]));
+        s.column(
+            Command,
+            format_args!("{}", WRENCH[k]),
+            WRENCH_UNITS[k],
+            "base wrench F_B0 in B0 (6.19); 0 for the rotor-torque forms",
+            Real(r.wrench[k]),
+        );
     }
     for j in 0..l.n_arm {
-        s.column(Command, format_args!("tau{}", j_(j)), "N·m", "joint torque τ_m (6.19), (8.5)", Real(r.joint_torques[j]));
+        s.column(
+            Command,
+            format_args!("tau{}", j_(j)),
+            "N·m",
+            "joint torque τ_m (6.19), (8.5)",
+            Real(r.joint_torques[j]),
+        );
     }
     for i in 0..l.n_rotors {
-        s.column(Command, format_args!("thrust{}", i_(i)), "N", "commanded rotor thrust: the allocation of F_B0, or k_T·(q̇_p^(r))² (Ch. 8)", Real(r.thrusts[i]));
-        s.column(Command, format_args!("pwm{}", i_(i)), "µs", "ESC pulse sent", Real(r.pulses[i]));
-        s.column(Command, format_args!("rotor{}_torque", i_(i)), "N·m", "rotor motor torque τ_p (8.5), or the ESC's electrical torque (sim)", Real(r.rotor_torques[i]));
-        s.column(State, format_args!("rotor{}_speed", i_(i)), "rad/s", "rotor speed: true (sim), the ESC model's estimate (fly)", Real(r.rotor_speeds[i]));
-        s.column(Reference, format_args!("rotor{}_speed_r", i_(i)), "rad/s", "required rotor speed q̇_p^(r) (Ch. 8; 0 otherwise)", Real(r.rotor_speeds_r[i]));
+        s.column(
+            Command,
+            format_args!("thrust{}", i_(i)),
+            "N",
+            "commanded rotor thrust: the allocation of F_B0, or k_T·(q̇_p^(r))² (Ch. 8)",
+            Real(r.thrusts[i]),
+        );
+        s.column(
+            Command,
+            format_args!("pwm{}", i_(i)),
+            "µs",
+            "ESC pulse sent",
+            Real(r.pulses[i]),
+        );
+        s.column(
+            Command,
+            format_args!("rotor{}_torque", i_(i)),
+            "N·m",
+            "rotor motor torque τ_p (8.5), or the ESC's electrical torque (sim)",
+            Real(r.rotor_torques[i]),
+        );
+        s.column(
+            State,
+            format_args!("rotor{}_speed", i_(i)),
+            "rad/s",
+            "rotor speed: true (sim), the ESC model's estimate (fly)",
+            Real(r.rotor_speeds[i]),
+        );
+        s.column(
+            Reference,
+            format_args!("rotor{}_speed_r", i_(i)),
+            "rad/s",
+            "required rotor speed q̇_p^(r) (Ch. 8; 0 otherwise)",
+            Real(r.rotor_speeds_r[i]),
+        );
     }
-    s.column(State, format_args!("vbat"), "V", "battery voltage", Real(r.vbat));
+    s.column(
+        State,
+        format_args!("vbat"),
+        "V",
+        "battery voltage",
+        Real(r.vbat),
+    );
     let ages = ["imu_age_ms", "mocap_age_ms", "arm_age_ms"];
     for (a, v) in ages.iter().zip(r.ages_ms) {
-        s.column(Sensors, format_args!("{a}"), "ms", "age of the newest sample of the stream (0: perfect feedback)", Real(v));
+        s.column(
+            Sensors,
+            format_args!("{a}"),
+            "ms",
+            "age of the newest sample of the stream (0: perfect feedback)",
+            Real(v),
+        );
     }
     let c = &r.internals;
-    s.column(Internals, format_args!("lyapunov"), "J", "Lyapunov function V (9.7)", Real(c.lyapunov));
-    s.column(Internals, format_args!("lemma2"), "W", "virtual-power sum of Lemma 2 (9.4): 0 when no force is asked in unactuated directions", Real(c.lemma2));
-    s.column(Internals, format_args!("unactuated_wrench"), "N, N·m", "largest |F_B0^(r)| entry in the unactuated directions (6.20), (8.6)", Real(c.unactuated_wrench));
-    s.column(Internals, format_args!("damping"), "", "μ² added to L_v·L_vᵀ by the damped pseudo-inverse of (7.12)", Real(c.damping));
-    s.column(Internals, format_args!("conditioning"), "", "λ_min(L_v·L_vᵀ) / its largest diagonal entry", Real(c.conditioning));
-    for b in 0..l.n_bodies() {
+    s.column(
+        Internals,
+        format_args!("lyapunov"),
+        "J",
+        "Lyapunov function V (9.7)",
+        Real(c.lyapunov),
+    );
+    s.column(
+        Internals,
+        format_args!("lemma2"),
+        "W",
+        "virtual-power sum of Lemma 2 (9.4): 0 when no force is asked in unactuated directions",
+        Real(c.lemma2),
+    );
+    s.column(
+        Internals,
+        format_args!("unactuated_wrench"),
+        "N, N·m",
+        "largest |F_B0^(r)| entry in the unactuated directions (6.20), (8.6)",
+        Real(c.unactuated_wrench),
+    );
+    s.column(
+        Internals,
+        format_args!("damping"),
+        "",
+        "μ² added to L_v·L_vᵀ by the damped pseudo-inverse of (7.12)",
+        Real(c.damping),
+    );
+    s.column(
+        Internals,
+        format_args!("conditioning"),
+        "",
+        "λ_min(L_v·L_vᵀ) / its largest diagonal entry",
+        Real(c.conditioning),
+    );
+    for b in 0..if sym { 1 } else { l.n_bodies() } {
         let label = l.body_label(b);
         for (p, name) in THETA_NAMES.iter().enumerate() {
             let name = if sym { "<p>" } else { name };
@@ -324,7 +501,14 @@ pub struct Column {
 pub fn columns(layout: &Layout) -> Vec<Column> {
     struct Names(Vec<Column>);
     impl Sink for Names {
-        fn column(&mut self, topic: Topic, name: fmt::Arguments<'_>, unit: &'static str, doc: &'static str, _: Value) {
+        fn column(
+            &mut self,
+            topic: Topic,
+            name: fmt::Arguments<'_>,
+            unit: &'static str,
+            doc: &'static str,
+            _: Value,
+        ) {
             self.0.push(Column {
                 name: name.to_string(),
                 unit,
@@ -342,7 +526,14 @@ pub fn columns(layout: &Layout) -> Vec<Column> {
 pub fn values(layout: &Layout, row: &Row, out: &mut Vec<Value>) {
     struct Values<'a>(&'a mut Vec<Value>);
     impl Sink for Values<'_> {
-        fn column(&mut self, _: Topic, _: fmt::Arguments<'_>, _: &'static str, _: &'static str, v: Value) {
+        fn column(
+            &mut self,
+            _: Topic,
+            _: fmt::Arguments<'_>,
+            _: &'static str,
+            _: &'static str,
+            v: Value,
+        ) {
             self.0.push(v);
         }
     }
@@ -381,7 +572,10 @@ mod tests {
         let mut v = Vec::new();
         values(&l, &Row::default(), &mut v);
         assert_eq!(v.len(), cols.len());
-        assert_eq!(cols.len(), 6 + 18 + 6 + 4 * 3 + 7 + 6 + 3 + 5 * 4 + 1 + 3 + 5 + 13 * 9);
+        assert_eq!(
+            cols.len(),
+            6 + 18 + 6 + 4 * 3 + 7 + 6 + 3 + 5 * 4 + 1 + 3 + 5 + 13 * 9
+        );
     }
 
     #[test]
