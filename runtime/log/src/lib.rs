@@ -1,12 +1,12 @@
 //! The logs of `aerovdc sim` and `aerovdc fly`, one schema for both (`docs/logs.md`):
 //!
-//! - [`schema`]: the fixed-size [`Row`] of one control cycle, its columns (names, units,
+//! - [`schema`] — the fixed-size [`Row`] of one control cycle, its columns (names, units,
 //!   topics) and [`SCHEMA_VERSION`];
-//! - [`kinematics`]: what the writers derive with the model and the generated kernels (the
+//! - [`kinematics`] — what the writers derive with the model and the generated kernels (the
 //!   end-effector positions, the thrusts, every body's frame);
-//! - [`csv`]: `log.csv`;
-//! - [`mcap`]: `log.mcap` for Foxglove, PlotJuggler and any MCAP reader;
-//! - [`format`]: `--log csv|mcap|both`.
+//! - [`csv`] — `log.csv`;
+//! - [`mcap`] — `log.mcap` for Foxglove, PlotJuggler and any MCAP reader;
+//! - [`format`] — `--log csv|mcap|both`.
 //!
 //! Nothing here runs in a control loop: `sim` writes after each step, `fly` in its log-writer
 //! thread.

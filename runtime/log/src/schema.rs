@@ -6,6 +6,9 @@
 //! Coordinates are the thesis' (§3.1): ᴵP_B0 in the inertial frame I (z up), Z-Y-X Euler angles
 //! E = [roll, pitch, yaw] (3.15), the twist 𝒱 of B0 in B0 (3.10), joint positions q_m.
 
+// Index loops over parallel arrays (names, units, measured, desired) read more clearly here.
+#![allow(clippy::needless_range_loop)]
+
 use aerovdc_core::control::{Internals, MAX_ARM, MAX_ROTORS, N_THETA};
 use aerovdc_core::vdc::task::wrap;
 use std::fmt;
