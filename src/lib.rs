@@ -26,3 +26,4 @@ pub mod sim_robot;
 pub mod hil;
 pub mod sim;
 pub mod thesis_figures;
+pub mod sim_log;
