@@ -130,6 +130,18 @@ pub fn load_config(
     scenario: Option<Scenario>,
     rotor_dynamics: Option<bool>,
 ) -> Result<Config> {
+    load_config_with(source, model, scenario, rotor_dynamics, |_| Ok(()))
+}
+
+/// [`load_config`] with `edit` applied before the validation (a campaign's gains,
+/// [`crate::variation::Variation::apply_to_config`]).
+pub fn load_config_with(
+    source: &ConfigSource,
+    model: &Model,
+    scenario: Option<Scenario>,
+    rotor_dynamics: Option<bool>,
+    edit: impl FnOnce(&mut ControllerConfig) -> Result<()>,
+) -> Result<Config> {
     let mut c = match source {
         ConfigSource::File(path) => ControllerConfig::load(path).map_err(|e| anyhow!("{e}"))?,
         ConfigSource::BuiltIn { text, .. } => {
@@ -147,6 +159,7 @@ pub fn load_config(
     if let Some(r) = rotor_dynamics {
         c.rotor_dynamics = r;
     }
+    edit(&mut c)?;
     c.validate(model, source).map_err(|e| anyhow!("{e}"))
 }
 

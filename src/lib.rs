@@ -8,7 +8,8 @@
 //!
 //! - [`eval`]: the stable `aerovdc eval` JSON interface of `docs/conventions.md`;
 //! - [`robots`]: the kernels generated at build time for every `robots/*.urdf`;
-//! - [`generate`]: `aerovdc gen`, the same generated source printed for any URDF.
+//! - [`generate`]: `aerovdc gen`, the same generated source printed for any URDF;
+//! - [`sweep`]: `aerovdc sweep`, campaigns of simulations (docs/campaigns.md).
 
 pub use aerovdc_codegen as codegen;
 
@@ -25,3 +26,5 @@ pub mod robots;
 pub mod sim_robot;
 pub mod hil;
 pub mod sim;
+pub mod sweep;
+pub mod variation;

@@ -129,6 +129,9 @@ enum Command {
         #[arg(long, default_value = "sim-out")]
         out: PathBuf,
     },
+    /// Run a campaign of simulations (docs/campaigns.md): grids or random draws of payloads,
+    /// model errors, seeds, battery states and gains; one results table, figures.
+    Sweep(SweepArgs),
     /// Print (or write) a controller configuration derived from a URDF's model, as a commented
     /// TOML in the format of robots/NAME.toml (aerovdc_core::vdc::defaults).
     InitConfig {
@@ -243,6 +246,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 esc,
                 out: out.clone(),
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+                seed: 1,
             };
             let summary = aerovdc::sim::run_on(target, &opts)?;
             print!("{}", aerovdc::sim::table(&summary));
@@ -251,6 +255,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 anyhow::bail!("the run diverged");
             }
         }
+        Command::Sweep(args) => sweep(args)?,
         Command::InitConfig {
             urdf,
             scenario,
@@ -332,6 +337,88 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `aerovdc sweep SPEC.toml` and `aerovdc sweep merge SPEC.toml SHARD.csv…`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// The campaign file (docs/campaigns.md).
+    #[arg(required = true)]
+    spec: Option<PathBuf>,
+    /// Output directory: results.csv (or results-shard-I-of-N.csv), timing.json, figures.
+    #[arg(long, default_value = "sweep-out")]
+    out: PathBuf,
+    /// Run only shard I of N (0 ≤ I < N): the runs whose id ≡ I (mod N).
+    #[arg(long)]
+    shard: Option<aerovdc::sweep::Shard>,
+    /// Threads (default: RAYON_NUM_THREADS, else one per core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Also write every run's `aerovdc sim` outputs into OUT/runs/ID/.
+    #[arg(long)]
+    keep_runs: bool,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the shards' tables of a campaign into OUT/results.csv (the unsharded table) and
+    /// draw its figures.
+    Merge {
+        /// The campaign file the shards ran.
+        spec: PathBuf,
+        /// The shards' tables.
+        #[arg(required = true)]
+        tables: Vec<PathBuf>,
+        #[arg(long, default_value = "sweep-out")]
+        out: PathBuf,
+    },
+}
+
+fn sweep(args: SweepArgs) -> Result<()> {
+    use aerovdc::sweep::{self, Shard, Spec};
+    if let Some(SweepCommand::Merge { spec, tables, out }) = args.merge {
+        let spec = Spec::load(&spec)?;
+        let (table, plots) = sweep::merge(&spec, &out, &tables)?;
+        println!("wrote {} ({} runs)", table.display(), spec.runs.len());
+        for p in plots {
+            println!("wrote {}", p.display());
+        }
+        return Ok(());
+    }
+    let spec = Spec::load(&args.spec.expect("clap requires SPEC"))?;
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    let opts = sweep::RunOptions {
+        shard,
+        jobs: args.jobs,
+        progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+        keep_runs: args.keep_runs.then(|| args.out.clone()),
+    };
+    let mine = spec.runs.iter().filter(|r| shard.takes(r.id)).count();
+    eprintln!(
+        "{}: {} runs{}",
+        spec.name,
+        spec.runs.len(),
+        if shard == Shard::ALL {
+            String::new()
+        } else {
+            format!(", {mine} of them in shard {shard}")
+        }
+    );
+    let report = sweep::sweep(&spec, &args.out, &opts)?;
+    let t = &report.timing;
+    println!(
+        "{} runs ({} diverged or failed) in {:.1} s on {} threads: {:.2} sims/s per core \
+         ({:.1} simulated s/s per core)",
+        t.runs, t.diverged, t.wall_s, t.threads, t.sims_per_s_per_core, t.simulated_s_per_s_per_core
+    );
+    println!("wrote {}", report.table.display());
+    for p in &report.plots {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
 }
 
 fn find_robot(robot: &str) -> Result<&'static aerovdc::robots::RobotInfo> {

@@ -20,6 +20,7 @@ use crate::controllers::ConfigSource;
 use crate::plot::{self, Figure, Panel, Series};
 use crate::robots::RobotInfo;
 pub use crate::sim_robot::SimRobot;
+use crate::variation::Variation;
 use aerovdc_core::control::{Actuation, Controller, Measured};
 use aerovdc_core::land_detector::LandDetectorConfig;
 use aerovdc_core::pid::PidController;
@@ -75,6 +76,8 @@ pub struct SimOptions {
     pub esc: EscMode,
     pub out: PathBuf,
     pub progress: bool,
+    /// Seed of the sensor noise (`SensorConfig::seed`; default 1).
+    pub seed: u64,
 }
 
 /// The feedback of a simulated flight.
@@ -202,8 +205,8 @@ pub struct GroundReport {
     pub final_height_m: f64,
 }
 
-/// The phases of a built-in mission (their §11 stages).
-fn phases_of(mission: &str, duration: f64) -> Vec<(String, f64, f64)> {
+/// The phases of a built-in mission (their §11 stages): (name, start, end).
+pub fn phases_of(mission: &str, duration: f64) -> Vec<(String, f64, f64)> {
     let whole = [0.0, duration];
     let cuts: &[f64] = match mission {
         "thesis-11.1" => &[0.0, 4.0, 6.0, 8.0, 10.0],
@@ -290,12 +293,24 @@ pub fn run(info: &'static RobotInfo, opts: &SimOptions) -> Result<Summary> {
 
 /// Runs the simulation of a compiled-in robot or a URDF and writes the outputs into `opts.out`.
 pub fn run_on(robot: SimRobot, opts: &SimOptions) -> Result<Summary> {
+    run_varied(robot, opts, &Variation::default(), true)
+}
+
+/// [`run_on`] with what a campaign varies ([`crate::variation`]); `artifacts`: write `log.csv`,
+/// the plots and `summary.json` into `opts.out` (a campaign keeps only the [`Summary`]).
+pub fn run_varied(
+    robot: SimRobot,
+    opts: &SimOptions,
+    var: &Variation,
+    artifacts: bool,
+) -> Result<Summary> {
+    let v = (var, artifacts);
     match robot {
-        SimRobot::Compiled(info) => with_robot!(info.module, run_compiled, robot, opts)
+        SimRobot::Compiled(info) => with_robot!(info.module, run_compiled, robot, opts, v)
             .ok_or_else(|| anyhow!("robot {} is not compiled in", info.module))?,
         SimRobot::Interpreted { model, .. } => {
             let nj = model.n_arm() + model.n_rotors();
-            with_joint_count!(nj, run_interpreted, robot, model, opts).ok_or_else(|| {
+            with_joint_count!(nj, run_interpreted, robot, model, opts, v).ok_or_else(|| {
                 anyhow!(
                     "{}: {nj} joints (arm + rotors); the interpreted path supports 5 to 20",
                     robot.module()
@@ -308,25 +323,31 @@ pub fn run_on(robot: SimRobot, opts: &SimOptions) -> Result<Summary> {
 fn run_compiled<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     robot: SimRobot,
     opts: &SimOptions,
+    v: (&Variation, bool),
 ) -> Result<Summary> {
-    run_robot::<R, NJ, ND>(R::default(), robot, opts)
+    run_robot::<R, NJ, ND>(R::default(), robot, opts, v)
 }
 
 fn run_interpreted<const NJ: usize, const ND: usize>(
     robot: SimRobot,
     model: &Model,
     opts: &SimOptions,
+    v: (&Variation, bool),
 ) -> Result<Summary> {
     let plant_robot = ReferenceRobot::<NJ, ND>::new(model.clone())?;
-    run_robot::<ReferenceRobot<NJ, ND>, NJ, ND>(plant_robot, robot, opts)
+    run_robot::<ReferenceRobot<NJ, ND>, NJ, ND>(plant_robot, robot, opts, v)
 }
 
 fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     plant_robot: R,
     robot: SimRobot,
     opts: &SimOptions,
+    (var, artifacts): (&Variation, bool),
 ) -> Result<Summary> {
+    // The plant's (true) model, and the controller's (crate::variation: perturbed by a campaign).
     let model = robot.model()?;
+    var.model_errors.validate()?;
+    let ctrl_model = var.model_errors.apply(&model);
     let module = robot.module();
     let ee_kernels = robot.kernels()?;
     let sc = match opts.controller {
@@ -334,8 +355,10 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         _ => None,
     };
     let (config_source, config) =
-        robot.config(&model, opts.config.as_deref(), sc, opts.rotor_dynamics)?;
-    eprintln!("controller configuration: {config_source}");
+        robot.config_varied(&ctrl_model, opts.config.as_deref(), sc, opts.rotor_dynamics, var)?;
+    if artifacts {
+        eprintln!("controller configuration: {config_source}");
+    }
     // The thesis missions for the robots configured for them, else the generic one.
     let mission_name =
         opts.mission
@@ -347,6 +370,10 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             });
     let mission = aerovdc_sim::mission(&mission_name, &model, [0.0; 3])
         .map_err(|e| anyhow!("mission {mission_name} on {module}: {e}"))?;
+    let mission = match var.payload_kg {
+        None => mission,
+        Some(kg) => mission.with_object_mass(kg).map_err(|e| anyhow!("payload: {e}"))?,
+    };
     // A mission file's own name from here on.
     let mission_name = mission.name().to_string();
     let choice = opts
@@ -370,23 +397,31 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let rate = config.config.control_rate_hz;
     let mut controller: Box<dyn Controller> = match choice {
         ControllerChoice::Vdc(sc) => {
-            let (_, config) = robot.config(
-                &model,
+            let (_, config) = robot.config_varied(
+                &ctrl_model,
                 opts.config.as_deref(),
                 Some(sc),
                 rotor_dynamics_choice,
+                var,
             )?;
-            Box::new(robot.vdc(&model, &config)?)
+            Box::new(robot.vdc(&ctrl_model, &config)?)
         }
         ControllerChoice::Pid => {
-            let m0 = robot.mass_matrix_at_zero();
-            let gains = if opts.sensors != Sensors::Perfect {
-                PidLoopGains::for_estimated_feedback(&model, &m0)
+            let m0 = if var.model_errors.is_exact() {
+                robot.mass_matrix_at_zero()
             } else {
-                PidLoopGains::from_model(&model, &m0)
+                aerovdc_sim::reference::generalized_mass_matrix(
+                    &ctrl_model,
+                    &nalgebra::DVector::zeros(model.n_arm() + model.n_rotors()),
+                )
+            };
+            let gains = if opts.sensors != Sensors::Perfect {
+                PidLoopGains::for_estimated_feedback(&ctrl_model, &m0)
+            } else {
+                PidLoopGains::from_model(&ctrl_model, &m0)
             }
             .map_err(|e| anyhow!("PID: {e}"))?;
-            Box::new(PidController::new(&model, gains).map_err(|e| anyhow!("PID: {e}"))?)
+            Box::new(PidController::new(&ctrl_model, gains).map_err(|e| anyhow!("PID: {e}"))?)
         }
     };
     let mission = mission.with_level_ee_reference(!controller.tracks_roll_pitch());
@@ -397,6 +432,9 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         .desired(0.0)
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
     let mut plant_cfg = PlantConfig::default();
+    if let Some(soc) = var.battery_soc {
+        plant_cfg.battery.initial_soc = soc;
+    }
     // A mission that starts on the ground gets one, under B0 resting at z = 0 with the arm in
     // its start pose (aerovdc_sim::ground).
     let ground_phases = mission.ground_phases();
@@ -421,7 +459,11 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         Sensors::Perfect => None,
         Sensors::Sampled => Some(SensorConfig::links()),
         Sensors::Noisy => Some(SensorConfig::thesis_noisy()),
-    };
+    }
+    .map(|c| SensorConfig {
+        seed: opts.seed,
+        ..c
+    });
     let mut feedback = match sensor_cfg {
         Some(cfg) => Feedback::estimated(
             cfg,
@@ -433,13 +475,13 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         .map_err(|e| anyhow!("sensors: {e}"))?,
         None => Feedback::Perfect,
     };
-    let mut actuate = aerovdc_sim::esc_drive(&model, plant_cfg, opts.esc.into(), 1.0 / rate)
+    let mut actuate = aerovdc_sim::esc_drive(&ctrl_model, plant_cfg, opts.esc.into(), 1.0 / rate)
         .map_err(|e| anyhow!("actuation: {e}"))?;
     // Landing: the land detector on what the controller sees, the disarm after Landed.
     let monitor = match ground_phases {
         Some(g) => Some(std::cell::RefCell::new(
             TouchdownMonitor::new(
-                &model,
+                &ctrl_model,
                 LandDetectorConfig::default(),
                 1.0 / rate,
                 g.landing.map_or(f64::INFINITY, |l| l.start),
@@ -600,6 +642,9 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         phases,
         ground: ground_report,
     };
+    if !artifacts {
+        return Ok(summary);
+    }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;
     write_csv(&trace, n, m, &opts.out.join("log.csv"))?;

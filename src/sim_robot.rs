@@ -121,4 +121,21 @@ impl SimRobot {
         let config = controllers::load_config(&source, model, scenario, rotor_dynamics)?;
         Ok((source, config))
     }
+
+    /// [`Self::config`] with a campaign's gains and adaptation switch
+    /// ([`crate::variation::Variation::apply_to_config`]).
+    pub fn config_varied(
+        &self,
+        model: &Model,
+        explicit: Option<&Path>,
+        scenario: Option<Scenario>,
+        rotor_dynamics: Option<bool>,
+        var: &crate::variation::Variation,
+    ) -> Result<(ConfigSource, Config)> {
+        let source = self.config_source(explicit);
+        let config = controllers::load_config_with(&source, model, scenario, rotor_dynamics, |c| {
+            var.apply_to_config(c)
+        })?;
+        Ok((source, config))
+    }
 }

@@ -36,6 +36,7 @@ fn every_robot_flies_the_generic_mission_with_default_gains() {
                 esc: EscMode::SpeedLoop,
                 out,
                 progress: false,
+                seed: 1,
             };
             let s = run(info, &opts).unwrap();
             let e = &s.max_abs_error;

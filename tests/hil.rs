@@ -194,6 +194,7 @@ fn tracks_like_the_simulation(
             esc: aerovdc::sim::EscMode::Observer,
             out: sim_dir.clone(),
             progress: false,
+            seed: 1,
         },
     )
     .unwrap();

@@ -21,6 +21,7 @@ fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool
         esc: aerovdc::sim::EscMode::SpeedLoop,
         out: out.clone(),
         progress: false,
+        seed: 1,
     };
     let s = run(robot(robot_name).unwrap(), &opts).unwrap();
     for f in [

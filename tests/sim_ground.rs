@@ -23,6 +23,7 @@ fn fly(robot_name: &str) -> (Summary, Vec<[f64; 6]>) {
         esc: aerovdc::sim::EscMode::SpeedLoop,
         out: out.clone(),
         progress: false,
+        seed: 1,
     };
     let s = run(robot(robot_name).unwrap(), &opts).unwrap();
     let csv = std::fs::read_to_string(out.join("ground.csv")).unwrap();

@@ -420,6 +420,29 @@ impl Mission {
         self
     }
 
+    /// The object grasped at the mission's grasp time weighs `mass` kg instead (a campaign's
+    /// unknown payload, §11.1.1); 0: nothing is grasped (nor released). An error for a mission
+    /// that grasps nothing, or a negative or non-finite mass.
+    pub fn with_object_mass(mut self, mass: f64) -> Result<Self, SimError> {
+        let bad = |why: String| SimError::Mission {
+            mission: self.name.clone(),
+            why,
+        };
+        if !(mass.is_finite() && mass >= 0.0) {
+            return Err(bad(format!("payload mass {mass} kg must be finite and ≥ 0")));
+        }
+        let Some((t, _)) = self.grasp else {
+            return Err(bad("grasps no object: a payload needs a mission with a [grasp]".into()));
+        };
+        if mass == 0.0 {
+            self.grasp = None;
+            self.release = None;
+        } else {
+            self.grasp = Some((t, mass));
+        }
+        Ok(self)
+    }
+
     /// Replaces (or, with `None`, removes) the lateral PD.
     pub fn with_lateral_gains(mut self, gains: Option<LateralPdGains>) -> Self {
         self.lateral = gains;
