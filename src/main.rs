@@ -410,9 +410,15 @@ fn sweep(args: SweepArgs) -> Result<()> {
     let report = sweep::sweep(&spec, &args.out, &opts)?;
     let t = &report.timing;
     println!(
-        "{} runs ({} diverged or failed) in {:.1} s on {} threads: {:.2} sims/s per core \
-         ({:.1} simulated s/s per core)",
-        t.runs, t.diverged, t.wall_s, t.threads, t.sims_per_s_per_core, t.simulated_s_per_s_per_core
+        "{} runs ({} diverged or failed) in {:.1} s on {} threads: {:.2} sims/s per core of \
+         CPU time ({:.1} simulated s/s), {:.2} sims/s per core of wall time",
+        t.runs,
+        t.diverged,
+        t.wall_s,
+        t.threads,
+        t.sims_per_s_per_core,
+        t.simulated_s_per_s_per_core,
+        t.sims_per_s_per_core_wall
     );
     println!("wrote {}", report.table.display());
     for p in &report.plots {

@@ -44,24 +44,26 @@ time = 1.0
 mass = 0.5
 "#;
 
-/// 2 controllers × 2 payloads × 2 draws of the model error and the noise seed = 8 runs, and one
-/// run whose configuration is refused (k.base < 0).
+/// 2 draws of the model error for: 2 controllers × 2 payloads, one configuration that is
+/// refused (k.base < 0), the PID on noisy sensors with 2 seeds: 14 runs.
 const SPEC: &str = r#"name = "short"
 [defaults]
 robot = "thesis_sim_octo_arm2"
 mission = "mission.toml"
-sensors = "noisy"
 [[grid]]
 controller = ["I", "pid"]
 payload_kg = [0.0, 0.8]
 [[grid]]
 controller = ["I"]
 "k.base" = [-1.0]
+[[grid]]
+controller = ["pid"]
+sensors = ["noisy"]
+seed = [1, 2]
 [random]
 draws = 2
 seed = 3
 [random.params]
-seed = { uniform_int = [1, 1000] }
 mass_scale = { uniform = [0.9, 1.1] }
 k_thrust_scale = { normal = [1.0, 0.02] }
 "#;
@@ -96,7 +98,7 @@ fn merged_shards_are_the_unsharded_table_and_failures_are_rows() {
     assert_eq!(a, b, "merged shards differ from the unsharded run");
 
     let table = aerovdc::sweep::table::parse_csv(&a).unwrap();
-    assert_eq!(table.len(), 1 + 10, "{a}");
+    assert_eq!(table.len(), 1 + 14, "{a}");
     let col = |name: &str| table[0].iter().position(|h| h == name).unwrap();
     let (div, fail, pay, ctl, kb) = (
         col("diverged"),

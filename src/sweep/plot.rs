@@ -65,9 +65,17 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
         return Ok(vec![]);
     };
     let aggregated = |p: &str| aggregate.iter().any(|a| a == p) || (p == "seed" && x_name != "seed");
+    // The runs on the x axis (a run of another grid block may have no payload).
+    let rows: Vec<&Vec<String>> = t
+        .rows
+        .iter()
+        .filter(|r| r[x_col].parse::<f64>().is_ok())
+        .collect();
     let group_cols: Vec<(usize, String)> = params
         .iter()
-        .filter(|(i, p)| *i != x_col && varies(*i) && !aggregated(p))
+        .filter(|(i, p)| {
+            *i != x_col && !aggregated(p) && rows.iter().any(|r| r[*i] != rows[0][*i])
+        })
         .cloned()
         .collect();
     let diverged = t.column("diverged");
@@ -76,7 +84,7 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
     type Points = BTreeMap<i64, (f64, Vec<Vec<f64>>)>;
     let mut groups: BTreeMap<String, (Points, usize)> = BTreeMap::new();
     let mut samples_per_point = 0usize;
-    for r in &t.rows {
+    for r in rows {
         let label = group_cols
             .iter()
             .map(|(i, p)| format!("{p}={}", if r[*i].is_empty() { "—" } else { &r[*i] }))

@@ -118,11 +118,31 @@ pub struct Timing {
     pub wall_s: f64,
     /// Σ of every run's own wall time.
     pub run_s: f64,
-    /// Runs per second of one core: runs / Σ run time.
+    /// Σ of every run's CPU time (its thread's; a run flies on one thread).
+    pub cpu_s: f64,
+    /// Runs per second of one core: runs / Σ CPU time (unlike the wall times, not lowered by
+    /// other work on the machine).
     pub sims_per_s_per_core: f64,
-    /// Simulated seconds per second of one core.
+    /// runs / (wall time × threads): what the campaign got per core on this machine as loaded.
+    pub sims_per_s_per_core_wall: f64,
+    /// Simulated seconds per CPU second.
     pub simulated_s_per_s_per_core: f64,
     pub diverged: usize,
+}
+
+/// The CPU time of the calling thread (s).
+fn thread_cpu_s() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes the timespec it is given.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    if ok {
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    } else {
+        0.0
+    }
 }
 
 /// Flies the runs of `spec` that are `opts.shard`'s.
@@ -149,34 +169,38 @@ pub fn run(spec: &Spec, prepared: &Prepared, opts: &RunOptions) -> Result<(Vec<R
     };
     bar.set_message(format!("{} on {threads} threads", spec.name));
     let start = Instant::now();
-    let results: Vec<(Row, f64, f64)> = pool.install(|| {
+    let results: Vec<(Row, f64, f64, f64)> = pool.install(|| {
         runs.par_iter()
             .map(|run| {
-                let t0 = Instant::now();
+                let (t0, c0) = (Instant::now(), thread_cpu_s());
                 let row = fly(spec, prepared, run, opts.keep_runs.as_deref());
                 let flown = row.outcome.as_ref().map_or(0.0, |s| s.flown_s);
                 bar.inc(1);
-                (row, t0.elapsed().as_secs_f64(), flown)
+                let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_s() - c0);
+                (row, wall, cpu, flown)
             })
             .collect()
     });
     bar.finish_and_clear();
     let wall_s = start.elapsed().as_secs_f64();
     let run_s: f64 = results.iter().map(|r| r.1).sum();
-    let simulated: f64 = results.iter().map(|r| r.2).sum();
+    let cpu_s: f64 = results.iter().map(|r| r.2).sum();
+    let simulated: f64 = results.iter().map(|r| r.3).sum();
     let rows: Vec<Row> = results.into_iter().map(|r| r.0).collect();
     let diverged = rows
         .iter()
         .filter(|r| r.outcome.as_ref().map_or(true, |s| s.diverged))
         .count();
-    let per = |x: f64| if run_s > 0.0 { x / run_s } else { 0.0 };
+    let per = |x: f64, s: f64| if s > 0.0 { x / s } else { 0.0 };
     let timing = Timing {
         runs: rows.len(),
         threads,
         wall_s,
         run_s,
-        sims_per_s_per_core: per(rows.len() as f64),
-        simulated_s_per_s_per_core: per(simulated),
+        cpu_s,
+        sims_per_s_per_core: per(rows.len() as f64, cpu_s),
+        sims_per_s_per_core_wall: per(rows.len() as f64, wall_s * threads as f64),
+        simulated_s_per_s_per_core: per(simulated, cpu_s),
         diverged,
     };
     Ok((rows, timing))

@@ -273,10 +273,10 @@ impl Spec {
                 }
             }
             let perfect = !matches!(r.get(&Param::Sensors), Some(Value::Str(s)) if s != "perfect");
-            if perfect && self.varies(&Param::Seed) {
+            if perfect && r.get(&Param::Seed).is_some() && self.varies(&Param::Seed) {
                 bail!(
                     "{file}: seed varies but run {} has sensors = perfect, where every seed \
-                     flies the same: set sensors = \"noisy\"",
+                     flies the same: set sensors = \"noisy\" (or \"sampled\") for it",
                     r.id
                 );
             }
