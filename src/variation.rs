@@ -195,4 +195,32 @@ mod tests {
         .validate()
         .is_err());
     }
+
+    #[test]
+    fn adaptation_off_and_gains_reach_the_validated_configuration() {
+        let info = crate::robots::robot("thesis_sim_octo_arm2").unwrap();
+        let model = info.model().unwrap();
+        let source = crate::controllers::find_config(info.module, None, None);
+        let load = |v: &Variation| {
+            crate::controllers::load_config_with(&source, &model, None, None, |c| {
+                v.apply_to_config(c)
+            })
+        };
+        let on = load(&Variation::default()).unwrap();
+        assert!(!on.bodies[0].adaptation.is_off());
+        let off = load(&Variation {
+            adaptation: Some(false),
+            gains: vec![("k.base".into(), 7.0), ("gains.lambda_e".into(), 3.0)],
+            ..Default::default()
+        })
+        .unwrap();
+        assert!(off.bodies.iter().all(|b| b.adaptation.is_off()));
+        assert_eq!(off.bodies[0].k, [7.0; 6]);
+        assert_eq!(off.config.gains.lambda_e, Some(vec![3.0; 3]));
+        let bad = Variation {
+            gains: vec![("k.base".into(), -1.0)],
+            ..Default::default()
+        };
+        assert!(format!("{:#}", load(&bad).unwrap_err()).contains("k.base"));
+    }
 }
