@@ -14,7 +14,9 @@ use anyhow::{anyhow, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The metrics plotted: a panel label and the columns whose maximum it is.
+/// The metrics plotted: a panel label and the columns whose maximum it is. The end-effector
+/// error is that of the hold after the grasp (6–8 s, §11.1.2, Fig. 11.7, as `aerovdc sim`'s
+/// table) on a mission with that phase, else the whole mission's.
 fn metrics(t: &Parsed) -> Vec<(&'static str, Vec<usize>)> {
     let cols = |pred: &dyn Fn(&str) -> bool| -> Vec<usize> {
         t.header
@@ -41,10 +43,13 @@ fn metrics(t: &Parsed) -> Vec<(&'static str, Vec<usize>)> {
             "max |joint error| (rad)",
             cols(&|h| h.starts_with("max_abs_error.joints_rad")),
         ),
-        (
-            "max |ee position error| (m)",
-            cols(&|h| h == "max_abs_error.ee_position_m"),
-        ),
+        match t.column("phases.6-8s.max_abs_error.ee_position_m") {
+            Some(c) => ("max |ee position error| 6–8 s (m)", vec![c]),
+            None => (
+                "max |ee position error| (m)",
+                cols(&|h| h == "max_abs_error.ee_position_m"),
+            ),
+        },
     ]
 }
 
@@ -87,7 +92,8 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
     for r in rows {
         let label = group_cols
             .iter()
-            .map(|(i, p)| format!("{p}={}", if r[*i].is_empty() { "—" } else { &r[*i] }))
+            .filter(|(i, _)| !r[*i].is_empty())
+            .map(|(i, p)| format!("{p}={}", r[*i]))
             .collect::<Vec<_>>()
             .join(" ");
         let label = if label.is_empty() { "all".into() } else { label };
