@@ -8,7 +8,8 @@
 //!
 //! - [`eval`]: the stable `aerovdc eval` JSON interface of `docs/conventions.md`;
 //! - [`robots`]: the kernels generated at build time for every `robots/*.urdf`;
-//! - [`generate`]: `aerovdc gen`, the same generated source printed for any URDF.
+//! - [`generate`]: `aerovdc gen`, the same generated source printed for any URDF;
+//! - [`sweep`]: `aerovdc sweep`, campaigns of simulations (docs/campaigns.md).
 
 pub use aerovdc_codegen as codegen;
 
@@ -27,3 +28,5 @@ pub mod hil;
 pub mod sim;
 pub mod thesis_figures;
 pub mod sim_log;
+pub mod sweep;
+pub mod variation;

@@ -8,7 +8,7 @@ mod common;
 
 use aerovdc::controllers::{find_config, load_config, ConfigSource};
 use aerovdc::robots::{robot, ALL};
-use aerovdc::sim::{run, ControllerChoice, EscMode, Sensors, SimOptions};
+use aerovdc::sim::{run, ControllerChoice, SimOptions};
 use aerovdc_core::vdc::config::{ControllerConfig, Scenario};
 use aerovdc_core::vdc::defaults::{default_config, to_commented_toml};
 
@@ -27,17 +27,11 @@ fn every_robot_flies_the_generic_mission_with_default_gains() {
             std::fs::write(&config, text).unwrap();
             let out = dir.join(format!("{name}-{rotors}"));
             let opts = SimOptions {
-                robot: name.to_string(),
                 mission: Some("generic".into()),
                 controller: Some(ControllerChoice::Vdc(Scenario::I)),
                 rotor_dynamics: Some(rotors),
                 config: Some(config),
-                sensors: Sensors::Perfect,
-                esc: EscMode::SpeedLoop,
-                seed: 1,
-                log: aerovdc_log::LogFormat::Csv,
-                out,
-                progress: false,
+                ..SimOptions::new(*name, out)
             };
             let s = run(info, &opts).unwrap();
             let e = &s.max_abs_error;

@@ -185,17 +185,12 @@ fn tracks_like_the_simulation(
     let sim = aerovdc::sim::run(
         aerovdc::robots::robot("thesis_octo_arm3").unwrap(),
         &aerovdc::sim::SimOptions {
-            robot: "thesis_octo_arm3".into(),
             mission: Some("thesis-11.2-I".into()),
             controller: Some(choice),
-            rotor_dynamics: None,
             config: config.map(Into::into),
             sensors: aerovdc::sim::Sensors::Sampled,
             esc: aerovdc::sim::EscMode::Observer,
-            seed: 1,
-            log: aerovdc_log::LogFormat::Csv,
-            out: sim_dir.clone(),
-            progress: false,
+            ..aerovdc::sim::SimOptions::new("thesis_octo_arm3", &sim_dir)
         },
     )
     .unwrap();

@@ -43,15 +43,9 @@ fn only_the_tilting_mission_is_out_of_reach() {
 fn sim_refuses_scenario_iv_on_thesis_11_1_before_flying() {
     let out = std::env::temp_dir().join(format!("aerovdc-reach-{}", std::process::id()));
     let opts = SimOptions {
-        robot: "thesis_sim_octo_arm2".into(),
         mission: Some("thesis-11.1".into()),
         controller: Some(ControllerChoice::Vdc(Scenario::IV)),
-        rotor_dynamics: None,
-        config: None,
-        sensors: aerovdc::sim::Sensors::Perfect,
-        esc: aerovdc::sim::EscMode::SpeedLoop,
-        out: out.clone(),
-        progress: false,
+        ..SimOptions::new("thesis_sim_octo_arm2", &out)
     };
     let e = run(robot("thesis_sim_octo_arm2").unwrap(), &opts).unwrap_err();
     let msg = format!("{e:#}");

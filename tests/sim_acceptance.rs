@@ -12,17 +12,10 @@ fn fly(robot_name: &str, mission: &str, c: ControllerChoice, rotors: Option<bool
         std::process::id()
     ));
     let opts = SimOptions {
-        robot: robot_name.into(),
         mission: Some(mission.into()),
         controller: Some(c),
         rotor_dynamics: rotors,
-        config: None,
-        sensors: aerovdc::sim::Sensors::Perfect,
-        esc: aerovdc::sim::EscMode::SpeedLoop,
-        seed: 1,
-        log: aerovdc_log::LogFormat::Csv,
-        out: out.clone(),
-        progress: false,
+        ..SimOptions::new(robot_name, &out)
     };
     let s = run(robot(robot_name).unwrap(), &opts).unwrap();
     for f in [

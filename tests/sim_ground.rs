@@ -14,17 +14,8 @@ fn fly(robot_name: &str) -> (Summary, Vec<[f64; 6]>) {
         std::process::id()
     ));
     let opts = SimOptions {
-        robot: robot_name.into(),
         mission: Some("takeoff-land".into()),
-        controller: None,
-        rotor_dynamics: None,
-        config: None,
-        sensors: aerovdc::sim::Sensors::Perfect,
-        esc: aerovdc::sim::EscMode::SpeedLoop,
-        seed: 1,
-        log: aerovdc_log::LogFormat::Csv,
-        out: out.clone(),
-        progress: false,
+        ..SimOptions::new(robot_name, &out)
     };
     let s = run(robot(robot_name).unwrap(), &opts).unwrap();
     let csv = std::fs::read_to_string(out.join("ground.csv")).unwrap();
