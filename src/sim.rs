@@ -503,7 +503,12 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let d0 = mission
         .desired(0.0)
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
-    let mut plant_cfg = PlantConfig::default();
+    let mut plant_cfg = PlantConfig {
+        // The dense Cholesky solve of (3.36) instead of the generated `forward_dynamics`, to
+        // compare the two (`benches/sim_speed.rs`).
+        dense_mass_solve: std::env::var_os("AEROVDC_DENSE_FD").is_some_and(|v| v == "1"),
+        ..PlantConfig::default()
+    };
     if let Some(soc) = var.battery_soc {
         plant_cfg.battery.initial_soc = soc;
     }

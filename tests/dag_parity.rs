@@ -65,6 +65,12 @@ fn mass_matrix_dag_matches_reference() {
     parity("mass_matrix");
 }
 
+/// The sparse LᵀDL solve against the reference 𝓜's dense Cholesky solve (the twin).
+#[test]
+fn forward_dynamics_dag_matches_reference() {
+    parity("forward_dynamics");
+}
+
 #[test]
 fn bias_forces_dag_matches_reference() {
     parity("bias_forces");

@@ -249,3 +249,46 @@ fn generated_kernels_match_pinocchio() {
         assert!(worst_mass < TOLERANCE, "{}: {worst_mass:e}", fx.robot);
     }
 }
+
+/// The generated forward dynamics against Pinocchio's `aba` on every fixture state: `rhs` =
+/// the fixture's generalized force − the generated `bias_forces` (𝒞·𝒱 + 𝒢 of (3.36)), then the
+/// generated `forward_dynamics` (CRBA and the sparse LᵀDL of 𝓜). Tolerance 1e-10.
+#[test]
+fn generated_forward_dynamics_matches_pinocchio_aba() {
+    const ABA_TOLERANCE: f64 = 1e-10;
+    for file in fixture_files() {
+        let fx: Fixture = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        let module = Path::new(&fx.urdf).file_stem().unwrap().to_str().unwrap();
+        let info = aerovdc::robots::robot(module).unwrap_or_else(|| panic!("robot {module}"));
+        let model = info.model().unwrap();
+        let nd = model.n_dof();
+        let bias_forces = (info.kernel_fn)("bias_forces").unwrap();
+        let forward_dynamics = (info.kernel_fn)("forward_dynamics").unwrap();
+        let mut worst: f64 = 0.0;
+        for (i, (s, f)) in fx.states.iter().zip(&fx.forward).enumerate() {
+            let (state, _) = s.to_state(&model, i).unwrap();
+            let euler: Vec<f64> = state.base_euler.iter().copied().collect();
+            let (q, v) = (state.joint_positions.as_slice(), state.velocity.as_slice());
+            let mut bias = vec![0.0; nd];
+            assert!(bias_forces(&[&euler, q, v], &mut [&mut bias]));
+            let force = generalized(
+                &model,
+                &f.generalized_force.base_wrench,
+                &f.generalized_force.joint_effort,
+            );
+            let rhs: Vec<f64> = (0..nd).map(|k| force[k] - bias[k]).collect();
+            let mut accel = vec![0.0; nd];
+            assert!(forward_dynamics(&[q, &rhs], &mut [&mut accel]));
+            let want = generalized(&model, &f.base_twist_dot, &f.joint_qdd);
+            for k in 0..nd {
+                worst = worst.max(err(accel[k], want[k]));
+            }
+        }
+        println!(
+            "{} generated forward dynamics vs pin.aba: {} states, worst {worst:.2e}",
+            fx.robot,
+            fx.forward.len()
+        );
+        assert!(worst < ABA_TOLERANCE, "{}: {worst:e}", fx.robot);
+    }
+}

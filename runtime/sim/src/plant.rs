@@ -200,6 +200,10 @@ pub struct PlantConfig {
     /// The ground and landing gear ([`crate::ground`]); `None` (default): free flight, as in
     /// the thesis.
     pub ground: Option<Ground>,
+    /// Solve (3.36) by nalgebra's dense Cholesky of [`Robot::mass_matrix`] instead of
+    /// [`Robot::solve_mass`] (a generated robot's `forward_dynamics` kernel). Off (default);
+    /// on only to compare the two (`benches/sim_speed.rs`, `AEROVDC_DENSE_FD=1 aerovdc sim`).
+    pub dense_mass_solve: bool,
 }
 
 impl Default for PlantConfig {
@@ -212,6 +216,7 @@ impl Default for PlantConfig {
             esc: Esc::default(),
             battery: BatteryParams::default(),
             ground: None,
+            dense_mass_solve: false,
         }
     }
 }
@@ -481,27 +486,43 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
             q_force += self.robot.bias_forces(&s.euler, &s.joints, &[0.0; ND]);
         }
 
-        let mut mass = self.robot.mass_matrix(&s.joints);
         let mut rhs = q_force - self.robot.bias_forces(&s.euler, &s.joints, &s.velocity);
         if self.config.rotor_aero {
             rhs += self.robot.rotor_aero_forces(&s.joints, &s.velocity);
         }
-        if let Some(obj) = self.held {
-            let (jv, bias_acc) = self.object_terms(s);
-            mass += obj.mass * jv.transpose() * jv;
-            let mut acc = bias_acc;
-            if self.config.gravity {
-                acc.z += GRAVITY;
+        let accel = match self.held {
+            // (3.36) solved by the robot: for a generated one, its `forward_dynamics` kernel
+            // (CRBA and the sparse LᵀDL of 𝓜, no dense matrix).
+            None => {
+                if !rhs.iter().all(|x| x.is_finite()) {
+                    return Err(SimError::NonFinite("mass matrix or generalized force"));
+                }
+                if self.config.dense_mass_solve {
+                    crate::robot::dense_solve_mass(&self.robot, &s.joints, &rhs)
+                } else {
+                    self.robot.solve_mass(&s.joints, &rhs)
+                }
+                .ok_or(SimError::SingularMassMatrix)?
             }
-            rhs -= obj.mass * jv.transpose() * acc;
-        }
-        if !(mass.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
-            return Err(SimError::NonFinite("mass matrix or generalized force"));
-        }
-        let accel = mass
-            .cholesky()
-            .ok_or(SimError::SingularMassMatrix)?
-            .solve(&rhs);
+            // With a held object 𝓜' = 𝓜 + m·J_vᵀ·J_v is dense in the arm and base: the dense
+            // Cholesky path.
+            Some(obj) => {
+                let mut mass = self.robot.mass_matrix(&s.joints);
+                let (jv, bias_acc) = self.object_terms(s);
+                mass += obj.mass * jv.transpose() * jv;
+                let mut acc = bias_acc;
+                if self.config.gravity {
+                    acc.z += GRAVITY;
+                }
+                rhs -= obj.mass * jv.transpose() * acc;
+                if !(mass.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+                    return Err(SimError::NonFinite("mass matrix or generalized force"));
+                }
+                mass.cholesky()
+                    .ok_or(SimError::SingularMassMatrix)?
+                    .solve(&rhs)
+            }
+        };
         if !accel.iter().all(|x| x.is_finite()) {
             return Err(SimError::NonFinite("accelerations"));
         }

@@ -37,8 +37,17 @@ pub trait Robot<const NJ: usize, const ND: usize> {
     /// 𝓜 of (3.37).
     fn mass_matrix(&self, q: &[f64; NJ]) -> SMatrix<f64, ND, ND>;
 
-    /// Forward dynamics of (3.36): `𝒱̇ = 𝓜⁻¹(force + aero − bias)` by Cholesky, with the
-    /// aerodynamics (3.28) when `aero`. `None` if 𝓜 is not positive definite.
+    /// `𝒱̇ = 𝓜(q)⁻¹·rhs`, the solve of (3.36). By default the dense path: [`Robot::mass_matrix`]
+    /// and nalgebra's Cholesky, `None` if 𝓜 is not positive definite. Generated robots
+    /// override it with their `forward_dynamics` kernel (CRBA and a sparse LᵀDL of 𝓜 in one
+    /// straight-line function, no dense factorization); `None` then only for a non-finite
+    /// result.
+    fn solve_mass(&self, q: &[f64; NJ], rhs: &Generalized<ND>) -> Option<Generalized<ND>> {
+        dense_solve_mass(self, q, rhs)
+    }
+
+    /// Forward dynamics of (3.36): `𝒱̇ = 𝓜⁻¹(force + aero − bias)` by [`Robot::solve_mass`],
+    /// with the aerodynamics (3.28) when `aero`. `None` if 𝓜 is not positive definite.
     fn forward_dynamics(
         &self,
         euler: &[f64; 3],
@@ -51,8 +60,18 @@ pub trait Robot<const NJ: usize, const ND: usize> {
         if aero {
             rhs += self.rotor_aero_forces(q, v);
         }
-        self.mass_matrix(q).cholesky().map(|c| c.solve(&rhs))
+        self.solve_mass(q, &rhs)
     }
+}
+
+/// The dense solve of (3.36): `𝓜(q)⁻¹·rhs` by nalgebra's Cholesky of [`Robot::mass_matrix`]
+/// (what [`Robot::solve_mass`] does unless a robot overrides it; kept for comparisons).
+pub fn dense_solve_mass<R: Robot<NJ, ND> + ?Sized, const NJ: usize, const ND: usize>(
+    robot: &R,
+    q: &[f64; NJ],
+    rhs: &Generalized<ND>,
+) -> Option<Generalized<ND>> {
+    robot.mass_matrix(q).cholesky().map(|c| c.solve(rhs))
 }
 
 /// The interpreted reference behind the [`Robot`] trait.
@@ -202,6 +221,19 @@ macro_rules! impl_robot {
                 let mut m = [0.0; $m::N_DOF * $m::N_DOF];
                 $m::mass_matrix(q, &mut m);
                 $crate::nalgebra::SMatrix::from_row_slice(&m)
+            }
+
+            fn solve_mass(
+                &self,
+                q: &[f64; $m::N_JOINTS],
+                rhs: &$crate::nalgebra::SVector<f64, { $m::N_DOF }>,
+            ) -> Option<$crate::nalgebra::SVector<f64, { $m::N_DOF }>> {
+                let mut accel = [0.0; $m::N_DOF];
+                $m::forward_dynamics(q, &rhs.data.0[0], &mut accel);
+                accel
+                    .iter()
+                    .all(|x| x.is_finite())
+                    .then(|| accel.into())
             }
         }
     };

@@ -12,6 +12,7 @@
 //! |---|---|
 //! | `inverse_dynamics`, `bias_forces` | `inverse_dynamics` / `bias_forces`, no aerodynamics |
 //! | `mass_matrix` | `generalized_mass_matrix` (row-major) |
+//! | `forward_dynamics` | `generalized_mass_matrix`, nalgebra's dense Cholesky, one solve |
 //! | `rotor_aero_forces` | `𝒥_eᵀ·[0; …; F_P1^aero; …]` with `rotor_aero_wrench` (3.28) |
 //! | `transforms` | `poses_in_parent` of B1..Bn, B(n+1), P1..Pm: R row-major, r |
 //! | `twists`, `twists_lumped` | `twists`, `twist_rates` (lumped: rotor entries zero, n+2 bodies) |
@@ -50,6 +51,7 @@ pub type Twin<'m> = Box<SliceKernel<'m>>;
 pub const KERNELS: &[&str] = &[
     "inverse_dynamics",
     "mass_matrix",
+    "forward_dynamics",
     "bias_forces",
     "rotor_aero_forces",
     "transforms",
@@ -124,6 +126,7 @@ pub fn signature(model: &Model, kernel: &str) -> Option<(Vec<usize>, Vec<usize>)
     let (i, o): (Vec<usize>, Vec<usize>) = match kernel {
         "inverse_dynamics" => (vec![3, nj, nd, nd], vec![nd]),
         "mass_matrix" => (vec![nj], vec![nd * nd]),
+        "forward_dynamics" => (vec![nj, nd], vec![nd]),
         "bias_forces" => (vec![3, nj, nd], vec![nd]),
         "rotor_aero_forces" => (vec![nj, nd], vec![nd]),
         "transforms" => (vec![nj], vec![12 * (nb - 1)]),
@@ -263,6 +266,15 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
             model,
             &dvec(x[0]),
         ))],
+        "forward_dynamics" => {
+            // The dense path: 𝓜 of the reference, its Cholesky factor, one solve.
+            let m = reference::generalized_mass_matrix(model, &dvec(x[0]));
+            let accel = m
+                .cholesky()
+                .map(|c| c.solve(&dvec(x[1])))
+                .unwrap_or_else(|| DVector::from_element(sz.nd, f64::NAN));
+            vec![accel.as_slice().to_vec()]
+        }
         "bias_forces" => {
             let s = state(model, x[0], x[1], x[2]);
             vec![reference::bias_forces(model, &s, false).as_slice().to_vec()]
@@ -614,6 +626,12 @@ pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec
     match kernel {
         "inverse_dynamics" => vec![euler, q, s.v.clone(), s.a.clone()],
         "mass_matrix" | "transforms" => vec![q],
+        // rhs = 𝓜·𝒱̇ for the situation's 𝒱̇, so that the solution is of the size of 𝒱̇.
+        "forward_dynamics" => {
+            let m = reference::generalized_mass_matrix(model, &dvec(&q));
+            let rhs = m * dvec(&s.a);
+            vec![q, rhs.as_slice().to_vec()]
+        }
         "bias_forces" => vec![euler, q, s.v.clone()],
         "rotor_aero_forces" => vec![q, s.v.clone()],
         "twists" => vec![q, s.vr.clone(), s.dvr.clone()],

@@ -46,7 +46,7 @@ fn split_const(e: Expr) -> (Option<Expr>, f64) {
 
 /// `a + b` with the constant parts of both added first (the DAG folds constants only when both
 /// operands are constants).
-fn addc(a: Expr, b: Expr) -> Expr {
+pub(crate) fn addc(a: Expr, b: Expr) -> Expr {
     let (sa, ca) = split_const(a);
     let (sb, cb) = split_const(b);
     let sym = match (sa, sb) {
@@ -60,7 +60,7 @@ fn addc(a: Expr, b: Expr) -> Expr {
     }
 }
 
-fn subc(a: Expr, b: Expr) -> Expr {
+pub(crate) fn subc(a: Expr, b: Expr) -> Expr {
     addc(a, -b)
 }
 
@@ -256,6 +256,18 @@ struct TreeBody<'m> {
 }
 
 pub fn mass_matrix(model: &Model) -> Kernel {
+    Kernel::new(
+        "mass_matrix",
+        "Generalized mass matrix 𝓜 = 𝒥_eᵀ𝓜_e𝒥_e of (3.37), rotors as bodies, row-major N_d × N_d, \
+         by the composite-rigid-body algorithm (Featherstone, RBDA Table 6.2).",
+    )
+    .joint_positions_input(model)
+    .output("mass", mass_exprs(model), "𝓜, row-major, symmetric positive definite")
+}
+
+/// The entries of 𝓜 (row-major, N_d × N_d, symmetric: the upper triangle is the same handles),
+/// built in the current DAG by the composite-rigid-body algorithm (module doc).
+pub fn mass_exprs(model: &Model) -> Vec<Expr> {
     let n = model.n_arm();
     let nd = model.n_dof();
     let split = rotor_split::split_all(model);
@@ -393,11 +405,5 @@ pub fn mass_matrix(model: &Model) -> Kernel {
         }
         set(col, col, constant(r.axial));
     }
-    Kernel::new(
-        "mass_matrix",
-        "Generalized mass matrix 𝓜 = 𝒥_eᵀ𝓜_e𝒥_e of (3.37), rotors as bodies, row-major N_d × N_d, \
-         by the composite-rigid-body algorithm (Featherstone, RBDA Table 6.2).",
-    )
-    .joint_positions_input(model)
-    .output("mass", m, "𝓜, row-major, symmetric positive definite")
+    m
 }

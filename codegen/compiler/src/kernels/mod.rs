@@ -5,6 +5,7 @@ pub mod chain;
 pub mod constraints;
 pub mod crba;
 pub mod dynamics;
+pub mod forward_dynamics;
 pub mod inverse_dynamics;
 pub mod kinematics;
 pub mod regressor;
@@ -21,6 +22,7 @@ pub fn build_kernels(model: &Model) -> Vec<Kernel> {
     let builders: Vec<fn(&Model) -> Kernel> = vec![
         inverse_dynamics::kernel,
         crba::mass_matrix,
+        forward_dynamics::kernel,
         dynamics::bias_forces,
         dynamics::rotor_aero_forces,
         kinematics::transforms,
