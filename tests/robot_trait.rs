@@ -5,7 +5,7 @@ mod common;
 use common::rel;
 
 use aerovdc::robots;
-use aerovdc_sim::{ReferenceRobot, Robot};
+use aerovdc_sim::{reference, ReferenceRobot, Robot};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
 
@@ -54,6 +54,33 @@ fn compare<const NJ: usize, const ND: usize>(generated: &impl Robot<NJ, ND>, mod
                 .map(|(x, y)| rel(*x, *y))
                 .fold(0.0, f64::max),
         );
+        // The generated solve (forward_dynamics kernel: sparse LᵀDL) against the dense Cholesky
+        // of the generated 𝓜, on rhs = 𝓜·a: relative 1e-12.
+        let rhs = mg * SVector::<f64, ND>::from(a);
+        let sparse = generated.solve_mass(&q, &rhs).unwrap();
+        let dense = aerovdc_sim::dense_solve_mass(generated, &q, &rhs).unwrap();
+        err = err.max(worst(&sparse, &dense));
+        // The held object's Jacobians (the generated end_effector kernel) against the reference.
+        let (r_ee, j, jd) = generated.end_effector_jacobians(&euler, &q, &v).unwrap();
+        let st = aerovdc_sim::State {
+            base_position: nalgebra::Vector3::zeros(),
+            base_euler: nalgebra::Vector3::from(euler),
+            joint_positions: nalgebra::DVector::from_column_slice(&q),
+            velocity: nalgebra::DVector::from_column_slice(&v),
+        };
+        let k = reference::object_index(&model);
+        let jr = reference::generalized_jacobian(&model, &st.joint_positions);
+        let jdr = reference::generalized_jacobian_dot(&model, &st.joint_positions, &st.velocity);
+        let rr = reference::poses_in_inertial(&model, &st)[k].rotation;
+        for (a, b) in r_ee.iter().zip(rr.iter()) {
+            err = err.max(rel(*a, *b));
+        }
+        for r in 0..6 {
+            for c in 0..ND {
+                err = err.max(rel(j[(r, c)], jr[(6 * k + r, c)]));
+                err = err.max(rel(jd[(r, c)], jdr[(6 * k + r, c)]));
+            }
+        }
         let force = SVector::<f64, ND>::from_fn(|k, _| {
             rng.random_range(-10.0..10.0) * if k < 6 { 5.0 } else { 0.1 }
         });

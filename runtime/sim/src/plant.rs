@@ -540,15 +540,31 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     }
 
     /// The translational Jacobian J_v (3 × ND, in I) of the origin of B(n+1) and `J̇_v·𝒱`.
+    /// R_I_B(n+1) and the rows of B(n+1) of 𝒥 and 𝒥̇ from the robot's kernels (generated
+    /// robots, unless `dense_mass_solve` asks for the plant as it was), else the interpreted
+    /// reference.
     fn object_terms(&self, s: &PlantState<NJ, ND>) -> (SMatrix<f64, 3, ND>, Vector3<f64>) {
-        let st = s.to_state();
-        let k = object_index(&self.model);
-        let r_ee = poses_in_inertial(&self.model, &st)[k].rotation;
-        let j = generalized_jacobian(&self.model, &st.joint_positions);
-        let jd = generalized_jacobian_dot(&self.model, &st.joint_positions, &st.velocity);
-        let j_lin = SMatrix::<f64, 3, ND>::from_fn(|r, c| j[(6 * k + r, c)]);
-        let j_ang = SMatrix::<f64, 3, ND>::from_fn(|r, c| j[(6 * k + 3 + r, c)]);
-        let jd_lin = SMatrix::<f64, 3, ND>::from_fn(|r, c| jd[(6 * k + r, c)]);
+        let kernels = if self.config.dense_mass_solve {
+            None
+        } else {
+            self.robot
+                .end_effector_jacobians(&s.euler, &s.joints, &s.velocity)
+        };
+        let (r_ee, j, jd) = kernels.unwrap_or_else(|| {
+            let st = s.to_state();
+            let k = object_index(&self.model);
+            let r_ee = poses_in_inertial(&self.model, &st)[k].rotation;
+            let j = generalized_jacobian(&self.model, &st.joint_positions);
+            let jd = generalized_jacobian_dot(&self.model, &st.joint_positions, &st.velocity);
+            (
+                r_ee,
+                SMatrix::<f64, 6, ND>::from_fn(|r, c| j[(6 * k + r, c)]),
+                SMatrix::<f64, 6, ND>::from_fn(|r, c| jd[(6 * k + r, c)]),
+            )
+        });
+        let j_lin: SMatrix<f64, 3, ND> = j.fixed_rows::<3>(0).into_owned();
+        let j_ang: SMatrix<f64, 3, ND> = j.fixed_rows::<3>(3).into_owned();
+        let jd_lin: SMatrix<f64, 3, ND> = jd.fixed_rows::<3>(0).into_owned();
         let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
         let v_ee = j_lin * vel;
         let w_ee = j_ang * vel;

@@ -9,10 +9,15 @@
 use crate::reference::{self, ReferenceError};
 use crate::State;
 use aerovdc_model::Model;
-use nalgebra::{DVector, SMatrix, SVector, Vector3};
+use nalgebra::{DVector, Matrix3, SMatrix, SVector, Vector3};
 
 /// Generalized vector of length ND.
 pub type Generalized<const ND: usize> = SVector<f64, ND>;
+
+/// `(R_I_B(n+1), 𝒥, 𝒥̇)` of the end-effector frame B(n+1): its orientation in I and the rows of
+/// B(n+1) of the generalized Jacobian (3.12) and its rate, 6 × ND each, twist in B(n+1) (zero in
+/// the rotor columns).
+pub type EndEffectorJacobians<const ND: usize> = (Matrix3<f64>, SMatrix<f64, 6, ND>, SMatrix<f64, 6, ND>);
 
 /// Kernels of one robot (rotors as bodies).
 pub trait Robot<const NJ: usize, const ND: usize> {
@@ -36,6 +41,18 @@ pub trait Robot<const NJ: usize, const ND: usize> {
 
     /// 𝓜 of (3.37).
     fn mass_matrix(&self, q: &[f64; NJ]) -> SMatrix<f64, ND, ND>;
+
+    /// [`EndEffectorJacobians`] at attitude `euler`, `q` and 𝒱, what the plant's held object
+    /// needs; `None` (the default): the plant computes them with the interpreted reference.
+    /// Generated robots answer with their `end_effector` kernel.
+    fn end_effector_jacobians(
+        &self,
+        _euler: &[f64; 3],
+        _q: &[f64; NJ],
+        _v: &[f64; ND],
+    ) -> Option<EndEffectorJacobians<ND>> {
+        None
+    }
 
     /// `𝒱̇ = 𝓜(q)⁻¹·rhs`, the solve of (3.36). By default the dense path: [`Robot::mass_matrix`]
     /// and nalgebra's Cholesky, `None` if 𝓜 is not positive definite. Generated robots
@@ -221,6 +238,33 @@ macro_rules! impl_robot {
                 let mut m = [0.0; $m::N_DOF * $m::N_DOF];
                 $m::mass_matrix(q, &mut m);
                 $crate::nalgebra::SMatrix::from_row_slice(&m)
+            }
+
+            fn end_effector_jacobians(
+                &self,
+                euler: &[f64; 3],
+                q: &[f64; $m::N_JOINTS],
+                v: &[f64; $m::N_DOF],
+            ) -> Option<$crate::robot::EndEffectorJacobians<{ $m::N_DOF }>> {
+                const NL: usize = 6 + $m::N_ARM;
+                let vl: [f64; NL] = ::core::array::from_fn(|i| v[i]);
+                let (mut p, mut r) = ([0.0; 3], [0.0; 9]);
+                let (mut j, mut jd) = ([0.0; 6 * NL], [0.0; 6 * NL]);
+                $m::end_effector(&[0.0; 3], euler, q, &vl, &mut p, &mut r, &mut j, &mut jd);
+                let rows = |x: &[f64; 6 * NL]| {
+                    $crate::nalgebra::SMatrix::<f64, 6, { $m::N_DOF }>::from_fn(|row, c| {
+                        if c < NL {
+                            x[row * NL + c]
+                        } else {
+                            0.0
+                        }
+                    })
+                };
+                Some((
+                    $crate::nalgebra::Matrix3::from_row_slice(&r),
+                    rows(&j),
+                    rows(&jd),
+                ))
             }
 
             fn solve_mass(
