@@ -54,15 +54,23 @@ fn missions(c: &mut Criterion) {
         };
         set_dense(false);
         let summary = fly();
-        assert!(!summary.diverged, "{module} {mission}: {:?}", summary.failure);
+        assert!(
+            !summary.diverged,
+            "{module} {mission}: {:?}",
+            summary.failure
+        );
         let mut group = c.benchmark_group(format!("sim/{mission}"));
         group
             .sample_size(10)
             .measurement_time(Duration::from_secs(20))
-            .throughput(Throughput::Elements((summary.flown_s * 1000.0).round() as u64));
+            .throughput(Throughput::Elements(
+                (summary.flown_s * 1000.0).round() as u64
+            ));
         for &(path, dense) in PATHS {
             set_dense(dense);
-            group.bench_function(BenchmarkId::new(module, path), |b| b.iter(|| black_box(fly())));
+            group.bench_function(BenchmarkId::new(module, path), |b| {
+                b.iter(|| black_box(fly()))
+            });
         }
         set_dense(false);
         group.finish();
@@ -77,9 +85,7 @@ fn plant_second<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
 ) {
     let model = aerovdc::robots::model(module).expect("robots/NAME.urdf loads");
     let mut group = c.benchmark_group(format!("plant/{module}"));
-    group
-        .sample_size(20)
-        .throughput(Throughput::Elements(1000));
+    group.sample_size(20).throughput(Throughput::Elements(1000));
     for &(path, dense) in PATHS {
         let cfg = PlantConfig {
             dense_mass_solve: dense,
@@ -105,11 +111,11 @@ fn plant_second<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
 
 fn plants(c: &mut Criterion) {
     use aerovdc::robots::{thesis_octo_arm3, thesis_sim_octo_arm2};
-    plant_second::<thesis_octo_arm3::Robot, { thesis_octo_arm3::N_JOINTS }, { thesis_octo_arm3::N_DOF }>(
-        c,
-        "thesis_octo_arm3",
-        CASES[0].2,
-    );
+    plant_second::<
+        thesis_octo_arm3::Robot,
+        { thesis_octo_arm3::N_JOINTS },
+        { thesis_octo_arm3::N_DOF },
+    >(c, "thesis_octo_arm3", CASES[0].2);
     plant_second::<
         thesis_sim_octo_arm2::Robot,
         { thesis_sim_octo_arm2::N_JOINTS },

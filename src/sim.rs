@@ -409,8 +409,13 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         Some(ControllerChoice::Vdc(sc)) => Some(sc),
         _ => None,
     };
-    let (config_source, config) =
-        robot.config_varied(&ctrl_model, opts.config.as_deref(), sc, opts.rotor_dynamics, var)?;
+    let (config_source, config) = robot.config_varied(
+        &ctrl_model,
+        opts.config.as_deref(),
+        sc,
+        opts.rotor_dynamics,
+        var,
+    )?;
     if artifacts {
         eprintln!("controller configuration: {config_source}");
     }
@@ -425,9 +430,25 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             });
     let mission = aerovdc_sim::mission(&mission_name, &model, [0.0; 3])
         .map_err(|e| anyhow!("mission {mission_name} on {module}: {e}"))?;
+    // `AEROVDC_DENSE_FD=1`: the simulator as it was before the generated forward dynamics (the
+    // dense Cholesky solve of (3.36), the interpreted kinematics of the held object and of the
+    // mission's end-effector references), to compare the two (`benches/sim_speed.rs`).
+    let as_before = std::env::var_os("AEROVDC_DENSE_FD").is_some_and(|v| v == "1");
+    // A compiled robot's end-effector references come from its generated `end_effector` kernel,
+    // as in `fly` (the interpreted reference allocates at every control cycle).
+    let mission = match &robot {
+        SimRobot::Compiled(info) if !as_before => {
+            mission.with_ee_kinematics(aerovdc_core::ee_kinematics::kernel_ee_kinematics(
+                crate::controllers::generated_kernels(info)?,
+            ))
+        }
+        _ => mission,
+    };
     let mission = match var.payload_kg {
         None => mission,
-        Some(kg) => mission.with_object_mass(kg).map_err(|e| anyhow!("payload: {e}"))?,
+        Some(kg) => mission
+            .with_object_mass(kg)
+            .map_err(|e| anyhow!("payload: {e}"))?,
     };
     // A mission file's own name from here on.
     let mission_name = mission.name().to_string();
@@ -504,9 +525,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         .desired(0.0)
         .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
     let mut plant_cfg = PlantConfig {
-        // The dense Cholesky solve of (3.36) instead of the generated `forward_dynamics`, to
-        // compare the two (`benches/sim_speed.rs`).
-        dense_mass_solve: std::env::var_os("AEROVDC_DENSE_FD").is_some_and(|v| v == "1"),
+        dense_mass_solve: as_before,
         ..PlantConfig::default()
     };
     if let Some(soc) = var.battery_soc {
@@ -628,7 +647,10 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             Some(mon) if mon.borrow().disarmed() => LANDED,
             _ => FLYING,
         };
-        if let Some(Err(e)) = logs.as_mut().map(|l| l.write(log_row(r, cycle, state, n, &spin))) {
+        if let Some(Err(e)) = logs
+            .as_mut()
+            .map(|l| l.write(log_row(r, cycle, state, n, &spin)))
+        {
             log_error = Some(e);
         }
         cycle += 1;

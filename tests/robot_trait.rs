@@ -121,3 +121,56 @@ fn generated_robots_match_the_reference_through_the_trait() {
         robots::ALL
     );
 }
+
+/// The plant's accelerations with a held object: the generated path (`forward_dynamics` with the
+/// Woodbury rank-3 update, the object's Jacobians from `end_effector`) against the dense one
+/// (`dense_mass_solve`: 𝓜' by the interpreted kinematics, dense Cholesky), on random states.
+fn held_object<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(module: &str) {
+    use aerovdc_sim::{Plant, PlantConfig, PlantInput};
+    let model = robots::robot(module).unwrap().model().unwrap();
+    let n = model.n_arm();
+    let plant = |dense: bool| {
+        let cfg = PlantConfig {
+            dense_mass_solve: dense,
+            ..PlantConfig::default()
+        };
+        let mut p = Plant::new(R::default(), model.clone(), cfg).unwrap();
+        let mut s = p.hover_state([0.0; 3]);
+        p.grasp(&mut s, 0.5).unwrap();
+        p
+    };
+    let (fast, dense) = (plant(false), plant(true));
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let mut err: f64 = 0.0;
+    for _ in 0..50 {
+        let mut s = fast.hover_state([0.0; 3]);
+        s.euler = [
+            rng.random_range(-0.8..0.8),
+            rng.random_range(-0.8..0.8),
+            1.0,
+        ];
+        for (k, q) in s.joints.iter_mut().enumerate() {
+            *q = rng.random_range(if k < n { -1.5..1.5 } else { -3.0..3.0 });
+        }
+        for k in 0..6 + n {
+            s.velocity[k] = rng.random_range(-1.0..1.0);
+        }
+        let tau: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let rotors: Vec<f64> = (0..model.n_rotors())
+            .map(|_| rng.random_range(-0.05..0.05))
+            .collect();
+        let input = PlantInput::torques(&rotors, &tau);
+        let a = fast.accelerations(&s, &input).unwrap();
+        let b = dense.accelerations(&s, &input).unwrap();
+        err = err.max(worst(&a, &b));
+    }
+    println!("{module} held object: worst {err:.2e}");
+    assert!(err < 1e-10, "{module}: {err:e}");
+}
+
+#[test]
+fn held_object_generated_path_matches_dense() {
+    use robots::{thesis_octo_arm3 as a3, thesis_sim_octo_arm2 as a2};
+    held_object::<a2::Robot, { a2::N_JOINTS }, { a2::N_DOF }>("thesis_sim_octo_arm2");
+    held_object::<a3::Robot, { a3::N_JOINTS }, { a3::N_DOF }>("thesis_octo_arm3");
+}

@@ -56,7 +56,7 @@ use aerovdc_core::control::{MAX_ARM, MAX_ROTORS};
 use aerovdc_core::error::SimError;
 use aerovdc_core::motor::{Esc, MotorParams};
 use aerovdc_model::{rotation_zyx, Model, GRAVITY};
-use nalgebra::{DVector, SMatrix, Vector3};
+use nalgebra::{DVector, Matrix3, SMatrix, Vector3};
 
 /// The plant state: configuration ξ, generalized velocity 𝒱 (3.10) and the battery charge drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,7 +202,8 @@ pub struct PlantConfig {
     pub ground: Option<Ground>,
     /// Solve (3.36) by nalgebra's dense Cholesky of [`Robot::mass_matrix`] instead of
     /// [`Robot::solve_mass`] (a generated robot's `forward_dynamics` kernel). Off (default);
-    /// on only to compare the two (`benches/sim_speed.rs`, `AEROVDC_DENSE_FD=1 aerovdc sim`).
+    /// it also computes the held object's Jacobians with the interpreted reference: the plant as
+    /// it was, to compare (`benches/sim_speed.rs`, `AEROVDC_DENSE_FD=1 aerovdc sim`).
     pub dense_mass_solve: bool,
 }
 
@@ -504,23 +505,47 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
                 }
                 .ok_or(SimError::SingularMassMatrix)?
             }
-            // With a held object 𝓜' = 𝓜 + m·J_vᵀ·J_v is dense in the arm and base: the dense
-            // Cholesky path.
+            // With a held object, 𝓜' = 𝓜 + m·J_vᵀ·J_v (module doc).
             Some(obj) => {
-                let mut mass = self.robot.mass_matrix(&s.joints);
-                let (jv, bias_acc) = self.object_terms(s);
-                mass += obj.mass * jv.transpose() * jv;
+                let (jv, bias_acc, generated) = self.object_terms(s);
                 let mut acc = bias_acc;
                 if self.config.gravity {
                     acc.z += GRAVITY;
                 }
                 rhs -= obj.mass * jv.transpose() * acc;
-                if !(mass.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+                if !rhs.iter().all(|x| x.is_finite()) {
                     return Err(SimError::NonFinite("mass matrix or generalized force"));
                 }
-                mass.cholesky()
-                    .ok_or(SimError::SingularMassMatrix)?
-                    .solve(&rhs)
+                if generated {
+                    // The rank-3 update by the Woodbury identity on the robot's solve:
+                    // 𝓜'⁻¹·b = x₀ − X·(1/m + J_v·X)⁻¹·J_v·x₀, x₀ = 𝓜⁻¹·b, X = 𝓜⁻¹·J_vᵀ.
+                    let solve = |b: &Generalized<ND>| {
+                        self.robot
+                            .solve_mass(&s.joints, b)
+                            .ok_or(SimError::SingularMassMatrix)
+                    };
+                    let x0 = solve(&rhs)?;
+                    let mut x = SMatrix::<f64, ND, 3>::zeros();
+                    for i in 0..3 {
+                        x.set_column(i, &solve(&jv.row(i).transpose())?);
+                    }
+                    let a = Matrix3::identity() / obj.mass + jv * x;
+                    let y = a
+                        .cholesky()
+                        .ok_or(SimError::SingularMassMatrix)?
+                        .solve(&(jv * x0));
+                    x0 - x * y
+                } else {
+                    // The dense Cholesky of 𝓜'.
+                    let mut mass = self.robot.mass_matrix(&s.joints);
+                    mass += obj.mass * jv.transpose() * jv;
+                    if !mass.iter().all(|x| x.is_finite()) {
+                        return Err(SimError::NonFinite("mass matrix or generalized force"));
+                    }
+                    mass.cholesky()
+                        .ok_or(SimError::SingularMassMatrix)?
+                        .solve(&rhs)
+                }
             }
         };
         if !accel.iter().all(|x| x.is_finite()) {
@@ -543,13 +568,16 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     /// R_I_B(n+1) and the rows of B(n+1) of 𝒥 and 𝒥̇ from the robot's kernels (generated
     /// robots, unless `dense_mass_solve` asks for the plant as it was), else the interpreted
     /// reference.
-    fn object_terms(&self, s: &PlantState<NJ, ND>) -> (SMatrix<f64, 3, ND>, Vector3<f64>) {
+    /// Also whether they came from the robot's kernels (then [`Robot::solve_mass`] is a generated
+    /// robot's, and the held object's rank-3 update goes through it).
+    fn object_terms(&self, s: &PlantState<NJ, ND>) -> (SMatrix<f64, 3, ND>, Vector3<f64>, bool) {
         let kernels = if self.config.dense_mass_solve {
             None
         } else {
             self.robot
                 .end_effector_jacobians(&s.euler, &s.joints, &s.velocity)
         };
+        let generated = kernels.is_some();
         let (r_ee, j, jd) = kernels.unwrap_or_else(|| {
             let st = s.to_state();
             let k = object_index(&self.model);
@@ -569,14 +597,14 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         let v_ee = j_lin * vel;
         let w_ee = j_ang * vel;
         let bias = r_ee * (w_ee.cross(&v_ee) + jd_lin * vel);
-        (r_ee * j_lin, bias)
+        (r_ee * j_lin, bias, generated)
     }
 
     /// The generalized mass matrix with the held object, 𝓜' (module doc).
     pub fn mass_matrix(&self, s: &PlantState<NJ, ND>) -> SMatrix<f64, ND, ND> {
         let mut mass = self.robot.mass_matrix(&s.joints);
         if let Some(obj) = self.held {
-            let (jv, _) = self.object_terms(s);
+            let (jv, _, _) = self.object_terms(s);
             mass += obj.mass * jv.transpose() * jv;
         }
         mass

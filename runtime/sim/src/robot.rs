@@ -17,7 +17,8 @@ pub type Generalized<const ND: usize> = SVector<f64, ND>;
 /// `(R_I_B(n+1), 𝒥, 𝒥̇)` of the end-effector frame B(n+1): its orientation in I and the rows of
 /// B(n+1) of the generalized Jacobian (3.12) and its rate, 6 × ND each, twist in B(n+1) (zero in
 /// the rotor columns).
-pub type EndEffectorJacobians<const ND: usize> = (Matrix3<f64>, SMatrix<f64, 6, ND>, SMatrix<f64, 6, ND>);
+pub type EndEffectorJacobians<const ND: usize> =
+    (Matrix3<f64>, SMatrix<f64, 6, ND>, SMatrix<f64, 6, ND>);
 
 /// Kernels of one robot (rotors as bodies).
 pub trait Robot<const NJ: usize, const ND: usize> {
@@ -274,10 +275,7 @@ macro_rules! impl_robot {
             ) -> Option<$crate::nalgebra::SVector<f64, { $m::N_DOF }>> {
                 let mut accel = [0.0; $m::N_DOF];
                 $m::forward_dynamics(q, &rhs.data.0[0], &mut accel);
-                accel
-                    .iter()
-                    .all(|x| x.is_finite())
-                    .then(|| accel.into())
+                accel.iter().all(|x| x.is_finite()).then(|| accel.into())
             }
         }
     };

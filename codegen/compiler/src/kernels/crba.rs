@@ -262,7 +262,11 @@ pub fn mass_matrix(model: &Model) -> Kernel {
          by the composite-rigid-body algorithm (Featherstone, RBDA Table 6.2).",
     )
     .joint_positions_input(model)
-    .output("mass", mass_exprs(model), "𝓜, row-major, symmetric positive definite")
+    .output(
+        "mass",
+        mass_exprs(model),
+        "𝓜, row-major, symmetric positive definite",
+    )
 }
 
 /// The entries of 𝓜 (row-major, N_d × N_d, symmetric: the upper triangle is the same handles),
