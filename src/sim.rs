@@ -930,8 +930,8 @@ fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row
     row.joints[..n].copy_from_slice(&x.joints[..n]);
     row.twist.copy_from_slice(&x.velocity[..6]);
     row.joint_rates[..n].copy_from_slice(&x.velocity[6..6 + n]);
-    for i in 0..m {
-        row.rotor_speeds[i] = spin[i] * x.velocity[6 + n + i];
+    for (i, sign) in spin.iter().enumerate().take(m) {
+        row.rotor_speeds[i] = sign * x.velocity[6 + n + i];
     }
     match &r.input.rotors {
         RotorDrive::Pwm(p) => row.pulses[..m].copy_from_slice(&p[..m]),
