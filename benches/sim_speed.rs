@@ -6,12 +6,15 @@
 //!   battery), without its files (`sim::run_varied` with `artifacts = false`: no log, no
 //!   plots), for `thesis-11.2-I` on thesis_octo_arm3 and `thesis-11.1` on
 //!   thesis_sim_octo_arm2. `path` is `kernel` (the plant solves (3.36) with the generated
-//!   `forward_dynamics`: CRBA and sparse LᵀDL) or `dense` (the generated `mass_matrix` and
-//!   nalgebra's dense Cholesky, as before: `AEROVDC_DENSE_FD=1`). The throughput is simulated
+//!   `forward_dynamics`: CRBA and sparse LᵀDL; the held object and the end-effector references
+//!   by the generated `end_effector`) or `dense` (the simulator as it was, `AEROVDC_DENSE_FD=1`:
+//!   the generated `mass_matrix` and nalgebra's dense Cholesky, the held object and the
+//!   references by the interpreted kinematics). The throughput is simulated
 //!   milliseconds, so criterion's `elem/s` ÷ 1000 is the factor over real time.
 //! - `plant/<robot>/<path>`: the plant alone, one simulated second of RK4 substeps at the
 //!   mission's substep (1/2040 s and 1/2000 s) from hover, no controller: what MuJoCo's
 //!   `mj_step` does in `benches/mujoco_step.py`.
+//! - `solve/<robot>/<path>`: one solve of (3.36) on random q, the two paths.
 
 use aerovdc::robots::robot;
 use aerovdc::sim::{run_varied, SimOptions};
@@ -109,6 +112,53 @@ fn plant_second<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     group.finish();
 }
 
+/// One solve of (3.36), `𝓜⁻¹·rhs`: the generated `forward_dynamics` (`kernel`) against the
+/// generated `mass_matrix` and nalgebra's dense Cholesky (`dense`), on 64 random states.
+fn solve<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    c: &mut Criterion,
+    module: &str,
+) {
+    use rand::{Rng, SeedableRng};
+    let robot = R::default();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+    let states: Vec<([f64; NJ], aerovdc_sim::robot::Generalized<ND>)> = (0..64)
+        .map(|_| {
+            let q: [f64; NJ] = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+            let rhs = aerovdc_sim::robot::Generalized::<ND>::from_fn(|_, _| {
+                rng.random_range(-10.0..10.0)
+            });
+            (q, rhs)
+        })
+        .collect();
+    let mut group = c.benchmark_group(format!("solve/{module}"));
+    let mut i = 0usize;
+    group.bench_function("kernel", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, rhs) = &states[i];
+            black_box(robot.solve_mass(black_box(q), black_box(rhs)))
+        })
+    });
+    group.bench_function("dense", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, rhs) = &states[i];
+            black_box(aerovdc_sim::dense_solve_mass(
+                &robot,
+                black_box(q),
+                black_box(rhs),
+            ))
+        })
+    });
+    group.finish();
+}
+
+fn solves(c: &mut Criterion) {
+    use aerovdc::robots::{thesis_octo_arm3 as a3, thesis_sim_octo_arm2 as a2};
+    solve::<a3::Robot, { a3::N_JOINTS }, { a3::N_DOF }>(c, "thesis_octo_arm3");
+    solve::<a2::Robot, { a2::N_JOINTS }, { a2::N_DOF }>(c, "thesis_sim_octo_arm2");
+}
+
 fn plants(c: &mut Criterion) {
     use aerovdc::robots::{thesis_octo_arm3, thesis_sim_octo_arm2};
     plant_second::<
@@ -123,5 +173,5 @@ fn plants(c: &mut Criterion) {
     >(c, "thesis_sim_octo_arm2", CASES[1].2);
 }
 
-criterion_group!(benches, missions, plants);
+criterion_group!(benches, solves, missions, plants);
 criterion_main!(benches);
