@@ -38,8 +38,14 @@
 //! ```
 //!
 //! and `J̇_v·𝒱 = R_I_ee·(ω_ee × v_ee + 𝒥̇_lin·𝒱)`. The grasp is an inelastic impact of a ball at
-//! rest: `𝒱⁺ = 𝓜'⁻¹·𝓜·𝒱⁻` ([`Plant::grasp`]). These terms use the interpreted kinematics of
-//! [`crate::reference`] (they allocate; only while an object is held).
+//! rest: `𝒱⁺ = 𝓜'⁻¹·𝓜·𝒱⁻` ([`Plant::grasp`]). On a generated robot J_v and J̇_v·𝒱 come from its
+//! `end_effector` kernel ([`Robot::end_effector_jacobians`]) and 𝓜'⁻¹ is applied by the Woodbury
+//! identity on [`Robot::solve_mass`]; otherwise (the interpreted [`crate::ReferenceRobot`], or
+//! `PlantConfig::dense_mass_solve`) they use the interpreted kinematics of [`crate::reference`]
+//! (they allocate; only while an object is held) and the dense Cholesky of 𝓜'.
+//!
+//! Without an object, 𝒱̇ = [`Robot::solve_mass`] of the right-hand side: for a generated robot
+//! its `forward_dynamics` kernel (CRBA and the sparse LᵀDL of 𝓜), no dense factorization.
 //!
 //! Every failure is an error: a non-finite state or input, a mass matrix that is not positive
 //! definite, the Euler singularity of G (|cos Θ| ≈ 0).
