@@ -149,6 +149,11 @@ pub struct Errors {
     pub ee_position_m: f64,
     /// |(x, y) − (x, y)^(d)| of the base.
     pub base_xy_drift_m: f64,
+    /// |ᴵP_ee − ᴵP_ee^(d)| per inertial axis X, Y, Z (§11.2.3 reports X and Z, Fig. 11.27).
+    pub ee_xyz_m: [f64; 3],
+    /// |x − x^(d)|, |y − y^(d)| of the base (§11.2.3's "UAV position error in the X
+    /// direction", Fig. 11.28).
+    pub base_xy_m: [f64; 2],
 }
 
 impl Errors {
@@ -160,6 +165,12 @@ impl Errors {
         max(&mut self.yaw_rad, e.yaw_rad);
         max(&mut self.ee_position_m, e.ee_position_m);
         max(&mut self.base_xy_drift_m, e.base_xy_drift_m);
+        for i in 0..3 {
+            max(&mut self.ee_xyz_m[i], e.ee_xyz_m[i]);
+        }
+        for i in 0..2 {
+            max(&mut self.base_xy_m[i], e.base_xy_m[i]);
+        }
         if self.joints_rad.len() < e.joints_rad.len() {
             self.joints_rad.resize(e.joints_rad.len(), 0.0);
         }
@@ -267,6 +278,10 @@ pub fn phases_of(mission: &str, duration: f64) -> Vec<(String, f64, f64)> {
         "thesis-11.1" => &[0.0, 4.0, 6.0, 8.0, 10.0],
         "generic" => &aerovdc_core::generic_mission::PHASES,
         "thesis-11.2-I" | "thesis-11.2-IV" => &[0.0, 5.0, 10.0, 15.0, 20.0],
+        // Fig. 11.32's stages: approach, up the line, hold the end point, hover, down, home.
+        "thesis-11.2-IV-line" => &[0.0, 4.0, 10.0, 12.0, 15.0, 20.0, 24.0],
+        // Fig. 11.33's: approach, yaw to 45°, hold, yaw back, home.
+        "thesis-11.2-IV-yaw" => &[0.0, 5.0, 12.0, 15.0, 20.0, 24.0],
         // A mission file: one phase.
         _ => &whole,
     };
@@ -434,6 +449,30 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
+    // §11.2.3: `[end_effector]` waypoints are task-space references; a controller without
+    // end-effector rows would ignore them, so such a mission is refused for it.
+    let controls_ee = matches!(
+        choice,
+        ControllerChoice::Vdc(Scenario::II) | ControllerChoice::Vdc(Scenario::IV)
+    );
+    if mission.ee_waypoints().is_some() {
+        if !controls_ee {
+            bail!(
+                "{mission_name} gives [end_effector] waypoints, task-space references that only \
+                 VDC Scenarios II and IV track (their end-effector rows, §7, §11.2.3); {} has no \
+                 end-effector rows and would ignore them. Fly --scenario IV (or II)",
+                match choice {
+                    ControllerChoice::Vdc(sc) => format!("VDC Scenario {sc:?}"),
+                    ControllerChoice::Pid => "the PID".to_string(),
+                }
+            );
+        }
+        let problem = aerovdc_core::reach::end_effector_waypoints_problem(&model, &mission, 1e-2)
+            .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+        if let Some(p) = problem {
+            bail!("{mission_name} cannot be flown on {module}: {p} (aerovdc_core::reach)");
+        }
+    }
     if choice == ControllerChoice::Vdc(Scenario::IV) {
         if let Some(o) = aerovdc_core::reach::scenario_iv_out_of_reach(&model, &mission, 1e-3) {
             bail!(
@@ -824,6 +863,8 @@ fn push(
         base_xy_drift_m: ((x.position[0] - d.base_position.value[0]).powi(2)
             + (x.position[1] - d.base_position.value[1]).powi(2))
         .sqrt(),
+        ee_xyz_m: std::array::from_fn(|i| (ee[i] - ee_d[i]).abs()),
+        base_xy_m: std::array::from_fn(|i| (x.position[i] - d.base_position.value[i]).abs()),
     };
     trace.t.push(r.t);
     trace

@@ -30,6 +30,10 @@
 //! duration = 3.0            # of the climb (s), quintic rest-to-rest
 //! spinup = 1.0              # optional (default 1 s): on the ground first, rotors spinning up
 //!
+//! [end_effector]            # optional: the end-effector's own position reference (below)
+//! x = [[0.0, 0.0], [4.0, 0.15]]         # [t, value], inertial, relative to the start position
+//! z = [[0.0, -0.584], [4.0, -0.584]]    # (m); an absent axis keeps the forward kinematics
+//!
 //! [landing]                 # optional, needs [takeoff]: land after the waypoints
 //! rate_m_s = 0.3            # descent speed (m/s)
 //! depth = 0.2               # optional (default 0.2 m): the reference ends this far below the
@@ -43,6 +47,28 @@
 //! relative to the take-off height (a `base.z` waypoint at t = 0 must be 0). With `[landing]`
 //! the altitude descends at `rate_m_s` from where the waypoints end, after `duration`; the
 //! mission lasts `spinup + takeoff duration + duration + descent + settle`.
+//!
+//! # `[end_effector]`: task-space waypoints (§11.2.3)
+//!
+//! Without it, the end-effector reference is the forward kinematics of the base and joint
+//! references ([`crate::missions`]). With it, each axis it gives (`x`, `y`, `z`: inertial
+//! coordinates of the end-effector's origin B(n+1), offset by the mission's start position as
+//! `base.x`, `base.y`, `base.z` are) is the reference of that position row instead — value,
+//! rate and acceleration of the same quintic rest-to-rest schedule as `[base]`
+//! ([`crate::trajectory::Schedule`]); the axes it does not give, and the orientation rows,
+//! stay the forward kinematics of the joint waypoints. This is how §11.2.3's Scenario IV
+//! experiments are written: with joint 1 locked the arm is planar and the controller tracks
+//! the end-effector's X and Z in the inertial frame (Table 11.4: Λ_P_B3 = diag(10, 10)), the
+//! base's X–Y being dependent motion; the joint waypoints then give the locked joint's
+//! reference (6.8) and the start pose only.
+//!
+//! Checked here: finite values, strictly increasing times within `[0, duration]`, at least one
+//! waypoint, no `[takeoff]` (a ground mission's end-effector is not task-space controlled).
+//! Checked before a run, where the model and the controller are known: the controller has
+//! end-effector rows (VDC Scenarios II and IV: `aerovdc sim` refuses Scenario I, III and the
+//! PID with such a mission rather than silently ignoring the waypoints), the waypoints start
+//! within 1 cm of the forward kinematics of the start pose (the arm starts there), and they
+//! stay within the arm's reach of the desired base pose ([`crate::reach`]).
 //!
 //! A waypoint list that is absent or empty holds 0 (the start position for x, y, z); the joint
 //! waypoints give every arm joint at each time (absent: hold 0). Every error names the field.
@@ -73,6 +99,66 @@ pub struct MissionFile {
     pub lateral: Option<LateralFile>,
     pub takeoff: Option<Takeoff>,
     pub landing: Option<Landing>,
+    /// The end-effector's task-space waypoints (module doc), if the mission gives them.
+    pub end_effector: Option<EndEffectorWaypoints>,
+}
+
+/// The end-effector's inertial position waypoints `[t, value]` (module doc); absent axes keep
+/// the forward kinematics of the joint waypoints.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndEffectorWaypoints {
+    #[serde(default)]
+    pub x: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub y: Vec<(f64, f64)>,
+    #[serde(default)]
+    pub z: Vec<(f64, f64)>,
+}
+
+impl EndEffectorWaypoints {
+    /// The axes with their field names: `[("end_effector.x", x), ..]`.
+    pub fn axes(&self) -> [(&'static str, &[(f64, f64)]); 3] {
+        [
+            ("end_effector.x", &self.x),
+            ("end_effector.y", &self.y),
+            ("end_effector.z", &self.z),
+        ]
+    }
+
+    /// Finite, strictly increasing times within `[0, duration]`, at least one waypoint.
+    pub fn check(&self, duration: f64) -> Result<(), SimError> {
+        if self.axes().iter().all(|(_, k)| k.is_empty()) {
+            return Err(bad(
+                "end_effector",
+                "gives no waypoints: give x, y or z (or leave the table out)",
+            ));
+        }
+        for (field, knots) in self.axes() {
+            if let Some((t, x)) = knots
+                .iter()
+                .find(|(t, x)| !(t.is_finite() && x.is_finite()))
+            {
+                return Err(bad(field, format!("waypoint [{t}, {x}] is not finite")));
+            }
+            if let Some(w) = knots.windows(2).find(|w| w[1].0 <= w[0].0) {
+                return Err(bad(
+                    field,
+                    format!(
+                        "times must increase strictly, got {} s then {} s",
+                        w[0].0, w[1].0
+                    ),
+                ));
+            }
+            if let Some((t, _)) = knots.iter().find(|(t, _)| *t < 0.0 || *t > duration) {
+                return Err(bad(
+                    field,
+                    format!("waypoint at t = {t} s is outside the mission's 0–{duration} s"),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Start on the ground and climb (module doc).
@@ -263,6 +349,16 @@ impl MissionFile {
                 return Err(bad(
                     "landing",
                     "rate_m_s must be finite and > 0, depth and settle ≥ 0",
+                ));
+            }
+        }
+        if let Some(ee) = &self.end_effector {
+            ee.check(self.duration)?;
+            if self.takeoff.is_some() {
+                return Err(bad(
+                    "end_effector",
+                    "not supported with [takeoff]: a mission from the ground gives joint \
+                     waypoints only",
                 ));
             }
         }

@@ -3,7 +3,9 @@
 //! All references are quintic schedules ([`crate::trajectory`]); the end-effector references are
 //! the forward kinematics of the base and joint references, by the caller's
 //! [`EeKinematics`] ([`Mission::with_ee_kinematics`]), so every field of [`Desired`] is
-//! consistent. The base x and y references are the start position throughout (hover in place
+//! consistent — except for a mission file's `[end_effector]` waypoints
+//! ([`crate::mission_file`], §11.2.3's second and third Scenario IV experiments), whose axes
+//! are task-space schedules of their own ([`Mission::ee_waypoints`]). The base x and y references are the start position throughout (hover in place
 //! for the scenarios that control the base position). The thesis missions and `generic` have
 //! no ground: their "take-off" and "landing" start and end in hover at the start altitude. A
 //! mission file with `[takeoff]` (and `[landing]`), such as `takeoff-land`, starts on the
@@ -62,6 +64,23 @@
 //!   the vertical through joint 2, i.e. on the base z axis: the end-effector X reference is the
 //!   start x (0 by default) throughout ("regulates its X coordinate at zero"), and its Z
 //!   follows the climb plus 0.6·(cos 0.3 − cos a) = 0.078 m of folding.
+//!
+//! # `thesis-11.2-IV-line` (§11.2.3's second experiment, Fig. 11.32, 24 s)
+//!
+//! The end-effector's X and Z are `[end_effector]` waypoints ([`crate::mission_file`]); the
+//! arm starts folded at q = (0, 1.0, −2.0) (tip 0.584 m below the base on its z axis), joint 1
+//! locked. 0–4 s: the tip moves in X to the vertical line X = 0.15 m. 4–10 s: it moves 0.40 m
+//! up the line while the base climbs 0.55 m in 4–12 s; 10–12 s: it holds the line's end point
+//! while the base continues to elevate; 12–15 s: hover; 15–20 s: it sweeps the line back down
+//! while the base descends; 20–24 s: back in X to home. The tip stays 0.31–0.50 m from joint 2.
+//!
+//! # `thesis-11.2-IV-yaw` (§11.2.3's third experiment, Fig. 11.33, 24 s)
+//!
+//! The same start; 0–4 s: the tip moves in X to X = 0.25 m; 5–12 s: the base yaws 0 → π/4
+//! while the tip holds its inertial X and Z, so the arm extends to 0.25/cos ψ and the tip runs
+//! along the inertial Y line to 0.25·tan ψ; 12–15 s: hold; 15–20 s: yaw back; 20–24 s: back in
+//! X. Its `end_effector.y` waypoints (the line's Y at the rests) are not tracked (Table 11.4
+//! selects X and Z): they only give the error rows a Y to compare with.
 
 use crate::control::{Desired, Measured, Ref3, MAX_ARM};
 use crate::error::SimError;
@@ -72,6 +91,22 @@ use crate::takeoff_landing::Descent;
 use crate::trajectory::{Point, Schedule};
 use aerovdc_model::Model;
 
+/// The schedules of `[end_effector]`: each given axis offset by `start` as the base's are.
+fn ee_waypoint_schedules(
+    w: &crate::mission_file::EndEffectorWaypoints,
+    start: [f64; 3],
+) -> Result<[Option<Schedule>; 3], SimError> {
+    let [x, y, z] = w.axes();
+    let axis = |(field, knots): (&str, &[(f64, f64)]), offset: f64| {
+        if knots.is_empty() {
+            Ok(None)
+        } else {
+            schedule(field, knots, offset).map(Some)
+        }
+    };
+    Ok([axis(x, start[0])?, axis(y, start[1])?, axis(z, start[2])?])
+}
+
 /// The built-in missions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MissionKind {
@@ -81,6 +116,10 @@ pub enum MissionKind {
     Thesis11_2I,
     /// `thesis-11.2-IV`.
     Thesis11_2IV,
+    /// `thesis-11.2-IV-line`: §11.2.3's second experiment (Fig. 11.32).
+    Thesis11_2IVLine,
+    /// `thesis-11.2-IV-yaw`: §11.2.3's third experiment (Fig. 11.33).
+    Thesis11_2IVYaw,
     /// `generic`: any arm, derived from the model ([`crate::generic_mission`]).
     Generic,
     /// `takeoff-land`: any arm, from the ground and back ([`crate::takeoff_landing`]).
@@ -88,10 +127,12 @@ pub enum MissionKind {
 }
 
 impl MissionKind {
-    pub const ALL: [MissionKind; 5] = [
+    pub const ALL: [MissionKind; 7] = [
         MissionKind::Thesis11_1,
         MissionKind::Thesis11_2I,
         MissionKind::Thesis11_2IV,
+        MissionKind::Thesis11_2IVLine,
+        MissionKind::Thesis11_2IVYaw,
         MissionKind::Generic,
         MissionKind::TakeoffLand,
     ];
@@ -101,13 +142,15 @@ impl MissionKind {
             MissionKind::Thesis11_1 => "thesis-11.1",
             MissionKind::Thesis11_2I => "thesis-11.2-I",
             MissionKind::Thesis11_2IV => "thesis-11.2-IV",
+            MissionKind::Thesis11_2IVLine => "thesis-11.2-IV-line",
+            MissionKind::Thesis11_2IVYaw => "thesis-11.2-IV-yaw",
             MissionKind::Generic => "generic",
             MissionKind::TakeoffLand => "takeoff-land",
         }
     }
 
-    /// The kind of a name (`thesis-11.1`, `thesis-11.2-I`, `thesis-11.2-IV`, `generic`,
-    /// `takeoff-land`).
+    /// The kind of a name (`thesis-11.1`, `thesis-11.2-I`, `thesis-11.2-IV`,
+    /// `thesis-11.2-IV-line`, `thesis-11.2-IV-yaw`, `generic`, `takeoff-land`).
     pub fn from_name(name: &str) -> Option<Self> {
         MissionKind::ALL.into_iter().find(|k| k.name() == name)
     }
@@ -119,6 +162,12 @@ impl MissionKind {
             MissionKind::Thesis11_1 => Some(include_str!("../missions/thesis-11.1.toml")),
             MissionKind::Thesis11_2I => Some(include_str!("../missions/thesis-11.2-I.toml")),
             MissionKind::Thesis11_2IV => Some(include_str!("../missions/thesis-11.2-IV.toml")),
+            MissionKind::Thesis11_2IVLine => {
+                Some(include_str!("../missions/thesis-11.2-IV-line.toml"))
+            }
+            MissionKind::Thesis11_2IVYaw => {
+                Some(include_str!("../missions/thesis-11.2-IV-yaw.toml"))
+            }
             MissionKind::TakeoffLand => Some(include_str!("../missions/takeoff-land.toml")),
             MissionKind::Generic => None,
         }
@@ -157,6 +206,8 @@ pub struct Mission {
     ee: Option<EeKinematics>,
     level_ee: bool,
     ground: Option<GroundPhases>,
+    /// The `[end_effector]` waypoints, per inertial axis ([`crate::mission_file`]).
+    ee_waypoints: Option<[Option<Schedule>; 3]>,
 }
 
 /// When a mission that starts on the ground takes off and lands ([`crate::takeoff_landing`]).
@@ -181,6 +232,7 @@ impl core::fmt::Debug for Mission {
             .field("custom_ee_kinematics", &self.ee.is_some())
             .field("level_ee_reference", &self.level_ee)
             .field("ground", &self.ground)
+            .field("ee_waypoints", &self.ee_waypoints.is_some())
             .finish()
     }
 }
@@ -233,6 +285,7 @@ impl Mission {
                     ee: None,
                     level_ee: false,
                     ground: None,
+                    ee_waypoints: None,
                 }
             }
         };
@@ -298,6 +351,11 @@ impl Mission {
             ee: None,
             level_ee: false,
             ground: None,
+            ee_waypoints: file
+                .end_effector
+                .as_ref()
+                .map(|w| ee_waypoint_schedules(w, start))
+                .transpose()?,
         })
     }
 
@@ -375,6 +433,8 @@ impl Mission {
                 takeoff: (to.spinup, shift),
                 landing,
             }),
+            // MissionFile::check refuses [end_effector] with [takeoff].
+            ee_waypoints: None,
         })
     }
 
@@ -384,7 +444,8 @@ impl Mission {
         let kind = MissionKind::from_name(name).ok_or_else(|| SimError::Mission {
             mission: name.into(),
             why: format!(
-                "no mission named {name:?}; known: thesis-11.1, thesis-11.2-I, thesis-11.2-IV, generic, takeoff-land"
+                "no mission named {name:?}; known: {}",
+                MissionKind::ALL.map(|k| k.name()).join(", ")
             ),
         })?;
         Mission::new(kind, model, start)
@@ -509,8 +570,38 @@ impl Mission {
         self.locked
     }
 
+    /// The `[end_effector]` waypoint schedules per inertial axis x, y, z (offset by the start
+    /// position; `None`: that axis is the forward kinematics), if the mission has them.
+    pub fn ee_waypoints(&self) -> Option<&[Option<Schedule>; 3]> {
+        self.ee_waypoints.as_ref()
+    }
+
+    /// The end-effector position of the forward kinematics of the base and joint references
+    /// at `t` ([`Self::with_ee_kinematics`]), whatever `[end_effector]` gives: the arm's pose
+    /// the joint waypoints describe.
+    pub fn ee_forward_kinematics(&self, t: f64) -> Result<Ref3, SimError> {
+        Ok(self.desired_fk(t)?.ee_position)
+    }
+
     /// The open-loop references at `t` (roll and pitch from the schedules).
     pub fn desired(&self, t: f64) -> Result<Desired, SimError> {
+        let mut d = self.desired_fk(t)?;
+        // §11.2.3: the task-space waypoints replace the forward kinematics of the axes they give.
+        if let Some(w) = &self.ee_waypoints {
+            for (i, s) in w.iter().enumerate() {
+                if let Some(s) = s {
+                    let p = s.eval(t);
+                    d.ee_position.value[i] = p.value;
+                    d.ee_position.rate[i] = p.rate;
+                    d.ee_position.accel[i] = p.accel;
+                }
+            }
+        }
+        Ok(d)
+    }
+
+    /// [`Self::desired`] with the end-effector reference the forward kinematics throughout.
+    fn desired_fk(&self, t: f64) -> Result<Desired, SimError> {
         if !t.is_finite() {
             return Err(SimError::NonFinite("mission time"));
         }
