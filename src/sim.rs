@@ -1235,26 +1235,80 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
                 ("ee position (m)", "—".into(), ""),
             ])
             .collect(),
+        // §11.2.3: the numbers are the first experiment's (Figs. 11.21–11.28); the thesis gives
+        // none for the second and third (Figs. 11.32–11.33, snapshots only).
+        m if m.starts_with("thesis-11.2-IV") => {
+            let first = m == "thesis-11.2-IV";
+            let (alt, ee_src) = if first {
+                ("< 0.04", "§11.2.3, Fig. 11.27")
+            } else if m.ends_with("-line") {
+                ("(1st exp.: < 0.04)", "§11.2.3, Fig. 11.32 (no numbers)")
+            } else {
+                ("(1st exp.: < 0.04)", "§11.2.3, Fig. 11.33 (no numbers)")
+            };
+            let cite = |a: &'static str, b: &'static str| if first { a } else { b };
+            vec![
+                ("altitude (m)", alt.into(), cite("§11.2.3, Fig. 11.21", "")),
+                (
+                    "roll (rad)",
+                    cite("< 0.02", "(1st exp.: < 0.02)").into(),
+                    cite("§11.2.3, Fig. 11.23", ""),
+                ),
+                (
+                    "pitch (rad)",
+                    cite("< 0.02", "(1st exp.: < 0.02)").into(),
+                    cite("§11.2.3, Fig. 11.24", ""),
+                ),
+                (
+                    "yaw (rad)",
+                    cite("< 0.03", "(1st exp.: < 0.03)").into(),
+                    cite("§11.2.3, Fig. 11.22", ""),
+                ),
+                ("joints (rad)", "joint 1 locked".into(), "§11.2.3"),
+                (
+                    "base X (m)",
+                    cite("< 0.07", "(1st exp.: < 0.07)").into(),
+                    cite("§11.2.3, Fig. 11.28", ""),
+                ),
+                (
+                    "ee X, Y, Z (m)",
+                    if m.ends_with("-yaw") {
+                        "< 0.01 (1st), Y not controlled".into()
+                    } else {
+                        cite("< 0.01, —, < 0.01", "(1st exp.: < 0.01, —, < 0.01)").into()
+                    },
+                    ee_src,
+                ),
+            ]
+        }
         _ => vec![
-            (
-                "altitude (m)",
-                "—".into(),
-                "§11.2.3 (experiment, Figs. 11.20–11.26)",
-            ),
+            ("altitude (m)", "—".into(), "(a mission file)"),
             ("roll (rad)", "—".into(), ""),
             ("pitch (rad)", "—".into(), ""),
             ("yaw (rad)", "—".into(), ""),
-            ("joints (rad)", "joint 1 locked".into(), "§11.2.3"),
-            ("base XY drift (m)", "—".into(), "(lateral PD, §11.2)"),
-            ("ee position (m)", "X, Z regulated".into(), "§11.2.3"),
+            ("joints (rad)", "—".into(), ""),
+            ("base XY drift (m)", "—".into(), ""),
+            ("ee position (m)", "—".into(), ""),
         ],
     }
 }
 
 /// This run's values of the rows after [`ERROR_ROWS`]: the Fig. 11.6–11.7 quantities for
-/// `thesis-11.1`, else the base XY drift and the end-effector error over the whole mission.
+/// `thesis-11.1`, the base X and the end-effector's X, Y, Z errors for the §11.2.3 missions
+/// (Figs. 11.27–11.28), else the base XY drift and the end-effector error over the whole
+/// mission.
 fn extra_rows(s: &Summary) -> Vec<String> {
     let pair = |x: [f64; 2]| format!("{:.4}, {:.4}", x[0], x[1]);
+    if s.mission.starts_with("thesis-11.2-IV") {
+        let e = &s.max_abs_error;
+        return vec![
+            format!("{:.4}", e.base_xy_m[0]),
+            format!(
+                "{:.4}, {:.4}, {:.4}",
+                e.ee_xyz_m[0], e.ee_xyz_m[1], e.ee_xyz_m[2]
+            ),
+        ];
+    }
     match &s.thesis_figures {
         Some(f) => vec![
             format!("{:.4}", f.fig_11_6_base_y_movement_4_6_s_m),

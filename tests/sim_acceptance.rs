@@ -178,3 +178,64 @@ fn vdc_variants_fly_their_missions() {
         }
     }
 }
+
+/// §11.2.3's second and third Scenario IV experiments (Figs. 11.32–11.33), the end-effector's
+/// X–Z given by `[end_effector]` waypoints: VDC IV flies both in both forms, every row within
+/// about 10× of the perfect-plant maxima measured when they were written (README, results),
+/// and the end-effector X and Z within the first experiment's 1 cm (Fig. 11.27) by far. The
+/// yaw mission's Y is not controlled (Table 11.4 selects X, Z): its row holds the 2.3 cm by which
+/// the quintic y waypoints differ from the line's 0.25·tan ψ(t) during the yaw, and the holds at
+/// 45° are within 0.6 mm of the line's point.
+#[test]
+fn thesis_11_2_iv_line_and_yaw_track_the_end_effector() {
+    // (mission, [altitude, roll, pitch, yaw, base X, ee X, ee Y, ee Z] bounds): measured maxima
+    // of both forms (line: 2.6e-5 m, 1e-16, 2.2e-4, 2e-16 rad, 2.0 mm, 4.7e-5, 0, 1.3e-5 m;
+    // yaw: 2.6e-5 m, 1.1e-4, 4.2e-4, 3.0e-3 rad, 3.6 mm, 8.7e-5, 2.32e-2, 1.3e-5 m), ×10 and
+    // rounded up, with a floor of 1e-4 for the rows at round-off.
+    let cases = [
+        (
+            "thesis-11.2-IV-line",
+            [3e-4, 1e-4, 3e-3, 1e-4, 0.02, 5e-4, 1e-4, 2e-4],
+        ),
+        (
+            "thesis-11.2-IV-yaw",
+            [3e-4, 2e-3, 5e-3, 0.03, 0.04, 1e-3, 0.03, 2e-4],
+        ),
+    ];
+    let rows = [
+        "altitude", "roll", "pitch", "yaw", "base X", "ee X", "ee Y", "ee Z",
+    ];
+    for (mission, bounds) in cases {
+        for rotors in [false, true] {
+            let s = fly(
+                "thesis_octo_arm3",
+                mission,
+                ControllerChoice::Vdc(Scenario::IV),
+                Some(rotors),
+            );
+            let e = &s.max_abs_error;
+            println!("{mission} rotors={rotors}: {e:?}");
+            assert!(!s.diverged, "{mission} rotors={rotors}: {:?}", s.failure);
+            let got = [
+                e.altitude_m,
+                e.roll_rad,
+                e.pitch_rad,
+                e.yaw_rad,
+                e.base_xy_m[0],
+                e.ee_xyz_m[0],
+                e.ee_xyz_m[1],
+                e.ee_xyz_m[2],
+            ];
+            for ((what, x), bound) in rows.iter().zip(got).zip(bounds) {
+                assert!(x < bound, "{mission} rotors={rotors}: {what} {x} ≥ {bound}");
+            }
+            // The thesis' end-effector bound (first experiment, Fig. 11.27), X and Z.
+            assert!(e.ee_xyz_m[0].max(e.ee_xyz_m[2]) < 0.01);
+            if mission.ends_with("-yaw") {
+                // On the line at 45° (12–15 s): Y = 0.25·tan 45° = 0.25 m.
+                let hold = phase_max(&s, 12.0, 15.0, |e| e.ee_xyz_m[1]);
+                assert!(hold < 0.006, "rotors={rotors}: ee Y at 45° {hold}");
+            }
+        }
+    }
+}

@@ -195,6 +195,33 @@ fn bad_mission_files_name_the_field() {
             "name = \"x\"\nduration = 5.0\n[grasp]\ntime = 1.0\nmass = 0.0\n",
             "grasp",
         ),
+        // [end_effector] (§11.2.3's task-space waypoints).
+        (
+            "name = \"x\"\nduration = 5.0\n[end_effector]\nx = [[0.0, 0.0], [0.0, 1.0]]\n",
+            "end_effector.x",
+        ),
+        (
+            "name = \"x\"\nduration = 5.0\n[end_effector]\nz = [[0.0, 0.0], [6.0, 1.0]]\n",
+            "end_effector.z",
+        ),
+        (
+            "name = \"x\"\nduration = 5.0\n[end_effector]\ny = [[0.0, 0.0], [2.0, inf]]\n",
+            "end_effector.y",
+        ),
+        (
+            "name = \"x\"\nduration = 5.0\n[end_effector]\nz = [[-1.0, 0.0]]\n",
+            "end_effector.z",
+        ),
+        ("name = \"x\"\nduration = 5.0\n[end_effector]\n", "end_effector"),
+        (
+            "name = \"x\"\nduration = 5.0\n[end_effector]\nroll = [[0.0, 0.0]]\n",
+            "end_effector",
+        ),
+        (
+            "name = \"x\"\nduration = 5.0\n[takeoff]\nheight = 1.0\nduration = 2.0\n\
+             [end_effector]\nz = [[0.0, 0.0]]\n",
+            "end_effector",
+        ),
     ];
     for (text, field) in cases {
         let err = MissionFile::parse(text, "bad.toml")
@@ -248,4 +275,66 @@ fn takeoff_and_landing_sections() {
         let e = MissionFile::parse(text, "t").unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
     }
+}
+
+/// §11.2.3's second and third experiments: `[end_effector]` waypoints replace the forward
+/// kinematics of the axes they give, offset by the start position; the others stay FK.
+#[test]
+fn end_effector_waypoints_are_the_task_space_reference() {
+    use aerovdc_core::control::Ref3;
+    use std::sync::Arc;
+    let model = robot("thesis_octo_arm3");
+    let text = r#"
+        name = "ee"
+        duration = 6.0
+        [arm]
+        joints = [[0.0, [0.0, 1.0, -2.0]]]
+        lock = ["joint_1"]
+        [end_effector]
+        x = [[0.0, 0.0], [4.0, 0.15]]
+        z = [[0.0, -0.5], [2.0, -0.5], [5.0, -0.2]]
+    "#;
+    let file = MissionFile::parse(text, "ee.toml").unwrap();
+    let start = [0.5, -1.25, 0.2];
+    // A stand-in for the forward kinematics: a fixed pose.
+    let fk = Ref3 {
+        value: [7.0, 8.0, 9.0],
+        rate: [0.1, 0.2, 0.3],
+        accel: [0.4, 0.5, 0.6],
+    };
+    let m = Mission::from_file(&file, &model, start)
+        .unwrap()
+        .with_ee_kinematics(Arc::new(move |_| Ok((fk, Ref3::default()))));
+    let w = m.ee_waypoints().expect("waypoints");
+    assert!(w[1].is_none());
+    let (x, z) = (
+        sched(&[(0.0, 0.5 + 0.0), (4.0, 0.5 + 0.15)]),
+        sched(&[(0.0, 0.2 - 0.5), (2.0, 0.2 - 0.5), (5.0, 0.2 - 0.2)]),
+    );
+    for k in 0..=120 {
+        let t = -0.5 + 7.0 * k as f64 / 120.0;
+        let d = m.desired(t).unwrap();
+        let p = &d.ee_position;
+        let (px, pz) = (x.eval(t), z.eval(t));
+        assert_eq!((p.value[0], p.rate[0], p.accel[0]), (px.value, px.rate, px.accel));
+        assert_eq!((p.value[2], p.rate[2], p.accel[2]), (pz.value, pz.rate, pz.accel));
+        // y is not given: the forward kinematics.
+        assert_eq!((p.value[1], p.rate[1], p.accel[1]), (8.0, 0.2, 0.5));
+        assert_eq!(m.ee_forward_kinematics(t).unwrap(), fk);
+    }
+    // The built-ins written with it.
+    for (kind, axes) in [
+        (MissionKind::Thesis11_2IVLine, [true, false, true]),
+        (MissionKind::Thesis11_2IVYaw, [true, true, true]),
+    ] {
+        let m = Mission::new(kind, &model, [0.0; 3]).unwrap();
+        let w = m.ee_waypoints().expect("waypoints");
+        assert_eq!(w.each_ref().map(|s| s.is_some()), axes, "{kind:?}");
+        assert_eq!(m.duration(), 24.0);
+        assert_eq!(m.locked_joint(), Some(0));
+        assert!(m.lateral_gains().is_some());
+    }
+    // Without the table: none.
+    let m = Mission::new(MissionKind::Thesis11_2IV, &model, [0.0; 3]).unwrap();
+    assert!(m.ee_waypoints().is_none());
 }

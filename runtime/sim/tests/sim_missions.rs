@@ -149,7 +149,15 @@ fn ee_reference_is_forward_kinematics() {
                 velocity: DVector::zeros(model.n_dof()),
             };
             let p = end_effector_pose(&model, &s).translation;
-            assert!((p - Vector3::from(d.ee_position.value)).norm() < 1e-12);
+            // §11.2.3's [end_effector] waypoints replace the axes they give; the forward
+            // kinematics is still there for the others (and the start check).
+            let fk = m.ee_forward_kinematics(t).unwrap().value;
+            assert!((p - Vector3::from(fk)).norm() < 1e-12);
+            for i in 0..3 {
+                if m.ee_waypoints().is_none_or(|w| w[i].is_none()) {
+                    assert!((p[i] - d.ee_position.value[i]).abs() < 1e-12);
+                }
+            }
         }
     }
 }
