@@ -507,8 +507,9 @@ fn run_bench(robot: &str, kernel: Option<&str>, json: bool, budget_ms: u64) -> R
 /// The mission and controller of `sim` and `fly`.
 #[derive(clap::Args)]
 struct MissionArgs {
-    /// thesis-11.1, thesis-11.2-I, thesis-11.2-IV or generic (default: generic for a robot
-    /// without a configuration, else thesis-11.1 for a 2-joint arm, thesis-11.2-I otherwise).
+    /// thesis-11.1, thesis-11.2-I, thesis-11.2-IV, thesis-11.2-IV-line, thesis-11.2-IV-yaw,
+    /// generic, takeoff-land, or a mission file (default: generic for a robot without a
+    /// configuration, else thesis-11.1 for a 2-joint arm, thesis-11.2-I otherwise).
     #[arg(long)]
     mission: Option<String>,
     /// I, II, III, IV (VDC) or pid (default: the scenario of robots/NAME.toml; I without one).

@@ -87,7 +87,10 @@ fn refusal(path: &std::path::Path, sc: ControllerChoice) -> String {
 fn end_effector_waypoints_are_checked_before_the_run() {
     // The start pose q = (0, 1, −2) puts the tip 0.584 m below the base on its z axis.
     let z0 = -0.5841813835208838;
-    let far = ee_mission("far", &format!("x = [[0.0, 0.0], [4.0, 0.7]]\nz = [[0.0, {z0}]]"));
+    let far = ee_mission(
+        "far",
+        &format!("x = [[0.0, 0.0], [4.0, 0.7]]\nz = [[0.0, {z0}]]"),
+    );
     let msg = refusal(&far, ControllerChoice::Vdc(Scenario::IV));
     println!("{msg}");
     assert!(msg.contains("beyond the arm's reach"), "{msg}");
@@ -95,7 +98,10 @@ fn end_effector_waypoints_are_checked_before_the_run() {
     let msg = refusal(&off, ControllerChoice::Vdc(Scenario::IV));
     println!("{msg}");
     assert!(msg.contains("start pose"), "{msg}");
-    let ok = ee_mission("ok", &format!("x = [[0.0, 0.0], [4.0, 0.15]]\nz = [[0.0, {z0}]]"));
+    let ok = ee_mission(
+        "ok",
+        &format!("x = [[0.0, 0.0], [4.0, 0.15]]\nz = [[0.0, {z0}]]"),
+    );
     for sc in [
         ControllerChoice::Vdc(Scenario::I),
         ControllerChoice::Vdc(Scenario::III),
@@ -103,7 +109,10 @@ fn end_effector_waypoints_are_checked_before_the_run() {
     ] {
         let msg = refusal(&ok, sc);
         println!("{msg}");
-        assert!(msg.contains("[end_effector]") && msg.contains("Scenarios II and IV"), "{msg}");
+        assert!(
+            msg.contains("[end_effector]") && msg.contains("Scenarios II and IV"),
+            "{msg}"
+        );
     }
     // The built-ins pass.
     let model = robot("thesis_octo_arm3").unwrap().model().unwrap();

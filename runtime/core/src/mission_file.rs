@@ -70,6 +70,19 @@
 //! within 1 cm of the forward kinematics of the start pose (the arm starts there), and they
 //! stay within the arm's reach of the desired base pose ([`crate::reach`]).
 //!
+//! ```toml
+//! [end_effector]            # x, y, z (m), inertial, relative to the start position
+//! x = [[0.0, 0.0], [4.0, 0.15], [20.0, 0.15], [24.0, 0.0]]
+//! z = [[0.0, -0.584], [4.0, -0.584], [10.0, -0.184], [15.0, -0.184], [20.0, -0.584]]
+//! # y absent: the forward kinematics of arm.joints (Table 11.4 does not control it)
+//! ```
+//!
+//! The built-ins `thesis-11.2-IV-line` and `thesis-11.2-IV-yaw` (Figs. 11.32, 11.33) are written
+//! so. Flown by VDC IV on `thesis_octo_arm3` (README, "§11.2.3's second and third Scenario IV
+//! experiments"): end-effector X and Z within 0.09 mm on the perfect plant and 0.46 cm with the
+//! sensor noise of Ch. 10 (`thesis_octo_arm3_estimated.toml`), base X within 0.36 and 4.5 cm;
+//! the thesis' first experiment: < 1 cm, base X < 7 cm (Figs. 11.27–11.28).
+//!
 //! A waypoint list that is absent or empty holds 0 (the start position for x, y, z); the joint
 //! waypoints give every arm joint at each time (absent: hold 0). Every error names the field.
 

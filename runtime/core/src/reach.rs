@@ -135,13 +135,7 @@ impl core::fmt::Display for EeWaypointProblem {
                 "the [end_effector] waypoints start at ({:.3}, {:.3}, {:.3}) m, {:.3} m from \
                  where the start pose (the base and arm.joints at t = 0) puts the end-effector, \
                  ({:.3}, {:.3}, {:.3}) m; they must start within {START_TOLERANCE_M} m of it",
-                waypoint[0],
-                waypoint[1],
-                waypoint[2],
-                distance_m,
-                fk[0],
-                fk[1],
-                fk[2]
+                waypoint[0], waypoint[1], waypoint[2], distance_m, fk[0], fk[1], fk[2]
             ),
             EeWaypointProblem::OutOfReach {
                 t,
@@ -192,9 +186,8 @@ pub fn end_effector_waypoints_problem(
         let d = mission.desired(t)?;
         let r = rotation(&d.base_euler.value);
         let p = &d.base_position.value;
-        let joint: [f64; 3] = core::array::from_fn(|i| {
-            p[i] + r[i][0] * j1[0] + r[i][1] * j1[1] + r[i][2] * j1[2]
-        });
+        let joint: [f64; 3] =
+            core::array::from_fn(|i| p[i] + r[i][0] * j1[0] + r[i][1] * j1[1] + r[i][2] * j1[2]);
         let distance_m = dist(&d.ee_position.value, &joint);
         if distance_m > reach {
             return Ok(Some(EeWaypointProblem::OutOfReach {

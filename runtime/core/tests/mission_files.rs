@@ -212,7 +212,10 @@ fn bad_mission_files_name_the_field() {
             "name = \"x\"\nduration = 5.0\n[end_effector]\nz = [[-1.0, 0.0]]\n",
             "end_effector.z",
         ),
-        ("name = \"x\"\nduration = 5.0\n[end_effector]\n", "end_effector"),
+        (
+            "name = \"x\"\nduration = 5.0\n[end_effector]\n",
+            "end_effector",
+        ),
         (
             "name = \"x\"\nduration = 5.0\n[end_effector]\nroll = [[0.0, 0.0]]\n",
             "end_effector",
@@ -316,8 +319,14 @@ fn end_effector_waypoints_are_the_task_space_reference() {
         let d = m.desired(t).unwrap();
         let p = &d.ee_position;
         let (px, pz) = (x.eval(t), z.eval(t));
-        assert_eq!((p.value[0], p.rate[0], p.accel[0]), (px.value, px.rate, px.accel));
-        assert_eq!((p.value[2], p.rate[2], p.accel[2]), (pz.value, pz.rate, pz.accel));
+        assert_eq!(
+            (p.value[0], p.rate[0], p.accel[0]),
+            (px.value, px.rate, px.accel)
+        );
+        assert_eq!(
+            (p.value[2], p.rate[2], p.accel[2]),
+            (pz.value, pz.rate, pz.accel)
+        );
         // y is not given: the forward kinematics.
         assert_eq!((p.value[1], p.rate[1], p.accel[1]), (8.0, 0.2, 0.5));
         assert_eq!(m.ee_forward_kinematics(t).unwrap(), fk);
