@@ -165,11 +165,11 @@ impl Errors {
         max(&mut self.yaw_rad, e.yaw_rad);
         max(&mut self.ee_position_m, e.ee_position_m);
         max(&mut self.base_xy_drift_m, e.base_xy_drift_m);
-        for i in 0..3 {
-            max(&mut self.ee_xyz_m[i], e.ee_xyz_m[i]);
+        for (a, b) in self.ee_xyz_m.iter_mut().zip(e.ee_xyz_m) {
+            max(a, b);
         }
-        for i in 0..2 {
-            max(&mut self.base_xy_m[i], e.base_xy_m[i]);
+        for (a, b) in self.base_xy_m.iter_mut().zip(e.base_xy_m) {
+            max(a, b);
         }
         if self.joints_rad.len() < e.joints_rad.len() {
             self.joints_rad.resize(e.joints_rad.len(), 0.0);
@@ -954,8 +954,12 @@ fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row
     row.joints[..n].copy_from_slice(&x.joints[..n]);
     row.twist.copy_from_slice(&x.velocity[..6]);
     row.joint_rates[..n].copy_from_slice(&x.velocity[6..6 + n]);
-    for i in 0..m {
-        row.rotor_speeds[i] = spin[i] * x.velocity[6 + n + i];
+    for ((w, s), v) in row.rotor_speeds[..m]
+        .iter_mut()
+        .zip(spin)
+        .zip(&x.velocity[6 + n..6 + n + m])
+    {
+        *w = s * v;
     }
     match &r.input.rotors {
         RotorDrive::Pwm(p) => row.pulses[..m].copy_from_slice(&p[..m]),

@@ -140,7 +140,8 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let panel = |k: usize, label: &str, lines: &[(&str, &dyn Fn(&[f64]) -> f64)]| Panel {
+    type Lines<'a> = [(&'a str, &'a dyn Fn(&[f64]) -> f64)];
+    let panel = |k: usize, label: &str, lines: &Lines| Panel {
         y_label: label.to_string(),
         series: groups
             .iter()
@@ -155,7 +156,7 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
         bands: vec![],
     };
     let mut written = Vec::new();
-    let mut figure = |file: &str, what: &str, lines: &[(&str, &dyn Fn(&[f64]) -> f64)]| {
+    let mut figure = |file: &str, what: &str, lines: &Lines| {
         let fig = Figure {
             file_name: file.into(),
             title: format!("{what} — {title}"),
