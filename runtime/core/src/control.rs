@@ -198,6 +198,11 @@ pub trait Controller {
     fn tracks_roll_pitch(&self) -> bool {
         true
     }
+    /// Whether the controller has end-effector rows (VDC Scenarios II and IV, (7.2)): only then
+    /// does it track a mission file's `[end_effector]` waypoints (§11.2.3).
+    fn controls_end_effector(&self) -> bool {
+        false
+    }
     /// (Re)initialise the internal integrators from a measurement (thesis §6.4 ii: "initialized
     /// at the real ... velocity obtained from measurements").
     fn reset(&mut self, measured: &Measured);

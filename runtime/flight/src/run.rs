@@ -497,11 +497,30 @@ pub fn run(robot: FlightRobot, opts: &FlyOptions) -> Result<FlySummary> {
     let mut reported: Vec<&'static str> = Vec::new();
     let mut pwm_stop = actuator.stop();
     let level_ee = !controller.tracks_roll_pitch();
+    let controls_ee = controller.controls_end_effector();
+    let controller_name = controller.name().to_string();
     let load_mission = |start: [f64; 3]| -> Result<Mission> {
-        Ok(Mission::load(&mission_name, &model, start)
+        let mission = Mission::load(&mission_name, &model, start)
             .map_err(|e| anyhow!("mission {mission_name}: {e}"))?
             .with_ee_kinematics(ee.clone())
-            .with_level_ee_reference(level_ee))
+            .with_level_ee_reference(level_ee);
+        // §11.2.3: [end_effector] waypoints are task-space references, refused (as by `sim`)
+        // for a controller without end-effector rows, and checked against the arm's reach.
+        if mission.ee_waypoints().is_some() {
+            if !controls_ee {
+                bail!(
+                    "{mission_name} gives [end_effector] waypoints, which only VDC Scenarios \
+                     II and IV track; {controller_name} would ignore them"
+                );
+            }
+            let problem =
+                aerovdc_core::reach::end_effector_waypoints_problem(&model, &mission, 1e-2)
+                    .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+            if let Some(p) = problem {
+                bail!("mission {mission_name}: {p}");
+            }
+        }
+        Ok(mission)
     };
     let mut probe: Option<Mission> = None;
     let (mission, measured0) = loop {

@@ -525,6 +525,10 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         matches!(self.scenario, Scenario::I | Scenario::IV)
     }
 
+    fn controls_end_effector(&self) -> bool {
+        matches!(self.scenario, Scenario::II | Scenario::IV)
+    }
+
     fn internals(&self, out: &mut Internals) {
         let d = &self.diagnostics;
         *out = Internals {
