@@ -65,8 +65,9 @@
 //! Checked here: finite values, strictly increasing times within `[0, duration]`, at least one
 //! waypoint, no `[takeoff]` (a ground mission's end-effector is not task-space controlled).
 //! Checked before a run, where the model and the controller are known: the controller has
-//! end-effector rows (VDC Scenarios II and IV: `aerovdc sim` refuses Scenario I, III and the
-//! PID with such a mission rather than silently ignoring the waypoints), the waypoints start
+//! end-effector rows (VDC Scenarios II and IV, `Controller::controls_end_effector`: `aerovdc
+//! sim` and `aerovdc fly` refuse Scenario I, III and the PID with such a mission rather than
+//! silently ignoring the waypoints), the waypoints start
 //! within 1 cm of the forward kinematics of the start pose (the arm starts there), and they
 //! stay within the arm's reach of the desired base pose ([`crate::reach`]).
 //!
