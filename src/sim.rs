@@ -610,7 +610,6 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     } else {
         None
     };
-    let spin: Vec<f64> = model.rotors.iter().map(|r| r.direction.sign()).collect();
     let mut cycle = 0u64;
     let mut record = |r: &LoopRecord| {
         if log_error.is_some() {
@@ -623,7 +622,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             Some(mon) if mon.borrow().disarmed() => LANDED,
             _ => FLYING,
         };
-        if let Some(Err(e)) = logs.as_mut().map(|l| l.write(log_row(r, cycle, state, n, &spin))) {
+        if let Some(Err(e)) = logs.as_mut().map(|l| l.write(log_row(r, cycle, state, n, m))) {
             log_error = Some(e);
         }
         cycle += 1;
@@ -865,10 +864,9 @@ const LANDED: u8 = 4;
 
 /// The log row of one cycle: the true state (what `fly` logs is its estimate), the references,
 /// the command, the controller's internals and the sensor ages.
-fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row {
+fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, m: usize) -> Row {
     let x = &r.truth;
     let d = &r.desired;
-    let m = spin.len();
     let mut row = Row {
         cycle,
         t: r.t,
@@ -903,9 +901,7 @@ fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row
     row.joints[..n].copy_from_slice(&x.joints[..n]);
     row.twist.copy_from_slice(&x.velocity[..6]);
     row.joint_rates[..n].copy_from_slice(&x.velocity[6..6 + n]);
-    for i in 0..m {
-        row.rotor_speeds[i] = spin[i] * x.velocity[6 + n + i];
-    }
+    row.rotor_speeds[..m].copy_from_slice(&x.velocity[6 + n..6 + n + m]);
     match &r.input.rotors {
         RotorDrive::Pwm(p) => row.pulses[..m].copy_from_slice(&p[..m]),
         RotorDrive::Torque(_) => row.pulses[..m].fill(f64::NAN),

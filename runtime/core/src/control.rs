@@ -164,6 +164,11 @@ pub struct Internals {
     pub lyapunov: f64,
     /// The virtual-power sum of Lemma 2 (9.4) (W).
     pub lemma2: f64,
+    /// Ch. 8 forms: `Σ Ṽ_Piᵀ·(F_Pi^aero(q̇_p) − F_Pi^aero(q̇_p^(r)))` (W), so that Lemma 2's sum
+    /// with the actual recursion's aerodynamic wrench is `lemma2 − aero_mismatch`; 0 lumped.
+    pub aero_mismatch: f64,
+    /// The thrust part of `aero_mismatch`, the part of indefinite sign (W).
+    pub aero_mismatch_thrust: f64,
     /// Largest |F_B0^(r)| entry in the unactuated directions, (6.20) or (8.6) (N or N·m).
     pub unactuated_wrench: f64,
     /// μ², the damping added to L_v·L_vᵀ by the pseudo-inverse of (7.12) (0 away from a
@@ -179,6 +184,8 @@ impl Default for Internals {
             theta: [[f64::NAN; N_THETA]; MAX_BODIES],
             lyapunov: f64::NAN,
             lemma2: f64::NAN,
+            aero_mismatch: f64::NAN,
+            aero_mismatch_thrust: f64::NAN,
             unactuated_wrench: f64::NAN,
             damping: f64::NAN,
             conditioning: f64::NAN,

@@ -415,7 +415,7 @@ pub fn walk(l: &Layout, r: &Row, s: &mut dyn Sink) {
             State,
             format_args!("rotor{}_speed", i_(i)),
             "rad/s",
-            "rotor speed: true (sim), the ESC model's estimate (fly)",
+            "rotor speed q̇_p in its joint's sense (as q̇_p^(r)): true (sim), the ESC model's estimate (fly)",
             Real(r.rotor_speeds[i]),
         );
         s.column(
@@ -457,6 +457,20 @@ pub fn walk(l: &Layout, r: &Row, s: &mut dyn Sink) {
         "W",
         "virtual-power sum of Lemma 2 (9.4): 0 when no force is asked in unactuated directions",
         Real(c.lemma2),
+    );
+    s.column(
+        Internals,
+        format_args!("aero_mismatch"),
+        "W",
+        "Σ Ṽ_Piᵀ·(F^aero(measured q̇_p) − F^aero(required q̇_p)): lemma2 with the actual aerodynamic wrench is lemma2 − this (Ch. 8 forms)",
+        Real(c.aero_mismatch),
+    );
+    s.column(
+        Internals,
+        format_args!("aero_mismatch_thrust"),
+        "W",
+        "the thrust part of aero_mismatch (indefinite sign; the drag part dissipates)",
+        Real(c.aero_mismatch_thrust),
     );
     s.column(
         Internals,
@@ -577,7 +591,7 @@ mod tests {
         assert_eq!(v.len(), cols.len());
         assert_eq!(
             cols.len(),
-            6 + 18 + 6 + 4 * 3 + 7 + 6 + 3 + 5 * 4 + 1 + 3 + 5 + 13 * 9
+            6 + 18 + 6 + 4 * 3 + 7 + 6 + 3 + 5 * 4 + 1 + 3 + 7 + 13 * 9
         );
     }
 

@@ -97,6 +97,10 @@ pub struct Diagnostics {
     /// replaces the one of the required recursion (at the required speeds) (W; 0 lumped). The
     /// proof of Ch. 9 needs `F̃*_Pi = F̃_Pi`, i.e. this term zero; it is not sign-definite.
     pub aero_mismatch_power: f64,
+    /// The thrust part of that term, `Σ Ṽ_Pi,linᵀ·a_i·k_T·(q̇_p² − q̇_p^(r)²)` (W), the part of
+    /// indefinite sign; the drag part `Σ Ṽ_Pi,angᵀ·a_i·k_Q·(…)` is ≥ 0 while the rotor-spin error
+    /// dominates the angular one (docs/controllers.md, "Chapter 8 as built").
+    pub aero_mismatch_thrust_power: f64,
     /// Lyapunov function (9.7): `Σ_α ½Ṽ_αᵀM_αṼ_α + ½θ̃_αᵀΓ_αθ̃_α` over adapting entries, with the
     /// true parameters if given ([`Vdc::set_true_parameters`]), else the URDF ones.
     pub lyapunov: f64,
@@ -530,6 +534,8 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         *out = Internals {
             lyapunov: d.lyapunov,
             lemma2: d.virtual_power,
+            aero_mismatch: d.aero_mismatch_power,
+            aero_mismatch_thrust: d.aero_mismatch_thrust_power,
             unactuated_wrench: d.unactuated_wrench,
             damping: d.damping,
             conditioning: d.conditioning,
@@ -935,7 +941,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             return Err(ControlError::NonFinite("command"));
         }
         let (vp, vp_scale) = self.virtual_power(&cmd);
-        let aero_mismatch_power = self.aero_mismatch_power();
+        let (aero_mismatch_thrust_power, aero_mismatch_drag_power) = self.aero_mismatch_power();
         let lyapunov = self.lyapunov();
         let mut projected = 0;
         for (bi, ad) in self.adaptation.iter().enumerate() {
@@ -956,7 +962,8 @@ impl<K: VdcKernels> Controller for Vdc<K> {
             wrench_scale: scale,
             virtual_power: vp,
             virtual_power_scale: vp_scale,
-            aero_mismatch_power,
+            aero_mismatch_power: aero_mismatch_thrust_power + aero_mismatch_drag_power,
+            aero_mismatch_thrust_power,
             lyapunov,
             damped: split.mu2 > 0.0,
             damping: split.mu2,
@@ -1061,14 +1068,14 @@ impl<K: VdcKernels> Vdc<K> {
         (sum, scale)
     }
 
-    /// [`Diagnostics::aero_mismatch_power`].
-    fn aero_mismatch_power(&self) -> f64 {
+    /// [`Diagnostics::aero_mismatch_power`]: its thrust and drag parts.
+    fn aero_mismatch_power(&self) -> (f64, f64) {
         if !self.rotors {
-            return 0.0;
+            return (0.0, 0.0);
         }
         let (n, m) = (self.dims.n_arm, self.dims.n_rotors);
         let w = &self.work;
-        let mut sum = 0.0;
+        let (mut thrust_sum, mut drag_sum) = (0.0, 0.0);
         for i in 0..m {
             let r = &self.rotor_const[i];
             let (actual, required) = (w.v[6 + n + i], self.wr[i]);
@@ -1078,10 +1085,11 @@ impl<K: VdcKernels> Vdc<K> {
             for k in 0..3 {
                 let dv = w.vr_body[b + k] - w.v_body[b + k];
                 let dw = w.vr_body[b + 3 + k] - w.v_body[b + 3 + k];
-                sum += dv * r.axis[k] * thrust + dw * r.axis[k] * drag;
+                thrust_sum += dv * r.axis[k] * thrust;
+                drag_sum += dw * r.axis[k] * drag;
             }
         }
-        sum
+        (thrust_sum, drag_sum)
     }
 
     /// (9.7): `Σ ½Ṽᵀ·M(θ)·Ṽ` with the true θ plus `½θ̃ᵀΓθ̃` over adapting entries (Γ_ii = 1/ρ_i).
