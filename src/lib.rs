@@ -26,7 +26,7 @@ pub mod robots;
 pub mod sim_robot;
 pub mod hil;
 pub mod sim;
-pub mod thesis_figures;
 pub mod sim_log;
 pub mod sweep;
+pub mod thesis_figures;
 pub mod variation;

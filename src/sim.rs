@@ -409,8 +409,13 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         Some(ControllerChoice::Vdc(sc)) => Some(sc),
         _ => None,
     };
-    let (config_source, config) =
-        robot.config_varied(&ctrl_model, opts.config.as_deref(), sc, opts.rotor_dynamics, var)?;
+    let (config_source, config) = robot.config_varied(
+        &ctrl_model,
+        opts.config.as_deref(),
+        sc,
+        opts.rotor_dynamics,
+        var,
+    )?;
     if artifacts {
         eprintln!("controller configuration: {config_source}");
     }
@@ -427,7 +432,9 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         .map_err(|e| anyhow!("mission {mission_name} on {module}: {e}"))?;
     let mission = match var.payload_kg {
         None => mission,
-        Some(kg) => mission.with_object_mass(kg).map_err(|e| anyhow!("payload: {e}"))?,
+        Some(kg) => mission
+            .with_object_mass(kg)
+            .map_err(|e| anyhow!("payload: {e}"))?,
     };
     // A mission file's own name from here on.
     let mission_name = mission.name().to_string();
@@ -622,7 +629,10 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             Some(mon) if mon.borrow().disarmed() => LANDED,
             _ => FLYING,
         };
-        if let Some(Err(e)) = logs.as_mut().map(|l| l.write(log_row(r, cycle, state, n, m))) {
+        if let Some(Err(e)) = logs
+            .as_mut()
+            .map(|l| l.write(log_row(r, cycle, state, n, m)))
+        {
             log_error = Some(e);
         }
         cycle += 1;

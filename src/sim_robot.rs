@@ -133,9 +133,10 @@ impl SimRobot {
         var: &crate::variation::Variation,
     ) -> Result<(ConfigSource, Config)> {
         let source = self.config_source(explicit);
-        let config = controllers::load_config_with(&source, model, scenario, rotor_dynamics, |c| {
-            var.apply_to_config(c)
-        })?;
+        let config =
+            controllers::load_config_with(&source, model, scenario, rotor_dynamics, |c| {
+                var.apply_to_config(c)
+            })?;
         Ok((source, config))
     }
 }

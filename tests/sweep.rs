@@ -78,7 +78,10 @@ fn campaign(name: &str) -> PathBuf {
 #[test]
 fn merged_shards_are_the_unsharded_table_and_failures_are_rows() {
     let d = campaign("shards");
-    let whole = ok(&aerovdc(&["sweep", "spec.toml", "--out", "whole", "--jobs", "2"], &d));
+    let whole = ok(&aerovdc(
+        &["sweep", "spec.toml", "--out", "whole", "--jobs", "2"],
+        &d,
+    ));
     assert!(whole.contains("sims/s per core"), "{whole}");
     for i in 0..3 {
         let shard = format!("{i}/3");
@@ -142,7 +145,13 @@ fn merged_shards_are_the_unsharded_table_and_failures_are_rows() {
     // A missing shard and a shard given twice are errors.
     let missing = aerovdc(
         &[
-            "sweep", "merge", "spec.toml", "--out", "m2", &parts[0], &parts[1],
+            "sweep",
+            "merge",
+            "spec.toml",
+            "--out",
+            "m2",
+            &parts[0],
+            &parts[1],
         ],
         &d,
     );
@@ -150,7 +159,14 @@ fn merged_shards_are_the_unsharded_table_and_failures_are_rows() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("missing"));
     let twice = aerovdc(
         &[
-            "sweep", "merge", "spec.toml", "--out", "m3", &parts[0], &parts[0], &parts[1],
+            "sweep",
+            "merge",
+            "spec.toml",
+            "--out",
+            "m3",
+            &parts[0],
+            &parts[0],
+            &parts[1],
             &parts[2],
         ],
         &d,
@@ -163,7 +179,10 @@ fn merged_shards_are_the_unsharded_table_and_failures_are_rows() {
 fn a_bad_spec_is_an_error_with_its_line_not_a_panic() {
     let d = tmp("bad");
     let cases = [
-        ("[defaults]\nrobot = \"nope\"\nmission = \"thesis-11.1\"\n", "not compiled in"),
+        (
+            "[defaults]\nrobot = \"nope\"\nmission = \"thesis-11.1\"\n",
+            "not compiled in",
+        ),
         (
             "[defaults]\nrobot = \"thesis_sim_octo_arm2\"\nmission = \"thesis-11.1\"\n\
              [[grid]]\npayload_kg = { from = 0, to = 1, steps = 0 }\n",
@@ -182,14 +201,20 @@ fn a_bad_spec_is_an_error_with_its_line_not_a_panic() {
             "[defaults]\nrobot = \"thesis_sim_octo_arm2\"\nmission = \"thesis-11.2-I\"\n",
             "arm",
         ),
-        ("[defaults]\nrobot = \"thesis_sim_octo_arm2\"\n[grid]\n", "spec.toml:3"),
+        (
+            "[defaults]\nrobot = \"thesis_sim_octo_arm2\"\n[grid]\n",
+            "spec.toml:3",
+        ),
     ];
     for (text, expect) in cases {
         std::fs::write(d.join("spec.toml"), text).unwrap();
         let o = aerovdc(&["sweep", "spec.toml", "--out", "out"], &d);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{text}\n{err}");
-        assert!(err.contains(expect), "{text}: expected `{expect}` in\n{err}");
+        assert!(
+            err.contains(expect),
+            "{text}: expected `{expect}` in\n{err}"
+        );
         assert!(!err.contains("panicked"), "{err}");
     }
     let _ = std::fs::remove_dir_all(&d);
@@ -227,6 +252,9 @@ fn the_slurm_job_array_matches_the_unsharded_run() {
     ok(&aerovdc(&["sweep", "spec.toml", "--out", "whole"], &d));
     let a = std::fs::read_to_string(d.join("whole/results.csv")).unwrap();
     let b = std::fs::read_to_string(d.join("slurm-out/results.csv")).unwrap();
-    assert_eq!(a, b, "the job array's merged table differs from the unsharded run");
+    assert_eq!(
+        a, b,
+        "the job array's merged table differs from the unsharded run"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

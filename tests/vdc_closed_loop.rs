@@ -10,6 +10,7 @@ use aerovdc::controllers;
 use aerovdc::robots::{robot, RobotInfo};
 use aerovdc_core::control::{Controller, Desired};
 use aerovdc_core::vdc::config::Scenario;
+use aerovdc_core::vdc::controller::Diagnostics;
 use perfect_plant::Plant;
 
 const DT: f64 = 1e-3;
@@ -470,7 +471,7 @@ fn fly_ii_with(
         let (u, v) = diagnostics_of(&c);
         worst = (worst.0.max(u), worst.1.max(v));
         if let Some(tr) = track.as_deref_mut() {
-            tr.observe(c.diagnostics().lyapunov);
+            tr.observe(c.diagnostics(), dt);
         }
         plant.step(&cmd, dt);
         if !plant.position.iter().all(|x| x.abs() < 1.0) {
@@ -660,10 +661,20 @@ struct LyapunovTrack {
     first: Option<f64>,
     last: f64,
     worst_rise: f64,
+    /// Most negative drag part of `aero_mismatch_power`, 0 if never negative (docs/controllers.md,
+    /// "Chapter 8 as built").
+    min_aero_drag: f64,
+    /// ∫ max(−aero_mismatch_power, 0) dt: what the rotor form's extra term puts into V (J).
+    aero_injected: f64,
 }
 
 impl LyapunovTrack {
-    fn observe(&mut self, v: f64) {
+    fn observe(&mut self, d: &Diagnostics, dt: f64) {
+        let v = d.lyapunov;
+        self.min_aero_drag = self
+            .min_aero_drag
+            .min(d.aero_mismatch_power - d.aero_mismatch_thrust_power);
+        self.aero_injected += (-d.aero_mismatch_power).max(0.0) * dt;
         assert!(v.is_finite() && v >= 0.0, "V = {v}");
         if self.first.is_none() {
             self.first = Some(v);
@@ -689,7 +700,7 @@ fn lyapunov_run(info: &'static RobotInfo, sc: Scenario, rotors: bool, dt: f64) -
         let cmd = c
             .step(t, dt, &plant.measured(), &desired_for(sc, t, p_ee0))
             .unwrap();
-        track.observe(c.diagnostics().lyapunov);
+        track.observe(c.diagnostics(), dt);
         plant.step(&cmd, dt);
     }
     track
@@ -736,6 +747,16 @@ fn the_lyapunov_function_does_not_increase() {
                 a.worst_rise < 1e-12 * v0 || ratio > 3.0,
                 "{sc:?} rotors={rotors}: the rise is not the hold's: {ratio}"
             );
+            // Ch. 8 forms: the aerodynamic mismatch's drag part dissipates, and what its
+            // thrust part injects stays far below V (docs/controllers.md).
+            println!(
+                "  aero mismatch: most negative drag part {:.2e} W, injected {:.2e} J ({:.1e} of V(0))",
+                a.min_aero_drag,
+                a.aero_injected,
+                a.aero_injected / v0
+            );
+            assert!(a.min_aero_drag >= -1e-9, "{sc:?} rotors={rotors}: {a:?}");
+            assert!(a.aero_injected < 1e-3 * v0, "{sc:?} rotors={rotors}: {a:?}");
         }
     }
 }

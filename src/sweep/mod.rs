@@ -110,7 +110,10 @@ pub fn merge(spec: &Spec, out: &Path, tables: &[PathBuf]) -> Result<(PathBuf, Ve
         .collect::<Result<Vec<_>>>()?;
     for (name, t) in &parsed {
         if t.header != header {
-            bail!("{name}: not a table of campaign {} (other columns)", spec.name);
+            bail!(
+                "{name}: not a table of campaign {} (other columns)",
+                spec.name
+            );
         }
     }
     let merged = table::merge(&parsed)?;

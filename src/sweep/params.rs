@@ -155,12 +155,12 @@ impl Param {
     fn check(&self, v: &Value) -> Result<(), String> {
         let name = self.name();
         match (self, v) {
-            (Param::Controller, Value::Str(s)) if ControllerChoice::parse(s).is_none() => Err(
-                format!("controller `{s}`: expected I, II, III, IV or pid"),
-            ),
-            (Param::Sensors, Value::Str(s)) if Sensors::from_str(s, false).is_err() => Err(
-                format!("sensors `{s}`: expected perfect, sampled or noisy"),
-            ),
+            (Param::Controller, Value::Str(s)) if ControllerChoice::parse(s).is_none() => {
+                Err(format!("controller `{s}`: expected I, II, III, IV or pid"))
+            }
+            (Param::Sensors, Value::Str(s)) if Sensors::from_str(s, false).is_err() => {
+                Err(format!("sensors `{s}`: expected perfect, sampled or noisy"))
+            }
             (Param::Esc, Value::Str(s)) if EscMode::from_str(s, false).is_err() => Err(format!(
                 "esc `{s}`: expected speed-loop, observer or open-loop"
             )),
@@ -174,9 +174,9 @@ impl Param {
             (
                 Param::MassScale | Param::InertiaScale | Param::KThrustScale | Param::KDragScale,
                 Value::Float(x),
-            ) if !(x.is_finite() && *x > 0.0) => {
-                Err(format!("{name} = {x}: a scale factor must be finite and > 0"))
-            }
+            ) if !(x.is_finite() && *x > 0.0) => Err(format!(
+                "{name} = {x}: a scale factor must be finite and > 0"
+            )),
             (Param::Gain(_), Value::Float(x)) if !x.is_finite() => {
                 Err(format!("{name} = {x} must be finite"))
             }
@@ -217,7 +217,9 @@ pub fn sim_run(
             (Param::Sensors, Value::Str(s)) => {
                 opts.sensors = Sensors::from_str(s, false).unwrap_or_default()
             }
-            (Param::Esc, Value::Str(s)) => opts.esc = EscMode::from_str(s, false).unwrap_or_default(),
+            (Param::Esc, Value::Str(s)) => {
+                opts.esc = EscMode::from_str(s, false).unwrap_or_default()
+            }
             (Param::Seed, Value::Int(i)) => opts.seed = *i as u64,
             (Param::Adaptation, Value::Bool(b)) => var.adaptation = Some(*b),
             (Param::PayloadKg, Value::Float(x)) => var.payload_kg = Some(*x),

@@ -69,7 +69,8 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
     let Some((x_col, x_name)) = x else {
         return Ok(vec![]);
     };
-    let aggregated = |p: &str| aggregate.iter().any(|a| a == p) || (p == "seed" && x_name != "seed");
+    let aggregated =
+        |p: &str| aggregate.iter().any(|a| a == p) || (p == "seed" && x_name != "seed");
     // The runs on the x axis (a run of another grid block may have no payload).
     let rows: Vec<&Vec<String>> = t
         .rows
@@ -78,9 +79,7 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
         .collect();
     let group_cols: Vec<(usize, String)> = params
         .iter()
-        .filter(|(i, p)| {
-            *i != x_col && !aggregated(p) && rows.iter().any(|r| r[*i] != rows[0][*i])
-        })
+        .filter(|(i, p)| *i != x_col && !aggregated(p) && rows.iter().any(|r| r[*i] != rows[0][*i]))
         .cloned()
         .collect();
     let diverged = t.column("diverged");
@@ -96,7 +95,11 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
             .map(|(i, p)| format!("{p}={}", r[*i]))
             .collect::<Vec<_>>()
             .join(" ");
-        let label = if label.is_empty() { "all".into() } else { label };
+        let label = if label.is_empty() {
+            "all".into()
+        } else {
+            label
+        };
         let entry = groups.entry(label).or_default();
         let Ok(xv) = r[x_col].parse::<f64>() else {
             continue;

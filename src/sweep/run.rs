@@ -35,8 +35,7 @@ pub struct Prepared {
 
 fn robot_of(spec: &Spec, name: &str) -> Result<SimRobot> {
     if name.ends_with(".urdf") {
-        return SimRobot::from_urdf(&spec.dir.join(name))
-            .with_context(|| format!("robot {name}"));
+        return SimRobot::from_urdf(&spec.dir.join(name)).with_context(|| format!("robot {name}"));
     }
     match crate::robots::robot(name) {
         Some(info) => Ok(SimRobot::Compiled(info)),
@@ -78,7 +77,11 @@ pub fn prepare(spec: &Spec) -> Result<Prepared> {
         let target = targets[&robot];
         let (_, opts, var) = sim_run(&run.values, None, &spec.dir, PathBuf::new());
         let mission_name = opts.mission.clone().unwrap_or_default();
-        let key = (robot.clone(), mission_name.clone(), var.payload_kg.is_some());
+        let key = (
+            robot.clone(),
+            mission_name.clone(),
+            var.payload_kg.is_some(),
+        );
         if seen.contains(&key) {
             continue;
         }

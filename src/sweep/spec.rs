@@ -201,11 +201,12 @@ impl Spec {
                 }
                 for draw in &draws {
                     let mut values: Vec<(Param, Value)> = defaults.clone();
-                    let set = |values: &mut Vec<(Param, Value)>, p: &Param, v: &Value| {
-                        match values.iter_mut().find(|(q, _)| q == p) {
-                            Some(slot) => slot.1 = v.clone(),
-                            None => values.push((p.clone(), v.clone())),
-                        }
+                    let set = |values: &mut Vec<(Param, Value)>, p: &Param, v: &Value| match values
+                        .iter_mut()
+                        .find(|(q, _)| q == p)
+                    {
+                        Some(slot) => slot.1 = v.clone(),
+                        None => values.push((p.clone(), v.clone())),
                     };
                     for ((p, _), v) in axes.iter().zip(&point) {
                         set(&mut values, p, v);
@@ -506,7 +507,10 @@ mod tests {
         let empty = e(&format!(
             "{BASE}[[grid]]\npayload_kg = {{ from = 0, to = 1, steps = 0 }}\n"
         ));
-        assert!(empty.contains("t.toml:5") && empty.contains("empty range"), "{empty}");
+        assert!(
+            empty.contains("t.toml:5") && empty.contains("empty range"),
+            "{empty}"
+        );
         let top = e("robots = 1\n");
         assert!(top.contains("t.toml:1") && top.contains("robots"), "{top}");
         let typ = e(&format!("{BASE}[[grid]]\nadaptation = [1]\n"));

@@ -298,9 +298,7 @@ pub fn merge(tables: &[(String, Parsed)]) -> Result<String> {
     let mut rows: Vec<(usize, &Vec<String>)> = Vec::new();
     for (name, t) in tables {
         if t.header != first.header {
-            bail!(
-                "{name}: its columns differ from {first_name}'s: not shards of one campaign"
-            );
+            bail!("{name}: its columns differ from {first_name}'s: not shards of one campaign");
         }
         for r in &t.rows {
             let id: usize = r[0]

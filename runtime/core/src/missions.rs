@@ -429,10 +429,14 @@ impl Mission {
             why,
         };
         if !(mass.is_finite() && mass >= 0.0) {
-            return Err(bad(format!("payload mass {mass} kg must be finite and ≥ 0")));
+            return Err(bad(format!(
+                "payload mass {mass} kg must be finite and ≥ 0"
+            )));
         }
         let Some((t, _)) = self.grasp else {
-            return Err(bad("grasps no object: a payload needs a mission with a [grasp]".into()));
+            return Err(bad(
+                "grasps no object: a payload needs a mission with a [grasp]".into(),
+            ));
         };
         if mass == 0.0 {
             self.grasp = None;
