@@ -436,6 +436,12 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             .with_object_mass(kg)
             .map_err(|e| anyhow!("payload: {e}"))?,
     };
+    let mission = match var.payload_radius_m {
+        None => mission,
+        Some(r) => mission
+            .with_object_radius(r)
+            .map_err(|e| anyhow!("payload: {e}"))?,
+    };
     // A mission file's own name from here on.
     let mission_name = mission.name().to_string();
     let choice = opts

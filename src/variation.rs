@@ -112,8 +112,11 @@ pub const GAIN_KEYS: [&str; 16] = [
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Variation {
     /// The mass of the object grasped (§11.1.1: "an unknown 0.5 kg ball"), instead of the
-    /// mission's; 0: none is grasped. The plant's held object is a point mass.
+    /// mission's; 0: none is grasped.
     pub payload_kg: Option<f64>,
+    /// The grasped object's radius (m), instead of the mission's: a solid ball of inertia
+    /// `2/5·m·r²` about its centre at B(n+1); 0: a point mass.
+    pub payload_radius_m: Option<f64>,
     /// The controller's model against the plant's.
     pub model_errors: ModelErrors,
     /// The battery's state of charge at t = 0, in [0, 1] (default: the plant's 0.9).

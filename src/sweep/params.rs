@@ -28,6 +28,8 @@ pub enum Param {
     Adaptation,
     /// The unknown payload of §11.1.1 (kg).
     PayloadKg,
+    /// Its radius (m): a solid ball, inertia 2/5·m·r².
+    PayloadRadiusM,
     MassScale,
     InertiaScale,
     KThrustScale,
@@ -89,6 +91,7 @@ const NAMED: [(&str, Param); 14] = [
     ("seed", Param::Seed),
     ("adaptation", Param::Adaptation),
     ("payload_kg", Param::PayloadKg),
+    ("payload_radius_m", Param::PayloadRadiusM),
     ("mass_scale", Param::MassScale),
     ("inertia_scale", Param::InertiaScale),
     ("k_thrust_scale", Param::KThrustScale),
@@ -168,6 +171,9 @@ impl Param {
             (Param::PayloadKg, Value::Float(x)) if !(x.is_finite() && *x >= 0.0) => {
                 Err(format!("payload_kg = {x} must be finite and ≥ 0"))
             }
+            (Param::PayloadRadiusM, Value::Float(x)) if !(x.is_finite() && *x >= 0.0) => {
+                Err(format!("payload_radius_m = {x} must be finite and ≥ 0"))
+            }
             (Param::BatterySoc, Value::Float(x)) if !(0.0..=1.0).contains(x) => {
                 Err(format!("battery_soc = {x} must be in [0, 1]"))
             }
@@ -223,6 +229,7 @@ pub fn sim_run(
             (Param::Seed, Value::Int(i)) => opts.seed = *i as u64,
             (Param::Adaptation, Value::Bool(b)) => var.adaptation = Some(*b),
             (Param::PayloadKg, Value::Float(x)) => var.payload_kg = Some(*x),
+            (Param::PayloadRadiusM, Value::Float(x)) => var.payload_radius_m = Some(*x),
             (Param::MassScale, Value::Float(x)) => errors.mass_scale = *x,
             (Param::InertiaScale, Value::Float(x)) => errors.inertia_scale = *x,
             (Param::KThrustScale, Value::Float(x)) => errors.k_thrust_scale = *x,

@@ -80,7 +80,7 @@ pub fn prepare(spec: &Spec) -> Result<Prepared> {
         let key = (
             robot.clone(),
             mission_name.clone(),
-            var.payload_kg.is_some(),
+            var.payload_kg.is_some() || var.payload_radius_m.is_some(),
         );
         if seen.contains(&key) {
             continue;
@@ -89,9 +89,11 @@ pub fn prepare(spec: &Spec) -> Result<Prepared> {
         let model = target.model()?;
         let mission = aerovdc_sim::mission(&mission_name, &model, [0.0; 3])
             .map_err(|e| anyhow!("run {}: mission {mission_name} on {robot}: {e}", run.id))?;
-        if var.payload_kg.is_some() && mission.grasp_time().is_none() {
+        if (var.payload_kg.is_some() || var.payload_radius_m.is_some())
+            && mission.grasp_time().is_none()
+        {
             bail!(
-                "run {}: payload_kg is set but mission {mission_name} grasps no object \
+                "run {}: a payload is set but mission {mission_name} grasps no object \
                  (a mission file needs a [grasp] table)",
                 run.id
             );

@@ -15,9 +15,10 @@
 //! joints = [[0.0, [0.2, -0.4]], [4.0, [0.2, -0.4]], [6.0, [1.38, -0.95]]]  # [t, [q1..qn]]
 //! lock = ["joint_1"]        # joints held at their reference by (6.8) (§11.2.3)
 //!
-//! [grasp]                   # the payload, a point mass at B(n+1), attached at rest
+//! [grasp]                   # the payload, a solid ball centred at B(n+1), attached at rest
 //! time = 6.0
 //! mass = 0.5
+//! radius = 0.05             # optional (default 0: a point mass) (m)
 //!
 //! [release]                 # optional: let go of it
 //! time = 9.0
@@ -143,13 +144,16 @@ pub struct ArmWaypoints {
     pub lock: Vec<String>,
 }
 
-/// The payload grasped: a point mass at the origin of B(n+1), at rest (§11.1.1's ball).
+/// The payload grasped: a solid ball centred at the origin of B(n+1), at rest (§11.1.1's ball).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Grasp {
     pub time: f64,
     /// (kg).
     pub mass: f64,
+    /// (m); 0 (the default): a point mass.
+    #[serde(default)]
+    pub radius: f64,
 }
 
 /// When the payload is let go.
@@ -221,6 +225,9 @@ impl MissionFile {
         if let Some(g) = self.grasp {
             if !(g.time.is_finite() && g.mass.is_finite() && g.mass > 0.0) {
                 return Err(bad("grasp", "time must be finite and mass > 0"));
+            }
+            if !(g.radius.is_finite() && g.radius >= 0.0) {
+                return Err(bad("grasp", "radius must be finite and ≥ 0"));
             }
         }
         if let Some(r) = self.release {

@@ -151,6 +151,8 @@ pub struct Mission {
     joints: Vec<Schedule>,
     duration: f64,
     grasp: Option<(f64, f64)>,
+    /// The grasped ball's radius (m; 0: a point mass).
+    object_radius: f64,
     release: Option<f64>,
     lateral: Option<LateralPdGains>,
     locked: Option<usize>,
@@ -177,6 +179,7 @@ impl core::fmt::Debug for Mission {
             .field("model", &self.model.name)
             .field("duration", &self.duration)
             .field("grasp", &self.grasp)
+            .field("object_radius", &self.object_radius)
             .field("lateral", &self.lateral)
             .field("custom_ee_kinematics", &self.ee.is_some())
             .field("level_ee_reference", &self.level_ee)
@@ -227,6 +230,7 @@ impl Mission {
                     joints: p.joints,
                     duration: p.duration,
                     grasp: p.grasp,
+                    object_radius: 0.0,
                     release: None,
                     lateral: Some(LateralPdGains::default()),
                     locked: None,
@@ -292,6 +296,7 @@ impl Mission {
             joints: file.joint_schedules(n)?,
             duration: file.duration,
             grasp: file.grasp.map(|g| (g.time, g.mass)),
+            object_radius: file.grasp.map_or(0.0, |g| g.radius),
             release: file.release.map(|r| r.time),
             lateral: file.lateral.map(|l| l.gains()),
             locked,
@@ -365,6 +370,7 @@ impl Mission {
             joints,
             duration,
             grasp: file.grasp.map(|g| (g.time + shift, g.mass)),
+            object_radius: file.grasp.map_or(0.0, |g| g.radius),
             release: file.release.map(|r| r.time + shift),
             lateral: file.lateral.map(|l| l.gains()),
             locked,
@@ -447,6 +453,28 @@ impl Mission {
         Ok(self)
     }
 
+    /// The grasped object is a solid ball of `radius` m instead (a campaign's unknown payload
+    /// inertia, `2/5·m·r²`); 0: a point mass. An error for a mission that grasps nothing, or a
+    /// negative or non-finite radius.
+    pub fn with_object_radius(mut self, radius: f64) -> Result<Self, SimError> {
+        let bad = |why: String| SimError::Mission {
+            mission: self.name.clone(),
+            why,
+        };
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(bad(format!(
+                "payload radius {radius} m must be finite and ≥ 0"
+            )));
+        }
+        if self.grasp.is_none() && radius > 0.0 {
+            return Err(bad(
+                "grasps no object: a payload radius needs a mission with a [grasp]".into(),
+            ));
+        }
+        self.object_radius = radius;
+        Ok(self)
+    }
+
     /// Replaces (or, with `None`, removes) the lateral PD.
     pub fn with_lateral_gains(mut self, gains: Option<LateralPdGains>) -> Self {
         self.lateral = gains;
@@ -475,6 +503,11 @@ impl Mission {
     /// Mass of the grasped object (kg).
     pub fn object_mass(&self) -> Option<f64> {
         self.grasp.map(|g| g.1)
+    }
+
+    /// Radius of the grasped ball (m; 0: a point mass).
+    pub fn object_radius(&self) -> f64 {
+        self.object_radius
     }
 
     /// The outer-loop lateral PD gains, for missions that use it.

@@ -154,6 +154,7 @@ fn a_mission_file_for_any_arm() {
         [grasp]
         time = 4.5
         mass = 0.1
+        radius = 0.04
         [release]
         time = 5.5
     "#;
@@ -161,6 +162,7 @@ fn a_mission_file_for_any_arm() {
     let m = Mission::from_file(&file, &model, [0.0, 0.0, 1.0]).unwrap();
     assert_eq!(m.name(), "reach");
     assert_eq!((m.grasp_time(), m.release_time()), (Some(4.5), Some(5.5)));
+    assert_eq!((m.object_mass(), m.object_radius()), (Some(0.1), 0.04));
     assert_eq!(m.joint_schedules()[1].eval(10.0).value, 0.2);
     assert_eq!(m.base_schedules()[2].eval(10.0).value, 2.0);
 }
@@ -193,6 +195,10 @@ fn bad_mission_files_name_the_field() {
         ),
         (
             "name = \"x\"\nduration = 5.0\n[grasp]\ntime = 1.0\nmass = 0.0\n",
+            "grasp",
+        ),
+        (
+            "name = \"x\"\nduration = 5.0\n[grasp]\ntime = 1.0\nmass = 0.5\nradius = -0.1\n",
             "grasp",
         ),
     ];

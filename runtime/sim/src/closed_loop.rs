@@ -118,7 +118,11 @@ impl ClosedLoop {
         let dt = 1.0 / self.control_rate_hz;
         let steps = (self.duration * self.control_rate_hz).round() as u64;
         if let (Some(t), Some(m)) = (mission.grasp_time(), mission.object_mass()) {
-            sim.schedule_grasp(t, m)?;
+            let object = crate::HeldObject {
+                mass: m,
+                radius: mission.object_radius(),
+            };
+            sim.schedule_grasp(t, object)?;
         }
         if let Some(t) = mission.release_time() {
             sim.schedule_release(t)?;

@@ -30,11 +30,14 @@
 //!
 //! # Held object (§11.1.1: a 0.5 kg ball grasped at 6 s)
 //!
-//! A point mass m at the origin of B(n+1), exactly: with `J_v` the translational Jacobian of that
-//! point in I (`ᴵṖ_ee = J_v·𝒱`, from 𝒥_e of (3.14) rotated by R_I_B(n+1)),
+//! A solid ball of mass m and radius r centred at the origin of B(n+1) (r = 0: a point mass),
+//! exactly: with `J_v` the translational Jacobian of that point in I (`ᴵṖ_ee = J_v·𝒱`, from 𝒥_e
+//! of (3.14) rotated by R_I_B(n+1)), `J_ω` the angular one in B(n+1) and `i = 2/5·m·r²` the
+//! ball's moment of inertia (the same about every axis, so `ω × i·ω = 0`),
 //!
 //! ```text
-//! 𝓜' = 𝓜 + m·J_vᵀ·J_v,     bias' = bias + m·J_vᵀ·(J̇_v·𝒱 − g),    g = [0, 0, −9.81]
+//! 𝓜' = 𝓜 + m·J_vᵀ·J_v + i·J_ωᵀ·J_ω,
+//! bias' = bias + m·J_vᵀ·(J̇_v·𝒱 − g) + i·J_ωᵀ·J̇_ω·𝒱,    g = [0, 0, −9.81]
 //! ```
 //!
 //! and `J̇_v·𝒱 = R_I_ee·(ω_ee × v_ee + 𝒥̇_lin·𝒱)`. The grasp is an inelastic impact of a ball at
@@ -269,11 +272,34 @@ pub struct Electrical {
     pub rotor_torques: [f64; MAX_ROTORS],
 }
 
-/// A point mass held at the origin of B(n+1).
+/// A solid ball held with its centre at the origin of B(n+1) (module doc).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeldObject {
     /// (kg).
     pub mass: f64,
+    /// (m); 0: a point mass.
+    pub radius: f64,
+}
+
+impl HeldObject {
+    /// A point mass of `mass` kg.
+    pub fn point(mass: f64) -> Self {
+        HeldObject { mass, radius: 0.0 }
+    }
+
+    /// Its moment of inertia about any axis through its centre, `2/5·m·r²` (kg·m²).
+    pub fn inertia(&self) -> f64 {
+        0.4 * self.mass * self.radius * self.radius
+    }
+}
+
+/// [`Plant::object_terms`]: `ᴵṖ_obj = J_lin·𝒱`, `ᴵP̈_obj = J_lin·𝒱̇ + lin_bias`; the ball's
+/// angular velocity in B(n+1) `ω = J_ang·𝒱`, `ω̇ = J_ang·𝒱̇ + ang_bias`.
+struct ObjectTerms<const ND: usize> {
+    j_lin: SMatrix<f64, 3, ND>,
+    lin_bias: Vector3<f64>,
+    j_ang: SMatrix<f64, 3, ND>,
+    ang_bias: Vector3<f64>,
 }
 
 /// Mechanical energy (J).
@@ -487,13 +513,15 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
             rhs += self.robot.rotor_aero_forces(&s.joints, &s.velocity);
         }
         if let Some(obj) = self.held {
-            let (jv, bias_acc) = self.object_terms(s);
-            mass += obj.mass * jv.transpose() * jv;
-            let mut acc = bias_acc;
+            let t = self.object_terms(s);
+            mass += obj.mass * t.j_lin.transpose() * t.j_lin;
+            mass += obj.inertia() * t.j_ang.transpose() * t.j_ang;
+            let mut acc = t.lin_bias;
             if self.config.gravity {
                 acc.z += GRAVITY;
             }
-            rhs -= obj.mass * jv.transpose() * acc;
+            rhs -= obj.mass * t.j_lin.transpose() * acc;
+            rhs -= obj.inertia() * t.j_ang.transpose() * t.ang_bias;
         }
         if !(mass.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
             return Err(SimError::NonFinite("mass matrix or generalized force"));
@@ -518,8 +546,8 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         Ok((accel, rate))
     }
 
-    /// The translational Jacobian J_v (3 × ND, in I) of the origin of B(n+1) and `J̇_v·𝒱`.
-    fn object_terms(&self, s: &PlantState<NJ, ND>) -> (SMatrix<f64, 3, ND>, Vector3<f64>) {
+    /// The Jacobians of the held object's centre and their bias accelerations (module doc).
+    fn object_terms(&self, s: &PlantState<NJ, ND>) -> ObjectTerms<ND> {
         let st = s.to_state();
         let k = object_index(&self.model);
         let r_ee = poses_in_inertial(&self.model, &st)[k].rotation;
@@ -528,19 +556,25 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         let j_lin = SMatrix::<f64, 3, ND>::from_fn(|r, c| j[(6 * k + r, c)]);
         let j_ang = SMatrix::<f64, 3, ND>::from_fn(|r, c| j[(6 * k + 3 + r, c)]);
         let jd_lin = SMatrix::<f64, 3, ND>::from_fn(|r, c| jd[(6 * k + r, c)]);
+        let jd_ang = SMatrix::<f64, 3, ND>::from_fn(|r, c| jd[(6 * k + 3 + r, c)]);
         let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
         let v_ee = j_lin * vel;
         let w_ee = j_ang * vel;
-        let bias = r_ee * (w_ee.cross(&v_ee) + jd_lin * vel);
-        (r_ee * j_lin, bias)
+        ObjectTerms {
+            j_lin: r_ee * j_lin,
+            lin_bias: r_ee * (w_ee.cross(&v_ee) + jd_lin * vel),
+            j_ang,
+            ang_bias: jd_ang * vel,
+        }
     }
 
     /// The generalized mass matrix with the held object, 𝓜' (module doc).
     pub fn mass_matrix(&self, s: &PlantState<NJ, ND>) -> SMatrix<f64, ND, ND> {
         let mut mass = self.robot.mass_matrix(&s.joints);
         if let Some(obj) = self.held {
-            let (jv, _) = self.object_terms(s);
-            mass += obj.mass * jv.transpose() * jv;
+            let t = self.object_terms(s);
+            mass += obj.mass * t.j_lin.transpose() * t.j_lin;
+            mass += obj.inertia() * t.j_ang.transpose() * t.j_ang;
         }
         mass
     }
@@ -579,16 +613,22 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         Ok(out)
     }
 
-    /// Attaches a point mass at rest to the origin of B(n+1): the inelastic impact
+    /// Attaches `object` at rest to the origin of B(n+1): the inelastic impact
     /// `𝒱⁺ = 𝓜'⁻¹·𝓜·𝒱⁻` (module doc), then the object is part of the dynamics.
-    pub fn grasp(&mut self, s: &mut PlantState<NJ, ND>, mass: f64) -> Result<(), SimError> {
-        if !(mass.is_finite() && mass > 0.0) {
+    pub fn grasp(
+        &mut self,
+        s: &mut PlantState<NJ, ND>,
+        object: HeldObject,
+    ) -> Result<(), SimError> {
+        let HeldObject { mass, radius } = object;
+        if !(mass.is_finite() && mass > 0.0 && radius.is_finite() && radius >= 0.0) {
             return Err(SimError::BadConfig(format!(
-                "held object mass {mass} kg must be finite and > 0"
+                "held object of {mass} kg, radius {radius} m: both must be finite, mass > 0, \
+                 radius ≥ 0"
             )));
         }
         let before = self.mass_matrix(s);
-        self.held = Some(HeldObject { mass });
+        self.held = Some(object);
         let after = self.mass_matrix(s);
         let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
         let new = after

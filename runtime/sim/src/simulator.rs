@@ -6,7 +6,7 @@
 //! of 0.49 ms). A scheduled grasp ([`Simulator::schedule_grasp`]) splits the substep it falls in
 //! so that the object attaches at exactly its time.
 
-use crate::plant::{Plant, PlantInput, PlantState};
+use crate::plant::{HeldObject, Plant, PlantInput, PlantState};
 use crate::robot::Robot;
 use aerovdc_core::error::SimError;
 
@@ -20,8 +20,8 @@ pub struct Simulator<R, const NJ: usize, const ND: usize> {
     state: PlantState<NJ, ND>,
     time: f64,
     max_step: f64,
-    /// (time, mass) of a pending grasp.
-    grasp: Option<(f64, f64)>,
+    /// (time, object) of a pending grasp.
+    grasp: Option<(f64, HeldObject)>,
     /// Time of a pending release.
     release: Option<f64>,
 }
@@ -51,14 +51,18 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
         Ok(self)
     }
 
-    /// At `time` a point mass `mass` (kg) at rest attaches to the end-effector frame.
-    pub fn schedule_grasp(&mut self, time: f64, mass: f64) -> Result<(), SimError> {
-        if !(time.is_finite() && mass.is_finite() && mass > 0.0) {
+    /// At `time` `object` (at rest) attaches to the end-effector frame.
+    pub fn schedule_grasp(&mut self, time: f64, object: HeldObject) -> Result<(), SimError> {
+        let HeldObject { mass, radius } = object;
+        if !(time.is_finite() && mass.is_finite() && mass > 0.0)
+            || !(radius.is_finite() && radius >= 0.0)
+        {
             return Err(SimError::BadConfig(format!(
-                "grasp at t = {time} s of {mass} kg: both must be finite, mass > 0"
+                "grasp at t = {time} s of {mass} kg, radius {radius} m: all must be finite, \
+                 mass > 0, radius ≥ 0"
             )));
         }
-        self.grasp = Some((time, mass));
+        self.grasp = Some((time, object));
         Ok(())
     }
 
@@ -106,13 +110,13 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
         let t0 = self.time;
         for k in 0..n {
             let t_end = t0 + (k + 1) as f64 * h;
-            if let Some((tg, mass)) = self.grasp {
+            if let Some((tg, object)) = self.grasp {
                 if tg <= self.time {
-                    self.attach(mass)?;
+                    self.attach(object)?;
                 } else if tg < t_end {
                     self.state = self.plant.rk4_step(&self.state, input, tg - self.time)?;
                     self.time = tg;
-                    self.attach(mass)?;
+                    self.attach(object)?;
                 }
             }
             if let Some(tr) = self.release.filter(|_| self.grasp.is_none()) {
@@ -132,8 +136,8 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
         Ok(())
     }
 
-    fn attach(&mut self, mass: f64) -> Result<(), SimError> {
+    fn attach(&mut self, object: HeldObject) -> Result<(), SimError> {
         self.grasp = None;
-        self.plant.grasp(&mut self.state, mass)
+        self.plant.grasp(&mut self.state, object)
     }
 }

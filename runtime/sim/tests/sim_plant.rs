@@ -5,7 +5,7 @@
 use aerovdc_core::SimError;
 use aerovdc_model::{Inertia, Model};
 use aerovdc_sim::ReferenceRobot;
-use aerovdc_sim::{BaseDrag, Plant, PlantConfig, PlantInput, PlantState, Simulator};
+use aerovdc_sim::{BaseDrag, HeldObject, Plant, PlantConfig, PlantInput, PlantState, Simulator};
 use nalgebra::{Matrix3, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -117,12 +117,19 @@ fn hover_with_drag_balancing_torques_stays_put() {
 
 #[test]
 fn held_object_equals_a_model_with_that_mass_at_the_end_effector() {
+    // A point mass, and a 6 cm ball (inertia 2/5·m·r² about every axis).
+    for radius in [0.0, 0.06] {
+        held_object_equals_the_model_with_it(HeldObject { mass: 0.5, radius });
+    }
+}
+
+fn held_object_equals_the_model_with_it(object: HeldObject) {
     let base = model();
     let mut heavy = base.clone();
     heavy.end_effector.object = Inertia {
-        mass: 0.5,
+        mass: object.mass,
         com: Vector3::zeros(),
-        inertia_com: Matrix3::zeros(),
+        inertia_com: Matrix3::identity() * object.inertia(),
     };
     let mut rng = StdRng::seed_from_u64(5);
     for gravity in [true, false] {
@@ -142,11 +149,11 @@ fn held_object_equals_a_model_with_that_mass_at_the_end_effector() {
             let input =
                 PlantInput::torques(&[0.2, -0.1, 0.3, 0.0, 0.1, -0.2, 0.05, 0.0], &[0.4, -0.3]);
             with_object.release();
-            with_object.grasp(&mut s, 0.5).unwrap();
+            with_object.grasp(&mut s, object).unwrap();
             let a = with_object.accelerations(&s, &input).unwrap();
             let b = reference.accelerations(&s, &input).unwrap();
             let err = (a - b).amax() / b.amax().max(1.0);
-            assert!(err < 1e-10, "gravity {gravity}: {err}");
+            assert!(err < 1e-10, "{object:?} gravity {gravity}: {err}");
             let ea = with_object.energy(&s).unwrap();
             let eb = reference.energy(&s).unwrap();
             assert!((ea.kinetic - eb.kinetic).abs() < 1e-9 * eb.kinetic.abs().max(1.0));
@@ -162,7 +169,7 @@ fn grasp_is_an_inelastic_impact_conserving_momentum() {
     let mut s = random_state(&mut rng, 400.0);
     let before = p.mass_matrix(&s) * nalgebra::SVector::<f64, ND>::from(s.velocity);
     let ke0 = p.energy(&s).unwrap().kinetic;
-    p.grasp(&mut s, 0.5).unwrap();
+    p.grasp(&mut s, HeldObject::point(0.5)).unwrap();
     let after = p.mass_matrix(&s) * nalgebra::SVector::<f64, ND>::from(s.velocity);
     assert!((after - before).amax() < 1e-9 * before.amax());
     // An inelastic impact loses kinetic energy.
@@ -175,7 +182,7 @@ fn simulator_substeps_and_grasp_timing() {
     let p = plant(model(), PlantConfig::default());
     let s0 = p.hover_state([0.0; 3]);
     let mut sim = Simulator::new(p, s0).unwrap();
-    sim.schedule_grasp(0.0042, 0.5).unwrap();
+    sim.schedule_grasp(0.0042, HeldObject::point(0.5)).unwrap();
     let mut times = vec![];
     let dt = 1.0 / 340.0;
     sim.advance(&zero_input(), dt, |t, _| times.push(t))
