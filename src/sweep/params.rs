@@ -81,7 +81,7 @@ impl std::fmt::Display for Value {
     }
 }
 
-const NAMED: [(&str, Param); 14] = [
+const NAMED: [(&str, Param); 15] = [
     ("robot", Param::Robot),
     ("mission", Param::Mission),
     ("controller", Param::Controller),
