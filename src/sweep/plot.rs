@@ -14,6 +14,9 @@ use anyhow::{anyhow, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// A line of a panel: its name suffix and the statistic of the runs at a point.
+type Statistic<'a> = (&'a str, &'a dyn Fn(&[f64]) -> f64);
+
 /// The metrics plotted: a panel label and the columns whose maximum it is. The end-effector
 /// error is that of the hold after the grasp (6–8 s, §11.1.2, Fig. 11.7, as `aerovdc sim`'s
 /// table) on a mission with that phase, else the whole mission's.
@@ -143,7 +146,7 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let panel = |k: usize, label: &str, lines: &[(&str, &dyn Fn(&[f64]) -> f64)]| Panel {
+    let panel = |k: usize, label: &str, lines: &[Statistic]| Panel {
         y_label: label.to_string(),
         series: groups
             .iter()
@@ -158,7 +161,7 @@ pub fn write(t: &Parsed, aggregate: &[String], title: &str, dir: &Path) -> Resul
         bands: vec![],
     };
     let mut written = Vec::new();
-    let mut figure = |file: &str, what: &str, lines: &[(&str, &dyn Fn(&[f64]) -> f64)]| {
+    let mut figure = |file: &str, what: &str, lines: &[Statistic]| {
         let fig = Figure {
             file_name: file.into(),
             title: format!("{what} — {title}"),

@@ -475,7 +475,10 @@ mod tests {
         // Keys in alphabetical order, the last fastest, values in the file's order.
         assert_eq!(s.runs[0].get(&Param::Adaptation), Some(&Value::Bool(true)));
         assert_eq!(s.runs[3].get(&Param::PayloadKg), Some(&Value::Float(0.3)));
-        assert_eq!(s.runs[11].get(&Param::Adaptation), Some(&Value::Bool(false)));
+        assert_eq!(
+            s.runs[11].get(&Param::Adaptation),
+            Some(&Value::Bool(false))
+        );
         assert_eq!(s.runs[23].get(&Param::Adaptation), None);
         assert!(s.runs.iter().enumerate().all(|(i, r)| r.id == i));
         assert!(s.varies(&Param::PayloadKg) && !s.varies(&Param::Robot));

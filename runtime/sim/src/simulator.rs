@@ -54,9 +54,8 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Simulator<R, NJ, ND> {
     /// At `time` `object` (at rest) attaches to the end-effector frame.
     pub fn schedule_grasp(&mut self, time: f64, object: HeldObject) -> Result<(), SimError> {
         let HeldObject { mass, radius } = object;
-        if !(time.is_finite() && mass.is_finite() && mass > 0.0)
-            || !(radius.is_finite() && radius >= 0.0)
-        {
+        let finite = time.is_finite() && mass.is_finite() && radius.is_finite();
+        if !(finite && mass > 0.0 && radius >= 0.0) {
             return Err(SimError::BadConfig(format!(
                 "grasp at t = {time} s of {mass} kg, radius {radius} m: all must be finite, \
                  mass > 0, radius ≥ 0"
