@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# The generated dynamics kernels beside their peers, in one run on the same URDFs:
+#   - aerovdc's generated `inverse_dynamics` and `mass_matrix` (`aerovdc bench --json`);
+#   - Pinocchio's C++ `rnea` and `crba` (benches/pinocchio/run.sh, the PyPI `pin` wheel);
+#   - the C that CasADi generates from Pinocchio 2.6's `rnea` and `crba` run on casadi::SX
+#     (PyPI `cmeel-casadi-kin-dyn`, benches/casadi/gen.py), compiled with cc -O3 -march=native
+#     and timed by benches/casadi/bench.c.
+# Prints a Markdown table (op counts, ns per call, ratios) with the machine it ran on, and
+# writes target/peer-bench/compare.json.
+#
+#   benches/compare_peers.sh [--iters N] [--reps R] [ROBOT...]
+#
+# ROBOT is a name of robots/NAME.urdf (default: every one). --iters is the calls per repetition
+# of Pinocchio and CasADi (default 300000), --reps the repetitions, best kept (default 3).
+# Installs what it needs: a venv target/casadi-bench/venv with cmeel-casadi-kin-dyn (it pins
+# Pinocchio 2.6 and CasADi 3.6, so it gets a venv of its own), and Pinocchio 4 as run.sh does
+# ($PINOCCHIO_VENV, default .venv-oracle). Needs python3 with venv and pip, cc, a C++ compiler.
+# A manual benchmark: not part of .ci/run. Run it on an otherwise idle machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+
+iters=300000
+reps=3
+robots=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --iters) iters=$2; shift 2 ;;
+    --reps) reps=$2; shift 2 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    *) robots+=("$(basename "$1" .urdf)"); shift ;;
+  esac
+done
+if [[ ${#robots[@]} -eq 0 ]]; then
+  for f in robots/*.urdf; do robots+=("$(basename "$f" .urdf)"); done
+fi
+urdfs=()
+for r in "${robots[@]}"; do
+  [[ -f robots/$r.urdf ]] || { echo "compare_peers: no robots/$r.urdf" >&2; exit 1; }
+  urdfs+=("robots/$r.urdf")
+done
+
+fail() { echo "compare_peers: $*" >&2; exit 2; }
+command -v python3 >/dev/null 2>&1 || fail "python3 is not available (needed for the CasADi and Pinocchio venvs)"
+python3 -c 'import venv, ensurepip' 2>/dev/null \
+  || fail "python3 has no venv/pip (ensurepip); install python3-venv"
+command -v cc >/dev/null 2>&1 || fail "no C compiler (cc)"
+
+OUT=target/peer-bench
+CAS=target/casadi-bench
+mkdir -p "$OUT" "$CAS/c"
+
+echo "compare_peers: building aerovdc (cargo build --release)" >&2
+cargo build --release -q
+
+# --- CasADi: venv, generated C, op counts, times -------------------------------------------
+PY=$CAS/venv/bin/python
+if [[ ! -x $PY ]]; then
+  echo "compare_peers: creating $CAS/venv" >&2
+  python3 -m venv "$CAS/venv" || fail "cannot create the venv $CAS/venv"
+fi
+if ! "$PY" -c 'import casadi_kin_dyn, casadi' 2>/dev/null; then
+  echo "compare_peers: pip install cmeel-casadi-kin-dyn into $CAS/venv" >&2
+  "$PY" -m pip install --quiet --disable-pip-version-check cmeel-casadi-kin-dyn \
+    || fail "pip install cmeel-casadi-kin-dyn failed (no pip or no network?)"
+fi
+echo "compare_peers: CasADi: generating C of rnea and crba" >&2
+"$PY" benches/casadi/gen.py "$CAS/c" "${urdfs[@]}" > "$OUT/casadi_ops.jsonl"
+: > "$OUT/casadi_ns.jsonl"
+for r in "${robots[@]}"; do
+  for k in rnea crba; do
+    fn=${r}_$k
+    echo "compare_peers: CasADi: compiling and timing $fn" >&2
+    cc -O3 -march=native -include "$CAS/c/$fn.h" -DFN="$fn" \
+      benches/casadi/bench.c "$CAS/c/$fn.c" -lm -o "$CAS/c/$fn"
+    "$CAS/c/$fn" --iters "$iters" --reps "$reps" >> "$OUT/casadi_ns.jsonl"
+  done
+done
+
+# --- Pinocchio C++ -------------------------------------------------------------------------
+echo "compare_peers: Pinocchio C++ (benches/pinocchio/run.sh)" >&2
+status=0
+benches/pinocchio/run.sh --iters "$iters" --reps "$reps" "${urdfs[@]}" > /dev/null || status=$?
+[[ $status -eq 0 ]] || fail "benches/pinocchio/run.sh failed (exit $status; 2 = Pinocchio unavailable)"
+cp target/pinocchio-bench/results.json "$OUT/pinocchio.json"
+
+# --- aerovdc -------------------------------------------------------------------------------
+: > "$OUT/aerovdc.jsonl"
+for r in "${robots[@]}"; do
+  for k in inverse_dynamics mass_matrix; do
+    echo "compare_peers: aerovdc bench --robot $r --kernel $k" >&2
+    target/release/aerovdc bench --robot "$r" --kernel "$k" --json --budget-ms 1000 >> "$OUT/aerovdc.jsonl"
+  done
+done
+
+# --- the table -----------------------------------------------------------------------------
+CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+NCPU=$(nproc)
+CCV=$(cc --version | head -1)
+PIN=$(ls -d "${PINOCCHIO_VENV:-.venv-oracle}"/lib/python3*/site-packages/pin-*.dist-info | xargs basename | sed 's/^pin-//; s/\.dist-info$//')
+"$PY" - "$OUT" "$CPU" "$NCPU" "$CCV" "$PIN" "$iters" "$reps" <<'PY'
+import datetime, importlib.metadata as md, json, os, sys
+out, cpu, ncpu, ccv, pin_version, iters, reps = sys.argv[1:]
+ops = {r["robot"]: r for r in map(json.loads, open(f"{out}/casadi_ops.jsonl"))}
+cas = {r["function"]: r["ns"] for r in map(json.loads, open(f"{out}/casadi_ns.jsonl"))}
+pin = {os.path.basename(r["urdf"])[:-5]: r for r in json.load(open(f"{out}/pinocchio.json"))}
+gen = {}
+for a in map(json.loads, open(f"{out}/aerovdc.jsonl")):
+    gen.update({(a["robot"], k): v for k, v in a["kernels"].items()})
+machine = {"cpu": cpu, "cpus": int(ncpu), "cc": ccv, "load": os.getloadavg()[0],
+           "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+           "pinocchio": pin_version, "casadi_kin_dyn": md.version("cmeel-casadi-kin-dyn"),
+           "casadi": next(iter(ops.values()))["casadi"]}
+rows = []
+for robot, o in ops.items():
+    for kernel, ours, peer in [("inverse_dynamics", "inverse_dynamics", "rnea"),
+                               ("mass_matrix", "mass_matrix", "crba")]:
+        g = gen[(robot, ours)]
+        row = {"robot": robot, "nv": o["nv"], "kernel": kernel,
+               "aerovdc_ops": g["ops"], "casadi_ops": o[f"{peer}_ops"],
+               "aerovdc_ns": g["generated_ns"], "aerovdc_p99_ns": g["generated_p99_ns"],
+               "casadi_ns": cas[f"{robot}_{peer}"], "pinocchio_ns": pin[robot][f"{peer}_ns"]}
+        row["casadi_over_aerovdc"] = row["casadi_ns"] / row["aerovdc_ns"]
+        row["pinocchio_over_aerovdc"] = row["pinocchio_ns"] / row["aerovdc_ns"]
+        rows.append(row)
+json.dump({"machine": machine, "iters": int(iters), "reps": int(reps), "rows": rows},
+          open(f"{out}/compare.json", "w"), indent=1)
+print(f"Machine: {cpu}, {ncpu} CPUs; {machine['date']}, load average {machine['load']:.2f} at the end; "
+      f"{ccv}; Pinocchio {pin_version} (C++, no -march=native); casadi-kin-dyn "
+      f"{machine['casadi_kin_dyn']} (Pinocchio 2.6, CasADi {machine['casadi']}).")
+print("Command: `benches/compare_peers.sh" + ("" if iters == "300000" else f" --iters {iters}") + "`.")
+print()
+print("| robot | kernel | ops aerovdc / CasADi | aerovdc ns | CasADi C ns | Pinocchio C++ ns "
+      "| CasADi / aerovdc | Pinocchio / aerovdc |")
+print("|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r['robot']} | `{r['kernel']}` | {r['aerovdc_ops']} / {r['casadi_ops']} "
+          f"| {r['aerovdc_ns']:.0f} | {r['casadi_ns']:.0f} | {r['pinocchio_ns']:.0f} "
+          f"| {r['casadi_over_aerovdc']:.1f}× | {r['pinocchio_over_aerovdc']:.1f}× |")
+print(f"\n({out}/compare.json)")
+PY
