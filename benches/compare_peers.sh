@@ -10,8 +10,10 @@
 #
 #   benches/compare_peers.sh [--iters N] [--reps R] [ROBOT...]
 #
-# ROBOT is a name of robots/NAME.urdf (default: every one). --iters is the calls per repetition
-# of Pinocchio and CasADi (default 300000), --reps the repetitions, best kept (default 3).
+# ROBOT is a name of robots/NAME.urdf (default: every one). Pinocchio and CasADi are timed in
+# REPS repetitions (default 20000) of ITERS calls (default 32), and the median repetition is
+# reported, as `aerovdc bench` reports the median of batches of 32 calls: on a loaded machine
+# the mean of long repetitions counts the time the process is descheduled.
 # Installs what it needs: a venv target/casadi-bench/venv with cmeel-casadi-kin-dyn (it pins
 # Pinocchio 2.6 and CasADi 3.6, so it gets a venv of its own), and Pinocchio 4 as run.sh does
 # ($PINOCCHIO_VENV, default .venv-oracle). Needs python3 with venv and pip, cc, a C++ compiler.
@@ -20,8 +22,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 
-iters=300000
-reps=3
+iters=32
+reps=20000
 robots=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -47,6 +49,7 @@ python3 -c 'import venv, ensurepip' 2>/dev/null \
 command -v cc >/dev/null 2>&1 || fail "no C compiler (cc)"
 
 OUT=target/peer-bench
+LOAD0=$(cut -d' ' -f1 /proc/loadavg)
 CAS=target/casadi-bench
 mkdir -p "$OUT" "$CAS/c"
 
@@ -98,16 +101,16 @@ CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
 NCPU=$(nproc)
 CCV=$(cc --version | head -1)
 PIN=$(ls -d "${PINOCCHIO_VENV:-.venv-oracle}"/lib/python3*/site-packages/pin-*.dist-info | xargs basename | sed 's/^pin-//; s/\.dist-info$//')
-"$PY" - "$OUT" "$CPU" "$NCPU" "$CCV" "$PIN" "$iters" "$reps" <<'PY'
+"$PY" - "$OUT" "$CPU" "$NCPU" "$CCV" "$PIN" "$iters" "$reps" "$LOAD0" <<'PY'
 import datetime, importlib.metadata as md, json, os, sys
-out, cpu, ncpu, ccv, pin_version, iters, reps = sys.argv[1:]
+out, cpu, ncpu, ccv, pin_version, iters, reps, load0 = sys.argv[1:]
 ops = {r["robot"]: r for r in map(json.loads, open(f"{out}/casadi_ops.jsonl"))}
-cas = {r["function"]: r["ns"] for r in map(json.loads, open(f"{out}/casadi_ns.jsonl"))}
+cas = {r["function"]: r for r in map(json.loads, open(f"{out}/casadi_ns.jsonl"))}
 pin = {os.path.basename(r["urdf"])[:-5]: r for r in json.load(open(f"{out}/pinocchio.json"))}
 gen = {}
 for a in map(json.loads, open(f"{out}/aerovdc.jsonl")):
     gen.update({(a["robot"], k): v for k, v in a["kernels"].items()})
-machine = {"cpu": cpu, "cpus": int(ncpu), "cc": ccv, "load": os.getloadavg()[0],
+machine = {"cpu": cpu, "cpus": int(ncpu), "cc": ccv, "load": [float(load0), os.getloadavg()[0]],
            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
            "pinocchio": pin_version, "casadi_kin_dyn": md.version("cmeel-casadi-kin-dyn"),
            "casadi": next(iter(ops.values()))["casadi"]}
@@ -119,16 +122,20 @@ for robot, o in ops.items():
         row = {"robot": robot, "nv": o["nv"], "kernel": kernel,
                "aerovdc_ops": g["ops"], "casadi_ops": o[f"{peer}_ops"],
                "aerovdc_ns": g["generated_ns"], "aerovdc_p99_ns": g["generated_p99_ns"],
-               "casadi_ns": cas[f"{robot}_{peer}"], "pinocchio_ns": pin[robot][f"{peer}_ns"]}
+               "casadi_ns": cas[f"{robot}_{peer}"]["median_ns"],
+               "casadi_best_ns": cas[f"{robot}_{peer}"]["ns"],
+               "pinocchio_ns": pin[robot][f"{peer}_median_ns"], "pinocchio_best_ns": pin[robot][f"{peer}_ns"]}
         row["casadi_over_aerovdc"] = row["casadi_ns"] / row["aerovdc_ns"]
         row["pinocchio_over_aerovdc"] = row["pinocchio_ns"] / row["aerovdc_ns"]
         rows.append(row)
 json.dump({"machine": machine, "iters": int(iters), "reps": int(reps), "rows": rows},
           open(f"{out}/compare.json", "w"), indent=1)
-print(f"Machine: {cpu}, {ncpu} CPUs; {machine['date']}, load average {machine['load']:.2f} at the end; "
+print(f"Machine: {cpu}, {ncpu} CPUs; {machine['date']}, load average {load0} at the start, "
+      f"{machine['load'][1]:.2f} at the end; "
       f"{ccv}; Pinocchio {pin_version} (C++, no -march=native); casadi-kin-dyn "
       f"{machine['casadi_kin_dyn']} (Pinocchio 2.6, CasADi {machine['casadi']}).")
-print("Command: `benches/compare_peers.sh" + ("" if iters == "300000" else f" --iters {iters}") + "`.")
+print("Command: `benches/compare_peers.sh" + ("" if (iters, reps) == ("32", "20000") else f" --iters {iters} --reps {reps}") + "`. "
+      "Median ns per call of batches of 32 calls over 256 (Pinocchio, CasADi) or 64 (aerovdc) random states.")
 print()
 print("| robot | kernel | ops aerovdc / CasADi | aerovdc ns | CasADi C ns | Pinocchio C++ ns "
       "| CasADi / aerovdc | Pinocchio / aerovdc |")

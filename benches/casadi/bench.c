@@ -3,9 +3,10 @@
  *   cc -O3 -march=native -include ROBOT_rnea.h -DFN=ROBOT_rnea bench.c ROBOT_rnea.c -lm
  *   ./a.out [--iters N] [--reps R]
  *
- * Draws 256 random inputs (uniform in [-1, 1]), calls FN ITERS times cycling through them,
- * REPS times, and prints the best repetition's mean ns per call as one JSON line. The first
- * output entry of every call is summed into a volatile sink so the work cannot be dropped. */
+ * Draws 256 random inputs (uniform in [-1, 1]) and runs REPS repetitions of ITERS calls of FN,
+ * cycling through them (defaults 32 and 20000). Prints the best and the median repetition's
+ * mean ns per call as one JSON line. The first output entry of every call is summed into a
+ * volatile sink so the work cannot be dropped. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,15 +27,21 @@ static double now_ns(void) {
   return 1e9 * (double)t.tv_sec + (double)t.tv_nsec;
 }
 
+static int by_value(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
 static casadi_int nnz(const casadi_int *sp) { return sp[2 + sp[1]]; } /* colind[ncol] */
 
 int main(int argc, char **argv) {
-  long iters = 1000000;
-  int reps = 3;
+  long iters = 32;
+  int reps = 20000;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!strcmp(argv[i], "--iters")) iters = atol(argv[i + 1]);
     else if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
   }
+  if (iters <= 0 || reps <= 0) return fprintf(stderr, "bench: bad --iters or --reps\n"), 2;
 
   casadi_int sz_arg, sz_res, sz_iw, sz_w;
   CAT(FN, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
@@ -68,18 +75,19 @@ int main(int argc, char **argv) {
   }
 
   for (long i = 0; i < 4 * STATES; ++i) FN(arg + (i & (STATES - 1)) * sz_arg, res, iw, w, 0);
-  double best = 1e300;
+  double *ns = malloc(sizeof(double) * reps);
+  long i = 0;
   for (int r = 0; r < reps; ++r) {
     double t0 = now_ns();
-    for (long i = 0; i < iters; ++i) {
+    for (long n = 0; n < iters; ++n, ++i) {
       FN(arg + (i & (STATES - 1)) * sz_arg, res, iw, w, 0);
       sink = sink + out[0];
     }
-    double ns = (now_ns() - t0) / (double)iters;
-    if (ns < best) best = ns;
+    ns[r] = (now_ns() - t0) / (double)iters;
   }
-  printf("{\"function\": \"%s\", \"ns\": %.1f, \"inputs\": %lld, \"outputs\": %lld, \"iters\": %ld, "
-         "\"reps\": %d, \"states\": %d}\n",
-         STR(FN), best, (long long)in_len, (long long)out_len, iters, reps, STATES);
+  qsort(ns, reps, sizeof(double), by_value);
+  printf("{\"function\": \"%s\", \"ns\": %.1f, \"median_ns\": %.1f, \"inputs\": %lld, "
+         "\"outputs\": %lld, \"iters\": %ld, \"reps\": %d, \"states\": %d}\n",
+         STR(FN), ns[0], ns[reps / 2], (long long)in_len, (long long)out_len, iters, reps, STATES);
   return 0;
 }

@@ -2,8 +2,8 @@
 //
 // For each URDF given on the command line: build a free-flyer model, draw 256
 // random states, and time pinocchio::rnea, pinocchio::aba and pinocchio::crba.
-// Each figure is the best of REPS repetitions of ITERS calls (cycling through
-// the states), reported as mean ns per call. One output entry of every call is
+// Each call runs REPS repetitions of ITERS calls (cycling through the states);
+// reported are the best and the median repetition, as mean ns per call. One output entry of every call is
 // summed into a volatile sink so the work cannot be dropped.
 //
 // Usage: bench [--iters N] [--reps R] [--seed S] URDF...
@@ -89,20 +89,25 @@ static States make_states(Model &model, unsigned seed) {
   return s;
 }
 
+struct Timing {
+  double best, median;  // ns per call over one repetition of ITERS calls
+};
+
 template <class F>
-static double best_ns(long iters, int reps, F &&f) {
+static Timing time_ns(long iters, int reps, F &&f) {
   using clk = std::chrono::steady_clock;
   // Warm-up: touch every state and fault in the code and data.
   for (long i = 0; i < 4 * kStates; ++i) f(static_cast<int>(i & (kStates - 1)));
-  double best = 1e300;
+  std::vector<double> ns;
+  long i = 0;
   for (int r = 0; r < reps; ++r) {
     auto t0 = clk::now();
-    for (long i = 0; i < iters; ++i) f(static_cast<int>(i & (kStates - 1)));
+    for (long n = 0; n < iters; ++n, ++i) f(static_cast<int>(i & (kStates - 1)));
     auto t1 = clk::now();
-    double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / double(iters);
-    best = std::min(best, ns);
+    ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / double(iters));
   }
-  return best;
+  std::sort(ns.begin(), ns.end());
+  return {ns.front(), ns[ns.size() / 2]};
 }
 
 int main(int argc, char **argv) {
@@ -143,15 +148,15 @@ int main(int argc, char **argv) {
     g_sink = 0.0;
     States s = make_states(model, seed);
 
-    double rnea_ns = best_ns(iters, reps, [&](int k) {
+    Timing rnea = time_ns(iters, reps, [&](int k) {
       pinocchio::rnea(model, data, s.q[k], s.v[k], s.a[k]);
       g_sink = g_sink + data.tau[0];
     });
-    double aba_ns = best_ns(iters, reps, [&](int k) {
+    Timing aba = time_ns(iters, reps, [&](int k) {
       pinocchio::aba(model, data, s.q[k], s.v[k], s.tau[k]);
       g_sink = g_sink + data.ddq[0];
     });
-    double crba_ns = best_ns(iters, reps, [&](int k) {
+    Timing crba = time_ns(iters, reps, [&](int k) {
       pinocchio::crba(model, data, s.q[k]);
       g_sink = g_sink + data.M(0, 0);
     });
@@ -162,9 +167,11 @@ int main(int argc, char **argv) {
     }
     std::printf(
         "{\"urdf\": \"%s\", \"name\": \"%s\", \"nq\": %d, \"nv\": %d, \"njoints\": %d, "
-        "\"rnea_ns\": %.1f, \"aba_ns\": %.1f, \"crba_ns\": %.1f, \"iters\": %ld, \"reps\": %d, \"states\": %d}\n",
+        "\"rnea_ns\": %.1f, \"aba_ns\": %.1f, \"crba_ns\": %.1f, "
+        "\"rnea_median_ns\": %.1f, \"aba_median_ns\": %.1f, \"crba_median_ns\": %.1f, "
+        "\"iters\": %ld, \"reps\": %d, \"states\": %d}\n",
         json_escape(path).c_str(), json_escape(model.name).c_str(), model.nq, model.nv, model.njoints,
-        rnea_ns, aba_ns, crba_ns, iters, reps, kStates);
+        rnea.best, aba.best, crba.best, rnea.median, aba.median, crba.median, iters, reps, kStates);
     std::fflush(stdout);
   }
   return status;
