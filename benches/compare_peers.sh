@@ -8,8 +8,10 @@
 # Prints a Markdown table (op counts, ns per call, ratios) with the machine it ran on, and
 # writes target/peer-bench/compare.json.
 #
-#   benches/compare_peers.sh [--iters N] [--reps R] [ROBOT...]
+#   benches/compare_peers.sh [--iters N] [--reps R] [--before BIN] [ROBOT...]
 #
+# --before BIN also times the kernels of BIN, an aerovdc binary built from an earlier commit,
+# in the same run, and prints a second table, before and after.
 # ROBOT is a name of robots/NAME.urdf (default: every one). Pinocchio and CasADi are timed in
 # REPS repetitions (default 20000) of ITERS calls (default 32), and the median repetition is
 # reported, as `aerovdc bench` reports the median of batches of 32 calls: on a loaded machine
@@ -24,12 +26,14 @@ ROOT=$PWD
 
 iters=32
 reps=20000
+before=
 robots=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --iters) iters=$2; shift 2 ;;
     --reps) reps=$2; shift 2 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    --before) before=$2; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) robots+=("$(basename "$1" .urdf)"); shift ;;
   esac
 done
@@ -88,13 +92,18 @@ benches/pinocchio/run.sh --iters "$iters" --reps "$reps" "${urdfs[@]}" > /dev/nu
 cp target/pinocchio-bench/results.json "$OUT/pinocchio.json"
 
 # --- aerovdc -------------------------------------------------------------------------------
-: > "$OUT/aerovdc.jsonl"
-for r in "${robots[@]}"; do
-  for k in inverse_dynamics mass_matrix; do
-    echo "compare_peers: aerovdc bench --robot $r --kernel $k" >&2
-    target/release/aerovdc bench --robot "$r" --kernel "$k" --json --budget-ms 1000 >> "$OUT/aerovdc.jsonl"
+bench_aerovdc() {  # BIN OUT.jsonl
+  : > "$2"
+  for r in "${robots[@]}"; do
+    for k in inverse_dynamics mass_matrix; do
+      echo "compare_peers: $1 bench --robot $r --kernel $k" >&2
+      "$1" bench --robot "$r" --kernel "$k" --json --budget-ms 1000 >> "$2"
+    done
   done
-done
+}
+bench_aerovdc target/release/aerovdc "$OUT/aerovdc.jsonl"
+rm -f "$OUT/before.jsonl"
+[[ -z $before ]] || bench_aerovdc "$before" "$OUT/before.jsonl"
 
 # --- the table -----------------------------------------------------------------------------
 CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
@@ -107,18 +116,19 @@ out, cpu, ncpu, ccv, pin_version, iters, reps, load0 = sys.argv[1:]
 ops = {r["robot"]: r for r in map(json.loads, open(f"{out}/casadi_ops.jsonl"))}
 cas = {r["function"]: r for r in map(json.loads, open(f"{out}/casadi_ns.jsonl"))}
 pin = {os.path.basename(r["urdf"])[:-5]: r for r in json.load(open(f"{out}/pinocchio.json"))}
-gen = {}
-for a in map(json.loads, open(f"{out}/aerovdc.jsonl")):
-    gen.update({(a["robot"], k): v for k, v in a["kernels"].items()})
+def aerovdc(path):
+    if not os.path.exists(path):
+        return None
+    return {(a["robot"], k): v for a in map(json.loads, open(path)) for k, v in a["kernels"].items()}
+gen, before = aerovdc(f"{out}/aerovdc.jsonl"), aerovdc(f"{out}/before.jsonl")
 machine = {"cpu": cpu, "cpus": int(ncpu), "cc": ccv, "load": [float(load0), os.getloadavg()[0]],
            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
            "pinocchio": pin_version, "casadi_kin_dyn": md.version("cmeel-casadi-kin-dyn"),
            "casadi": next(iter(ops.values()))["casadi"]}
 rows = []
 for robot, o in ops.items():
-    for kernel, ours, peer in [("inverse_dynamics", "inverse_dynamics", "rnea"),
-                               ("mass_matrix", "mass_matrix", "crba")]:
-        g = gen[(robot, ours)]
+    for kernel, peer in [("inverse_dynamics", "rnea"), ("mass_matrix", "crba")]:
+        g = gen[(robot, kernel)]
         row = {"robot": robot, "nv": o["nv"], "kernel": kernel,
                "aerovdc_ops": g["ops"], "casadi_ops": o[f"{peer}_ops"],
                "aerovdc_ns": g["generated_ns"], "aerovdc_p99_ns": g["generated_p99_ns"],
@@ -127,6 +137,9 @@ for robot, o in ops.items():
                "pinocchio_ns": pin[robot][f"{peer}_median_ns"], "pinocchio_best_ns": pin[robot][f"{peer}_ns"]}
         row["casadi_over_aerovdc"] = row["casadi_ns"] / row["aerovdc_ns"]
         row["pinocchio_over_aerovdc"] = row["pinocchio_ns"] / row["aerovdc_ns"]
+        if before:
+            row["before_ops"] = before[(robot, kernel)]["ops"]
+            row["before_ns"] = before[(robot, kernel)]["generated_ns"]
         rows.append(row)
 json.dump({"machine": machine, "iters": int(iters), "reps": int(reps), "rows": rows},
           open(f"{out}/compare.json", "w"), indent=1)
@@ -144,5 +157,12 @@ for r in rows:
     print(f"| {r['robot']} | `{r['kernel']}` | {r['aerovdc_ops']} / {r['casadi_ops']} "
           f"| {r['aerovdc_ns']:.0f} | {r['casadi_ns']:.0f} | {r['pinocchio_ns']:.0f} "
           f"| {r['casadi_over_aerovdc']:.1f}× | {r['pinocchio_over_aerovdc']:.1f}× |")
+if before:
+    print("\nBefore (`--before`) and after, same run:\n")
+    print("| robot | kernel | ops before → after | aerovdc ns before → after | CasADi C ns | Pinocchio C++ ns |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['robot']} | `{r['kernel']}` | {r['before_ops']} → {r['aerovdc_ops']} "
+              f"| {r['before_ns']:.0f} → {r['aerovdc_ns']:.0f} | {r['casadi_ns']:.0f} | {r['pinocchio_ns']:.0f} |")
 print(f"\n({out}/compare.json)")
 PY
