@@ -92,18 +92,18 @@ benches/pinocchio/run.sh --iters "$iters" --reps "$reps" "${urdfs[@]}" > /dev/nu
 cp target/pinocchio-bench/results.json "$OUT/pinocchio.json"
 
 # --- aerovdc -------------------------------------------------------------------------------
-bench_aerovdc() {  # BIN OUT.jsonl
-  : > "$2"
-  for r in "${robots[@]}"; do
-    for k in inverse_dynamics mass_matrix; do
-      echo "compare_peers: $1 bench --robot $r --kernel $k" >&2
-      "$1" bench --robot "$r" --kernel "$k" --json --budget-ms 1000 >> "$2"
+# Kernel by kernel, the --before binary right after the current one, so both see the same load.
+: > "$OUT/aerovdc.jsonl"
+rm -f "$OUT/before.jsonl"
+for r in "${robots[@]}"; do
+  for k in inverse_dynamics mass_matrix; do
+    for bin in target/release/aerovdc ${before:+"$before"}; do
+      echo "compare_peers: $bin bench --robot $r --kernel $k" >&2
+      [[ $bin == target/release/aerovdc ]] && to=$OUT/aerovdc.jsonl || to=$OUT/before.jsonl
+      "$bin" bench --robot "$r" --kernel "$k" --json --budget-ms 1000 >> "$to"
     done
   done
-}
-bench_aerovdc target/release/aerovdc "$OUT/aerovdc.jsonl"
-rm -f "$OUT/before.jsonl"
-[[ -z $before ]] || bench_aerovdc "$before" "$OUT/before.jsonl"
+done
 
 # --- the table -----------------------------------------------------------------------------
 CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
