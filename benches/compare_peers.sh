@@ -8,8 +8,10 @@
 # Prints a Markdown table (op counts, ns per call, ratios) with the machine it ran on, and
 # writes target/peer-bench/compare.json.
 #
-#   benches/compare_peers.sh [--iters N] [--reps R] [--before BIN] [ROBOT...]
+#   benches/compare_peers.sh [--iters N] [--reps R] [--rounds K] [--before BIN] [ROBOT...]
 #
+# Every timing is taken in each of K rounds (default 3), and each cell keeps its lowest
+# round: on a shared machine, a burst of load on the other core then spoils one round only.
 # --before BIN also times the kernels of BIN, an aerovdc binary built from an earlier commit,
 # in the same run, and prints a second table, before and after.
 # ROBOT is a name of robots/NAME.urdf (default: every one). Pinocchio and CasADi are timed in
@@ -26,14 +28,16 @@ ROOT=$PWD
 
 iters=32
 reps=20000
+rounds=3
 before=
 robots=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --iters) iters=$2; shift 2 ;;
     --reps) reps=$2; shift 2 ;;
+    --rounds) rounds=$2; shift 2 ;;
     --before) before=$2; shift 2 ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) robots+=("$(basename "$1" .urdf)"); shift ;;
   esac
 done
@@ -73,34 +77,41 @@ if ! "$PY" -c 'import casadi_kin_dyn, casadi' 2>/dev/null; then
 fi
 echo "compare_peers: CasADi: generating C of rnea and crba" >&2
 "$PY" benches/casadi/gen.py "$CAS/c" "${urdfs[@]}" > "$OUT/casadi_ops.jsonl"
-: > "$OUT/casadi_ns.jsonl"
 for r in "${robots[@]}"; do
   for k in rnea crba; do
-    fn=${r}_$k
-    echo "compare_peers: CasADi: compiling and timing $fn" >&2
-    cc -O3 -march=native -include "$CAS/c/$fn.h" -DFN="$fn" \
-      benches/casadi/bench.c "$CAS/c/$fn.c" -lm -o "$CAS/c/$fn"
-    "$CAS/c/$fn" --iters "$iters" --reps "$reps" >> "$OUT/casadi_ns.jsonl"
+    echo "compare_peers: CasADi: compiling ${r}_$k.c" >&2
+    cc -O3 -march=native -include "$CAS/c/${r}_$k.h" -DFN="${r}_$k" \
+      benches/casadi/bench.c "$CAS/c/${r}_$k.c" -lm -o "$CAS/c/${r}_$k"
   done
 done
 
-# --- Pinocchio C++ -------------------------------------------------------------------------
-echo "compare_peers: Pinocchio C++ (benches/pinocchio/run.sh)" >&2
-status=0
-benches/pinocchio/run.sh --iters "$iters" --reps "$reps" "${urdfs[@]}" > /dev/null || status=$?
-[[ $status -eq 0 ]] || fail "benches/pinocchio/run.sh failed (exit $status; 2 = Pinocchio unavailable)"
-cp target/pinocchio-bench/results.json "$OUT/pinocchio.json"
-
-# --- aerovdc -------------------------------------------------------------------------------
-# Kernel by kernel, the --before binary right after the current one, so both see the same load.
+# --- the timings, round by round ----------------------------------------------------------
+: > "$OUT/casadi_ns.jsonl"
 : > "$OUT/aerovdc.jsonl"
-rm -f "$OUT/before.jsonl"
-for r in "${robots[@]}"; do
-  for k in inverse_dynamics mass_matrix; do
-    for bin in target/release/aerovdc ${before:+"$before"}; do
-      echo "compare_peers: $bin bench --robot $r --kernel $k" >&2
-      [[ $bin == target/release/aerovdc ]] && to=$OUT/aerovdc.jsonl || to=$OUT/before.jsonl
-      "$bin" bench --robot "$r" --kernel "$k" --json --budget-ms 1000 >> "$to"
+rm -f "$OUT/before.jsonl" "$OUT"/pinocchio.*.json
+for round in $(seq "$rounds"); do
+  echo "compare_peers: round $round of $rounds" >&2
+  for r in "${robots[@]}"; do
+    for k in rnea crba; do
+      echo "compare_peers: CasADi: timing ${r}_$k" >&2
+      "$CAS/c/${r}_$k" --iters "$iters" --reps "$reps" >> "$OUT/casadi_ns.jsonl"
+    done
+  done
+
+  echo "compare_peers: Pinocchio C++ (benches/pinocchio/run.sh)" >&2
+  status=0
+  benches/pinocchio/run.sh --iters "$iters" --reps "$reps" "${urdfs[@]}" > /dev/null || status=$?
+  [[ $status -eq 0 ]] || fail "benches/pinocchio/run.sh failed (exit $status; 2 = Pinocchio unavailable)"
+  cp target/pinocchio-bench/results.json "$OUT/pinocchio.$round.json"
+
+  # Kernel by kernel, the --before binary right after the current one: both see the same load.
+  for r in "${robots[@]}"; do
+    for k in inverse_dynamics mass_matrix; do
+      for bin in target/release/aerovdc ${before:+"$before"}; do
+        echo "compare_peers: $bin bench --robot $r --kernel $k" >&2
+        [[ $bin == target/release/aerovdc ]] && to=$OUT/aerovdc.jsonl || to=$OUT/before.jsonl
+        "$bin" bench --robot "$r" --kernel "$k" --json --budget-ms 500 >> "$to"
+      done
     done
   done
 done
@@ -110,16 +121,28 @@ CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
 NCPU=$(nproc)
 CCV=$(cc --version | head -1)
 PIN=$(ls -d "${PINOCCHIO_VENV:-.venv-oracle}"/lib/python3*/site-packages/pin-*.dist-info | xargs basename | sed 's/^pin-//; s/\.dist-info$//')
-"$PY" - "$OUT" "$CPU" "$NCPU" "$CCV" "$PIN" "$iters" "$reps" "$LOAD0" <<'PY'
-import datetime, importlib.metadata as md, json, os, sys
-out, cpu, ncpu, ccv, pin_version, iters, reps, load0 = sys.argv[1:]
+"$PY" - "$OUT" "$CPU" "$NCPU" "$CCV" "$PIN" "$iters" "$reps" "$LOAD0" "$rounds" <<'PY'
+import datetime, glob, importlib.metadata as md, json, os, sys
+out, cpu, ncpu, ccv, pin_version, iters, reps, load0, rounds = sys.argv[1:]
+
+def lowest(pairs, by):
+    """{key: the entry with the lowest `by`} over (key, entry) pairs (one per round)."""
+    best = {}
+    for key, entry in pairs:
+        if key not in best or entry[by] < best[key][by]:
+            best[key] = entry
+    return best
+
 ops = {r["robot"]: r for r in map(json.loads, open(f"{out}/casadi_ops.jsonl"))}
-cas = {r["function"]: r for r in map(json.loads, open(f"{out}/casadi_ns.jsonl"))}
-pin = {os.path.basename(r["urdf"])[:-5]: r for r in json.load(open(f"{out}/pinocchio.json"))}
+cas = lowest(((r["function"], r) for r in map(json.loads, open(f"{out}/casadi_ns.jsonl"))), "median_ns")
+pin_rows = [r for f in glob.glob(f"{out}/pinocchio.*.json") for r in json.load(open(f))]
+pin = {peer: lowest(((os.path.basename(r["urdf"])[:-5], r) for r in pin_rows), f"{peer}_median_ns")
+       for peer in ("rnea", "crba")}
 def aerovdc(path):
     if not os.path.exists(path):
         return None
-    return {(a["robot"], k): v for a in map(json.loads, open(path)) for k, v in a["kernels"].items()}
+    return lowest((((a["robot"], k), v) for a in map(json.loads, open(path))
+                   for k, v in a["kernels"].items()), "generated_ns")
 gen, before = aerovdc(f"{out}/aerovdc.jsonl"), aerovdc(f"{out}/before.jsonl")
 machine = {"cpu": cpu, "cpus": int(ncpu), "cc": ccv, "load": [float(load0), os.getloadavg()[0]],
            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
@@ -134,21 +157,24 @@ for robot, o in ops.items():
                "aerovdc_ns": g["generated_ns"], "aerovdc_p99_ns": g["generated_p99_ns"],
                "casadi_ns": cas[f"{robot}_{peer}"]["median_ns"],
                "casadi_best_ns": cas[f"{robot}_{peer}"]["ns"],
-               "pinocchio_ns": pin[robot][f"{peer}_median_ns"], "pinocchio_best_ns": pin[robot][f"{peer}_ns"]}
+               "pinocchio_ns": pin[peer][robot][f"{peer}_median_ns"],
+               "pinocchio_best_ns": pin[peer][robot][f"{peer}_ns"]}
         row["casadi_over_aerovdc"] = row["casadi_ns"] / row["aerovdc_ns"]
         row["pinocchio_over_aerovdc"] = row["pinocchio_ns"] / row["aerovdc_ns"]
         if before:
             row["before_ops"] = before[(robot, kernel)]["ops"]
             row["before_ns"] = before[(robot, kernel)]["generated_ns"]
         rows.append(row)
-json.dump({"machine": machine, "iters": int(iters), "reps": int(reps), "rows": rows},
+json.dump({"machine": machine, "iters": int(iters), "reps": int(reps), "rounds": int(rounds), "rows": rows},
           open(f"{out}/compare.json", "w"), indent=1)
 print(f"Machine: {cpu}, {ncpu} CPUs; {machine['date']}, load average {load0} at the start, "
       f"{machine['load'][1]:.2f} at the end; "
       f"{ccv}; Pinocchio {pin_version} (C++, no -march=native); casadi-kin-dyn "
       f"{machine['casadi_kin_dyn']} (Pinocchio 2.6, CasADi {machine['casadi']}).")
-print("Command: `benches/compare_peers.sh" + ("" if (iters, reps) == ("32", "20000") else f" --iters {iters} --reps {reps}") + "`. "
-      "Median ns per call of batches of 32 calls over 256 (Pinocchio, CasADi) or 64 (aerovdc) random states.")
+opts = "" if (iters, reps) == ("32", "20000") else f" --iters {iters} --reps {reps}"
+opts += "" if rounds == "3" else f" --rounds {rounds}"
+print(f"Command: `benches/compare_peers.sh{opts}`. ns: median per call of batches of 32 calls over "
+      f"256 (Pinocchio, CasADi) or 64 (aerovdc) random states, the lowest of {rounds} rounds.")
 print()
 print("| robot | kernel | ops aerovdc / CasADi | aerovdc ns | CasADi C ns | Pinocchio C++ ns "
       "| CasADi / aerovdc | Pinocchio / aerovdc |")
