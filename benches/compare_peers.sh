@@ -10,21 +10,20 @@
 #
 #   benches/compare_peers.sh [--iters N] [--reps R] [--rounds K] [--before BIN] [ROBOT...]
 #
-# Every timing is taken in each of K rounds (default 3), and each cell keeps its lowest
-# round: on a shared machine, a burst of load on the other core then spoils one round only.
-# --before BIN also times the kernels of BIN, an aerovdc binary built from an earlier commit,
-# in the same run, and prints a second table, before and after.
-# ROBOT is a name of robots/NAME.urdf (default: every one). Pinocchio and CasADi are timed in
-# REPS repetitions (default 20000) of ITERS calls (default 32), and the median repetition is
-# reported, as `aerovdc bench` reports the median of batches of 32 calls: on a loaded machine
-# the mean of long repetitions counts the time the process is descheduled.
+# ROBOT: a name of robots/NAME.urdf (default: every one).
+# --iters, --reps: Pinocchio and CasADi are timed in R repetitions (default 20000) of N calls
+#   (default 32), and the median repetition is kept, as `aerovdc bench` keeps the median of
+#   batches of 32 calls: on a loaded machine, long repetitions count descheduled time.
+# --rounds: every timing is taken in K rounds (default 3) and each cell keeps its lowest
+#   round, so that a burst of load from other processes spoils one round only.
+# --before BIN: also time the kernels of BIN, an aerovdc binary built from an earlier commit,
+#   each right after the current one, and print a second table, before and after.
 # Installs what it needs: a venv target/casadi-bench/venv with cmeel-casadi-kin-dyn (it pins
-# Pinocchio 2.6 and CasADi 3.6, so it gets a venv of its own), and Pinocchio 4 as run.sh does
-# ($PINOCCHIO_VENV, default .venv-oracle). Needs python3 with venv and pip, cc, a C++ compiler.
-# A manual benchmark: not part of .ci/run. Run it on an otherwise idle machine.
+# Pinocchio 2.6 and CasADi 3.6, hence a venv of its own), and Pinocchio 4 as run.sh does
+# ($PINOCCHIO_VENV, default .venv-oracle). Needs python3 with venv and pip, cc and g++.
+# A manual benchmark, not part of .ci/run: run it on a machine as idle as you can get.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ROOT=$PWD
 
 iters=32
 reps=20000
@@ -37,7 +36,7 @@ while [[ $# -gt 0 ]]; do
     --reps) reps=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
     --before) before=$2; shift 2 ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) robots+=("$(basename "$1" .urdf)"); shift ;;
   esac
 done
