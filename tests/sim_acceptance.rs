@@ -239,3 +239,35 @@ fn thesis_11_2_iv_line_and_yaw_track_the_end_effector() {
         }
     }
 }
+
+/// Redundancy (issue 14.3): `quad_arm6` under Scenario II with its derived configuration
+/// controls the end-effector's x, y, z (`[end_effector] select`) and the base's x, y, z, yaw:
+/// 7 task rows for 6 + 6 − 2 = 10 independent velocities, so (7.12) runs the minimum-norm
+/// pseudo-inverse of a 7 × 10 L_v and d(L_v†)/dt, with a 3-dimensional null space. The flight
+/// tracks the end-effector, and the null-space motion (the joints' distance from the mission's
+/// joint waypoints, which II does not track) stays bounded. Measured: end-effector 2.0 mm,
+/// joints ≤ 0.80 rad, base 0.1 mm.
+#[test]
+fn scenario_ii_resolves_a_redundant_arm_through_the_pseudo_inverse() {
+    let info = robot("quad_arm6").unwrap();
+    let model = info.model().unwrap();
+    let cfg = aerovdc_core::vdc::defaults::default_config(&model, Scenario::II, false);
+    let n_ee = cfg.end_effector.select.as_ref().map_or(6, |s| s.len());
+    assert!(
+        n_ee + 4 < 6 + model.n_arm() - 2,
+        "not redundant: {n_ee} ee rows"
+    );
+    let s = fly(
+        "quad_arm6",
+        "generic",
+        ControllerChoice::Vdc(Scenario::II),
+        Some(false),
+    );
+    let e = &s.max_abs_error;
+    println!("{e:?}");
+    assert!(!s.diverged, "{:?}", s.failure);
+    assert!(e.ee_position_m < 0.01, "end-effector {}", e.ee_position_m);
+    assert!(e.altitude_m < 1e-3, "altitude {}", e.altitude_m);
+    let worst_joint = e.joints_rad.iter().copied().fold(0.0, f64::max);
+    assert!(worst_joint < 1.2, "null-space motion {worst_joint} rad");
+}
