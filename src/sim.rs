@@ -149,6 +149,11 @@ pub struct Errors {
     pub ee_position_m: f64,
     /// |(x, y) − (x, y)^(d)| of the base.
     pub base_xy_drift_m: f64,
+    /// |ᴵP_ee − ᴵP_ee^(d)| per inertial axis X, Y, Z (§11.2.3 reports X and Z, Fig. 11.27).
+    pub ee_xyz_m: [f64; 3],
+    /// |x − x^(d)|, |y − y^(d)| of the base (§11.2.3's "UAV position error in the X
+    /// direction", Fig. 11.28).
+    pub base_xy_m: [f64; 2],
 }
 
 impl Errors {
@@ -160,6 +165,12 @@ impl Errors {
         max(&mut self.yaw_rad, e.yaw_rad);
         max(&mut self.ee_position_m, e.ee_position_m);
         max(&mut self.base_xy_drift_m, e.base_xy_drift_m);
+        for (a, b) in self.ee_xyz_m.iter_mut().zip(e.ee_xyz_m) {
+            max(a, b);
+        }
+        for (a, b) in self.base_xy_m.iter_mut().zip(e.base_xy_m) {
+            max(a, b);
+        }
         if self.joints_rad.len() < e.joints_rad.len() {
             self.joints_rad.resize(e.joints_rad.len(), 0.0);
         }
@@ -267,6 +278,10 @@ pub fn phases_of(mission: &str, duration: f64) -> Vec<(String, f64, f64)> {
         "thesis-11.1" => &[0.0, 4.0, 6.0, 8.0, 10.0],
         "generic" => &aerovdc_core::generic_mission::PHASES,
         "thesis-11.2-I" | "thesis-11.2-IV" => &[0.0, 5.0, 10.0, 15.0, 20.0],
+        // Fig. 11.32's stages: approach, up the line, hold the end point, hover, down, home.
+        "thesis-11.2-IV-line" => &[0.0, 4.0, 10.0, 12.0, 15.0, 20.0, 24.0],
+        // Fig. 11.33's: approach, yaw to 45°, hold, yaw back, home.
+        "thesis-11.2-IV-yaw" => &[0.0, 5.0, 12.0, 15.0, 20.0, 24.0],
         // A mission file: one phase.
         _ => &whole,
     };
@@ -450,11 +465,41 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
             .with_object_mass(kg)
             .map_err(|e| anyhow!("payload: {e}"))?,
     };
+    let mission = match var.payload_radius_m {
+        None => mission,
+        Some(r) => mission
+            .with_object_radius(r)
+            .map_err(|e| anyhow!("payload: {e}"))?,
+    };
     // A mission file's own name from here on.
     let mission_name = mission.name().to_string();
     let choice = opts
         .controller
         .unwrap_or(ControllerChoice::Vdc(config.config.scenario));
+    // §11.2.3: `[end_effector]` waypoints are task-space references; a controller without
+    // end-effector rows would ignore them, so such a mission is refused for it.
+    let controls_ee = matches!(
+        choice,
+        ControllerChoice::Vdc(Scenario::II) | ControllerChoice::Vdc(Scenario::IV)
+    );
+    if mission.ee_waypoints().is_some() {
+        if !controls_ee {
+            bail!(
+                "{mission_name} gives [end_effector] waypoints, task-space references that only \
+                 VDC Scenarios II and IV track (their end-effector rows, §7, §11.2.3); {} has no \
+                 end-effector rows and would ignore them. Fly --scenario IV (or II)",
+                match choice {
+                    ControllerChoice::Vdc(sc) => format!("VDC Scenario {sc:?}"),
+                    ControllerChoice::Pid => "the PID".to_string(),
+                }
+            );
+        }
+        let problem = aerovdc_core::reach::end_effector_waypoints_problem(&model, &mission, 1e-2)
+            .map_err(|e| anyhow!("mission {mission_name}: {e}"))?;
+        if let Some(p) = problem {
+            bail!("{mission_name} cannot be flown on {module}: {p} (aerovdc_core::reach)");
+        }
+    }
     if choice == ControllerChoice::Vdc(Scenario::IV) {
         if let Some(o) = aerovdc_core::reach::scenario_iv_out_of_reach(&model, &mission, 1e-3) {
             bail!(
@@ -634,7 +679,6 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     } else {
         None
     };
-    let spin: Vec<f64> = model.rotors.iter().map(|r| r.direction.sign()).collect();
     let mut cycle = 0u64;
     let mut record = |r: &LoopRecord| {
         if log_error.is_some() {
@@ -649,7 +693,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         };
         if let Some(Err(e)) = logs
             .as_mut()
-            .map(|l| l.write(log_row(r, cycle, state, n, &spin)))
+            .map(|l| l.write(log_row(r, cycle, state, n, m)))
         {
             log_error = Some(e);
         }
@@ -851,6 +895,8 @@ fn push(
         base_xy_drift_m: ((x.position[0] - d.base_position.value[0]).powi(2)
             + (x.position[1] - d.base_position.value[1]).powi(2))
         .sqrt(),
+        ee_xyz_m: std::array::from_fn(|i| (ee[i] - ee_d[i]).abs()),
+        base_xy_m: std::array::from_fn(|i| (x.position[i] - d.base_position.value[i]).abs()),
     };
     trace.t.push(r.t);
     trace
@@ -892,10 +938,9 @@ const LANDED: u8 = 4;
 
 /// The log row of one cycle: the true state (what `fly` logs is its estimate), the references,
 /// the command, the controller's internals and the sensor ages.
-fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row {
+fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, m: usize) -> Row {
     let x = &r.truth;
     let d = &r.desired;
-    let m = spin.len();
     let mut row = Row {
         cycle,
         t: r.t,
@@ -930,9 +975,7 @@ fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, spin: &[f64]) -> Row
     row.joints[..n].copy_from_slice(&x.joints[..n]);
     row.twist.copy_from_slice(&x.velocity[..6]);
     row.joint_rates[..n].copy_from_slice(&x.velocity[6..6 + n]);
-    for (i, sign) in spin.iter().enumerate().take(m) {
-        row.rotor_speeds[i] = sign * x.velocity[6 + n + i];
-    }
+    row.rotor_speeds[..m].copy_from_slice(&x.velocity[6 + n..6 + n + m]);
     match &r.input.rotors {
         RotorDrive::Pwm(p) => row.pulses[..m].copy_from_slice(&p[..m]),
         RotorDrive::Torque(_) => row.pulses[..m].fill(f64::NAN),
@@ -1221,26 +1264,80 @@ fn thesis_numbers(s: &Summary) -> Vec<(&'static str, String, &'static str)> {
                 ("ee position (m)", "—".into(), ""),
             ])
             .collect(),
+        // §11.2.3: the numbers are the first experiment's (Figs. 11.21–11.28); the thesis gives
+        // none for the second and third (Figs. 11.32–11.33, snapshots only).
+        m if m.starts_with("thesis-11.2-IV") => {
+            let first = m == "thesis-11.2-IV";
+            let (alt, ee_src) = if first {
+                ("< 0.04", "§11.2.3, Fig. 11.27")
+            } else if m.ends_with("-line") {
+                ("(1st exp.: < 0.04)", "§11.2.3, Fig. 11.32 (no numbers)")
+            } else {
+                ("(1st exp.: < 0.04)", "§11.2.3, Fig. 11.33 (no numbers)")
+            };
+            let cite = |a: &'static str, b: &'static str| if first { a } else { b };
+            vec![
+                ("altitude (m)", alt.into(), cite("§11.2.3, Fig. 11.21", "")),
+                (
+                    "roll (rad)",
+                    cite("< 0.02", "(1st exp.: < 0.02)").into(),
+                    cite("§11.2.3, Fig. 11.23", ""),
+                ),
+                (
+                    "pitch (rad)",
+                    cite("< 0.02", "(1st exp.: < 0.02)").into(),
+                    cite("§11.2.3, Fig. 11.24", ""),
+                ),
+                (
+                    "yaw (rad)",
+                    cite("< 0.03", "(1st exp.: < 0.03)").into(),
+                    cite("§11.2.3, Fig. 11.22", ""),
+                ),
+                ("joints (rad)", "joint 1 locked".into(), "§11.2.3"),
+                (
+                    "base X (m)",
+                    cite("< 0.07", "(1st exp.: < 0.07)").into(),
+                    cite("§11.2.3, Fig. 11.28", ""),
+                ),
+                (
+                    "ee X, Y, Z (m)",
+                    if m.ends_with("-yaw") {
+                        "< 0.01 (1st), Y not controlled".into()
+                    } else {
+                        cite("< 0.01, —, < 0.01", "(1st exp.: < 0.01, —, < 0.01)").into()
+                    },
+                    ee_src,
+                ),
+            ]
+        }
         _ => vec![
-            (
-                "altitude (m)",
-                "—".into(),
-                "§11.2.3 (experiment, Figs. 11.20–11.26)",
-            ),
+            ("altitude (m)", "—".into(), "(a mission file)"),
             ("roll (rad)", "—".into(), ""),
             ("pitch (rad)", "—".into(), ""),
             ("yaw (rad)", "—".into(), ""),
-            ("joints (rad)", "joint 1 locked".into(), "§11.2.3"),
-            ("base XY drift (m)", "—".into(), "(lateral PD, §11.2)"),
-            ("ee position (m)", "X, Z regulated".into(), "§11.2.3"),
+            ("joints (rad)", "—".into(), ""),
+            ("base XY drift (m)", "—".into(), ""),
+            ("ee position (m)", "—".into(), ""),
         ],
     }
 }
 
 /// This run's values of the rows after [`ERROR_ROWS`]: the Fig. 11.6–11.7 quantities for
-/// `thesis-11.1`, else the base XY drift and the end-effector error over the whole mission.
+/// `thesis-11.1`, the base X and the end-effector's X, Y, Z errors for the §11.2.3 missions
+/// (Figs. 11.27–11.28), else the base XY drift and the end-effector error over the whole
+/// mission.
 fn extra_rows(s: &Summary) -> Vec<String> {
     let pair = |x: [f64; 2]| format!("{:.4}, {:.4}", x[0], x[1]);
+    if s.mission.starts_with("thesis-11.2-IV") {
+        let e = &s.max_abs_error;
+        return vec![
+            format!("{:.4}", e.base_xy_m[0]),
+            format!(
+                "{:.4}, {:.4}, {:.4}",
+                e.ee_xyz_m[0], e.ee_xyz_m[1], e.ee_xyz_m[2]
+            ),
+        ];
+    }
     match &s.thesis_figures {
         Some(f) => vec![
             format!("{:.4}", f.fig_11_6_base_y_movement_4_6_s_m),

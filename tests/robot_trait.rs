@@ -122,10 +122,20 @@ fn generated_robots_match_the_reference_through_the_trait() {
     );
 }
 
-/// The plant's accelerations with a held object: the generated path (`forward_dynamics` with the
-/// Woodbury rank-3 update, the object's Jacobians from `end_effector`) against the dense one
-/// (`dense_mass_solve`: 𝓜' by the interpreted kinematics, dense Cholesky), on random states.
+/// The plant's accelerations with a held object (a point mass, and a 6 cm ball): the generated
+/// path (`forward_dynamics` with the Woodbury rank-3 or rank-6 update, the object's Jacobians
+/// from `end_effector`) against the dense one (`dense_mass_solve`: 𝓜' by the interpreted
+/// kinematics, dense Cholesky), on random states.
 fn held_object<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(module: &str) {
+    for radius in [0.0, 0.06] {
+        held_object_of::<R, NJ, ND>(module, aerovdc_sim::HeldObject { mass: 0.5, radius });
+    }
+}
+
+fn held_object_of<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    module: &str,
+    object: aerovdc_sim::HeldObject,
+) {
     use aerovdc_sim::{Plant, PlantConfig, PlantInput};
     let model = robots::robot(module).unwrap().model().unwrap();
     let n = model.n_arm();
@@ -136,7 +146,7 @@ fn held_object<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(mod
         };
         let mut p = Plant::new(R::default(), model.clone(), cfg).unwrap();
         let mut s = p.hover_state([0.0; 3]);
-        p.grasp(&mut s, 0.5).unwrap();
+        p.grasp(&mut s, object).unwrap();
         p
     };
     let (fast, dense) = (plant(false), plant(true));
@@ -164,8 +174,8 @@ fn held_object<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(mod
         let b = dense.accelerations(&s, &input).unwrap();
         err = err.max(worst(&a, &b));
     }
-    println!("{module} held object: worst {err:.2e}");
-    assert!(err < 1e-10, "{module}: {err:e}");
+    println!("{module} held {object:?}: worst {err:.2e}");
+    assert!(err < 1e-10, "{module} {object:?}: {err:e}");
 }
 
 #[test]
