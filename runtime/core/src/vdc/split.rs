@@ -439,4 +439,16 @@ mod tests {
             .chain(&s.wv[..s.ni])
             .all(|x| x.is_finite()));
     }
+
+    /// The inverse iteration's normalisation leaves a zero vector zero (no 0/0), and makes any
+    /// other unit length (a mutant `norm >= 0` survived the closed-loop tests).
+    #[test]
+    fn normalise_keeps_a_zero_vector_finite() {
+        let mut z = [0.0; 3];
+        normalise(&mut z);
+        assert_eq!(z, [0.0; 3]);
+        let mut u = [3.0, 0.0, 4.0];
+        normalise(&mut u);
+        assert_eq!(u, [0.6, 0.0, 0.8]);
+    }
 }
