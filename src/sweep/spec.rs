@@ -66,7 +66,7 @@ enum Distribution {
 }
 
 /// One simulation of a campaign: its id (its index in the campaign) and its parameters, in the
-/// order of [`Param::ALL`].
+/// order of the [`Param`] variants.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Run {
     pub id: usize,
@@ -86,7 +86,7 @@ pub struct Spec {
     /// The directory of the spec file (relative paths in it are relative to it).
     pub dir: PathBuf,
     pub config: Option<PathBuf>,
-    /// Every parameter that some run sets, in the order of [`Param::ALL`]: the table's columns.
+    /// Every parameter that some run sets, in the order of the [`Param`] variants: the table's columns.
     pub params: Vec<Param>,
     /// The parameters drawn at random.
     pub random: Vec<Param>,

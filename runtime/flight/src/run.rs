@@ -213,7 +213,7 @@ struct Tracking {
     base_xy_drift_m: f64,
 }
 
-/// [`Tracking`] in `summary.json`.
+/// `Tracking` in `summary.json`.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct TrackingJson {
     pub altitude_m: f64,

@@ -4,7 +4,7 @@
 //! The main loop stores the monotonic time of each cycle's start in a [`Heartbeat`]. The
 //! watchdog checks it every [`Watchdog::period`]; when the newest beat is older than the limit
 //! (`fly --watchdog-ms`, default 50 ms, about 17 cycles at 340 Hz), it trips the
-//! [`MotorGuard`](crate::guard::MotorGuard) (which sends the stop frames and latches, so that the
+//! [`MotorGuard`] (which sends the stop frames and latches, so that the
 //! loop, should it resume, sends only stop pulses) and keeps sending stop frames every 20 ms
 //! until the flight ends. Beats of 0 mean "not armed": nothing is checked before arming.
 

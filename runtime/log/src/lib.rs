@@ -6,7 +6,7 @@
 //!   end-effector positions, the thrusts, every body's frame);
 //! - [`csv`] — `log.csv`;
 //! - [`mcap`] — `log.mcap` for Foxglove, PlotJuggler and any MCAP reader;
-//! - [`format`] — `--log csv|mcap|both`.
+//! - [`format`](mod@format) — `--log csv|mcap|both`.
 //!
 //! Nothing here runs in a control loop: `sim` writes after each step, `fly` in its log-writer
 //! thread.

@@ -8,7 +8,7 @@
 //! - Each entry is computed once, in the lower triangle, and mirrored.
 //! - Composite inertias are kept as the 10 numbers of a rigid body (m, h = m·c, the symmetric
 //!   inertia I_o about the frame origin) and moved with the parallel-axis theorem; a joint about a
-//!   frame axis rotates I_o by the 2×2 formulas of [`rotate_about_frame_axis`].
+//!   frame axis rotates I_o by the 2×2 formulas of `rotate_about_frame_axis`.
 //! - Rotors that [`rotor_split`] accepts contribute constants (their column `[0; λ·R0·a]` and
 //!   their axisymmetric part welded into the base) and the 2q terms of Δ to the base block; the
 //!   others are bodies of the recursion.

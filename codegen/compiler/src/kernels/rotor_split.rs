@@ -67,7 +67,7 @@ pub struct SplitRotor {
 const TOL: f64 = 1e-12;
 
 /// The split of rotor `j`, if its axis is a frame axis, its centre of mass lies on the axis and
-/// the axis is a principal axis of its inertia (up to [`TOL`]).
+/// the axis is a principal axis of its inertia (up to `TOL`).
 pub fn split(model: &Model, j: usize) -> Option<SplitRotor> {
     let rotor = &model.rotors[j];
     let joint = &rotor.joint;
