@@ -392,6 +392,37 @@ pub fn encode_into(frame: &MspFrame, out: &mut Vec<u8>) -> Result<(), MspError> 
 mod tests {
     use super::*;
 
+    /// Every proper prefix of a valid frame asks for more than it holds (the contract of
+    /// [`Scan::NeedMore`]), and the whole frame scans as one; v1, v1 jumbo and v2. Kills the
+    /// `<` → `<=` mutants of the header-length checks that the stream tests let pass.
+    #[test]
+    fn every_prefix_of_a_frame_needs_more_than_it_holds() {
+        use crate::link::stream::{Framing, Scan};
+        let framing = MspFraming::default();
+        let with = |version, command, payload: Vec<u8>| MspFrame {
+            payload,
+            ..MspFrame::request(version, command)
+        };
+        let frames = [
+            with(MspVersion::V1, 108, vec![]),
+            with(MspVersion::V1, 214, vec![7; 256]),
+            with(MspVersion::V2, 108, vec![1, 2, 3]),
+        ];
+        for frame in frames {
+            let wire = frame.encode().unwrap();
+            for k in 1..wire.len() {
+                match framing.scan(&wire[..k]) {
+                    Scan::NeedMore(n) => assert!(n > k, "prefix {k} of {}: {n}", wire.len()),
+                    _ => panic!("prefix {k} of {} is not NeedMore", wire.len()),
+                }
+            }
+            match framing.scan(&wire) {
+                Scan::Frame(_, len) => assert_eq!(len, wire.len()),
+                _ => panic!("the whole frame does not scan"),
+            }
+        }
+    }
+
     #[test]
     fn encode_to_slice_matches_the_documented_examples_and_refuses_small_buffers() {
         let mut buf = [0u8; 16];
