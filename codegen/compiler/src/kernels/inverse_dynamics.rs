@@ -95,12 +95,27 @@ pub fn rnea(
     gravity: bool,
 ) -> Vec<Expr> {
     let bodies = bodies(model, true);
-    let mut base_a = base_a;
+    let f = joint_wrenches(&bodies, base_v, base_a, qd, qdd, gravity);
+    section("Generalized force (3.31)-(3.32)");
+    generalized_force(&bodies, &f, model.n_dof())
+}
+
+/// The forward recursion (3.11), (3.18) of `bodies` from the base's twist and acceleration (with
+/// gravity as a base acceleration, if asked), each body's net wrench (3.21), and the backward
+/// recursion to the joint wrenches (3.23)–(3.30): what [`rnea`] and [`rnea_split`] share.
+fn joint_wrenches(
+    bodies: &[ChainBody],
+    base_v: Spatial,
+    mut base_a: Spatial,
+    qd: &dyn Fn(usize) -> Expr,
+    qdd: &dyn Fn(usize) -> Expr,
+    gravity: bool,
+) -> Vec<Spatial> {
     if gravity {
         section("Base 'gravity'");
         base_a.lin = add(&base_a.lin, &gravity_in_base());
     }
-    let (twists, rates) = propagate(&bodies, base_v, Some(base_a), qd, qdd);
+    let (twists, rates) = propagate(bodies, base_v, Some(base_a), qd, qdd);
     let net: Vec<Spatial> = bodies
         .iter()
         .enumerate()
@@ -109,9 +124,7 @@ pub fn rnea(
             net_wrench(&b.inertia, &twists[k], &rates[k])
         })
         .collect();
-    let f = backward(&bodies, net);
-    section("Generalized force (3.31)-(3.32)");
-    generalized_force(&bodies, &f, model.n_dof())
+    backward(bodies, net)
 }
 
 /// [`rnea`] with the rotors that [`rotor_split::split`] accepts taken out of the recursion: their
@@ -137,22 +150,9 @@ pub fn rnea_split(
         keep += 1;
         k < first_rotor || split[k - first_rotor].is_none()
     });
-    let mut base_a = base_a;
-    if gravity {
-        section("Base 'gravity'");
-        base_a.lin = add(&base_a.lin, &gravity_in_base());
-    }
+    // Gravity enters the base's linear acceleration only: its angular one is α_B0 as given.
     let (omega_b, alpha_b) = (base_v.ang, base_a.ang);
-    let (twists, rates) = propagate(&bodies, base_v, Some(base_a), qd, qdd);
-    let net: Vec<Spatial> = bodies
-        .iter()
-        .enumerate()
-        .map(|(k, b)| {
-            section(b.label("net wrench (3.21)"));
-            net_wrench(&b.inertia, &twists[k], &rates[k])
-        })
-        .collect();
-    let mut f = backward(&bodies, net);
+    let mut f = joint_wrenches(&bodies, base_v, base_a, qd, qdd, gravity);
     let mut spin_tau = Vec::new();
     let split_rotors: Vec<&rotor_split::SplitRotor> = split.iter().flatten().collect();
     if !split_rotors.is_empty() {
