@@ -944,8 +944,7 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         if !cmd.is_finite() {
             return Err(ControlError::NonFinite("command"));
         }
-        let (vp, vp_scale) = self.virtual_power(&cmd);
-        let (aero_mismatch_thrust_power, aero_mismatch_drag_power) = self.aero_mismatch_power();
+        let power = self.virtual_power(&cmd);
         let lyapunov = self.lyapunov();
         let mut projected = 0;
         for (bi, ad) in self.adaptation.iter().enumerate() {
@@ -964,10 +963,10 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         self.diagnostics = Diagnostics {
             unactuated_wrench: unact,
             wrench_scale: scale,
-            virtual_power: vp,
-            virtual_power_scale: vp_scale,
-            aero_mismatch_power: aero_mismatch_thrust_power + aero_mismatch_drag_power,
-            aero_mismatch_thrust_power,
+            virtual_power: power.sum,
+            virtual_power_scale: power.scale,
+            aero_mismatch_power: power.aero_mismatch_thrust + power.aero_mismatch_drag,
+            aero_mismatch_thrust_power: power.aero_mismatch_thrust,
             lyapunov,
             damped: split.mu2 > 0.0,
             damping: split.mu2,
@@ -1032,14 +1031,24 @@ fn check_desired(d: &Desired, n: usize) -> Result<(), ControlError> {
     Ok(())
 }
 
+/// What [`Vdc::virtual_power`] sums in one pass (W).
+struct VirtualPower {
+    sum: f64,
+    scale: f64,
+    aero_mismatch_thrust: f64,
+    aero_mismatch_drag: f64,
+}
+
 impl<K: VdcKernels> Vdc<K> {
-    /// Lemma 2's sum (module doc of [`Diagnostics::virtual_power`]) and the size of its terms.
-    fn virtual_power(&self, cmd: &Command) -> (f64, f64) {
+    /// Lemma 2's sum (module doc of [`Diagnostics::virtual_power`]), the size of its terms and,
+    /// in the same pass over the rotors, [`Diagnostics::aero_mismatch_power`]'s two parts.
+    fn virtual_power(&self, cmd: &Command) -> VirtualPower {
         let (n, m) = (self.dims.n_arm, self.dims.n_rotors);
         let nb = self.n_bodies();
         let w = &self.work;
         let mut sum = 0.0;
         let mut scale = 0.0f64;
+        let (mut thrust_mismatch, mut drag_mismatch) = (0.0, 0.0);
         let mut add = |x: f64| {
             sum += x;
             scale = scale.max(x.abs());
@@ -1054,14 +1063,19 @@ impl<K: VdcKernels> Vdc<K> {
             for i in 0..m {
                 add(-(w.vr[6 + n + i] - w.v[6 + n + i]) * cmd.rotor_torques[i]);
                 let r = &self.rotor_const[i];
-                let s = self.wr[i];
+                // (3.28) at the required speed (the required recursion's) and at the measured.
+                let (s, a) = (self.wr[i], w.v[6 + n + i]);
                 let thrust = r.kt * s * s;
                 let drag = -r.kq * s * s.abs();
+                let thrust_change = r.kt * a * a - thrust;
+                let drag_change = -r.kq * a * a.abs() - drag;
                 let b = 6 * (n + 2 + i);
                 for k in 0..3 {
                     let dv = w.vr_body[b + k] - w.v_body[b + k];
                     let dw = w.vr_body[b + 3 + k] - w.v_body[b + 3 + k];
                     add(-(dv * r.axis[k] * thrust + dw * r.axis[k] * drag));
+                    thrust_mismatch += dv * r.axis[k] * thrust_change;
+                    drag_mismatch += dw * r.axis[k] * drag_change;
                 }
             }
         } else {
@@ -1069,31 +1083,12 @@ impl<K: VdcKernels> Vdc<K> {
                 add(-(w.vr[k] - w.v[k]) * cmd.base_wrench[k]);
             }
         }
-        (sum, scale)
-    }
-
-    /// [`Diagnostics::aero_mismatch_power`]: its thrust and drag parts.
-    fn aero_mismatch_power(&self) -> (f64, f64) {
-        if !self.rotors {
-            return (0.0, 0.0);
+        VirtualPower {
+            sum,
+            scale,
+            aero_mismatch_thrust: thrust_mismatch,
+            aero_mismatch_drag: drag_mismatch,
         }
-        let (n, m) = (self.dims.n_arm, self.dims.n_rotors);
-        let w = &self.work;
-        let (mut thrust_sum, mut drag_sum) = (0.0, 0.0);
-        for i in 0..m {
-            let r = &self.rotor_const[i];
-            let (actual, required) = (w.v[6 + n + i], self.wr[i]);
-            let thrust = r.kt * (actual * actual - required * required);
-            let drag = -r.kq * (actual * actual.abs() - required * required.abs());
-            let b = 6 * (n + 2 + i);
-            for k in 0..3 {
-                let dv = w.vr_body[b + k] - w.v_body[b + k];
-                let dw = w.vr_body[b + 3 + k] - w.v_body[b + 3 + k];
-                thrust_sum += dv * r.axis[k] * thrust;
-                drag_sum += dw * r.axis[k] * drag;
-            }
-        }
-        (thrust_sum, drag_sum)
     }
 
     /// (9.7): `Σ ½Ṽᵀ·M(θ)·Ṽ` with the true θ plus `½θ̃ᵀΓθ̃` over adapting entries (Γ_ii = 1/ρ_i).
