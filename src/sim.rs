@@ -22,7 +22,7 @@ use crate::robots::RobotInfo;
 pub use crate::sim_robot::SimRobot;
 use crate::thesis_figures::{self, ThesisFigures};
 use crate::variation::Variation;
-use aerovdc_core::control::{Actuation, Controller, Measured};
+use aerovdc_core::control::{Actuation, Controller, Measured, MAX_ARM, MAX_ROTORS};
 use aerovdc_core::land_detector::LandDetectorConfig;
 use aerovdc_core::pid::PidController;
 use aerovdc_core::pid::PidLoopGains;
@@ -156,8 +156,25 @@ pub struct Errors {
     pub base_xy_m: [f64; 2],
 }
 
+/// The absolute errors of one record (the fields of [`Errors`], fixed-size: a record allocates
+/// nothing).
+#[derive(Clone, Copy, Debug)]
+struct ErrorSample {
+    altitude_m: f64,
+    roll_rad: f64,
+    pitch_rad: f64,
+    yaw_rad: f64,
+    /// The first n entries are the joints'.
+    joints_rad: [f64; MAX_ARM],
+    ee_position_m: f64,
+    base_xy_drift_m: f64,
+    ee_xyz_m: [f64; 3],
+    base_xy_m: [f64; 2],
+}
+
 impl Errors {
-    fn update(&mut self, e: &Errors) {
+    /// The maxima so far and `e`'s (`self.joints_rad` holds the n joints).
+    fn update(&mut self, e: &ErrorSample) {
         let max = |a: &mut f64, b: f64| *a = a.max(b);
         max(&mut self.altitude_m, e.altitude_m);
         max(&mut self.roll_rad, e.roll_rad);
@@ -170,9 +187,6 @@ impl Errors {
         }
         for (a, b) in self.base_xy_m.iter_mut().zip(e.base_xy_m) {
             max(a, b);
-        }
-        if self.joints_rad.len() < e.joints_rad.len() {
-            self.joints_rad.resize(e.joints_rad.len(), 0.0);
         }
         for (a, b) in self.joints_rad.iter_mut().zip(&e.joints_rad) {
             max(a, *b);
@@ -300,18 +314,45 @@ struct Trace {
     base_d: Vec<[f64; 4]>,
     xy: Vec<[f64; 2]>,
     xy_d: Vec<[f64; 2]>,
-    joints: Vec<Vec<f64>>,
-    joints_d: Vec<Vec<f64>>,
+    joints: Vec<[f64; MAX_ARM]>,
+    joints_d: Vec<[f64; MAX_ARM]>,
     ee: Vec<[f64; 3]>,
     ee_d: Vec<[f64; 3]>,
-    joint_torques: Vec<Vec<f64>>,
-    rotor_torques: Vec<Vec<f64>>,
-    rotor_speeds: Vec<Vec<f64>>,
+    joint_torques: Vec<[f64; MAX_ARM]>,
+    rotor_torques: Vec<[f64; MAX_ROTORS]>,
+    rotor_speeds: Vec<[f64; MAX_ROTORS]>,
     thrust_cmd: Vec<f64>,
     battery_v: Vec<f64>,
-    errors: Vec<Errors>,
+    errors: Vec<ErrorSample>,
     /// Ground missions: [gear height above the ground, land state 0–3, armed, thrust/hover].
     ground: Vec<[f64; 4]>,
+}
+
+impl Trace {
+    /// Room for `records` records, so that a run never reallocates (nor copies) its trace.
+    fn with_capacity(records: usize) -> Self {
+        fn v<T>(records: usize) -> Vec<T> {
+            Vec::with_capacity(records.min(1 << 20))
+        }
+        Trace {
+            t: v(records),
+            base: v(records),
+            base_d: v(records),
+            xy: v(records),
+            xy_d: v(records),
+            joints: v(records),
+            joints_d: v(records),
+            ee: v(records),
+            ee_d: v(records),
+            joint_torques: v(records),
+            rotor_torques: v(records),
+            rotor_speeds: v(records),
+            thrust_cmd: v(records),
+            battery_v: v(records),
+            errors: v(records),
+            ground: Vec::new(),
+        }
+    }
 }
 
 fn wrap(x: f64) -> f64 {
@@ -324,11 +365,11 @@ fn ee_position(kernels: &dyn VdcKernels, m: &Measured) -> Result<[f64; 3]> {
     let nl = dims.n_lumped();
     let nj = dims.n_arm + dims.n_rotors;
     let (mut p, mut r) = ([0.0; 3], [0.0; 9]);
-    let (mut j, mut jd) = (vec![0.0; 6 * nl], vec![0.0; 6 * nl]);
+    let (mut j, mut jd) = ([0.0; 6 * (6 + MAX_ARM)], [0.0; 6 * (6 + MAX_ARM)]);
     if !kernels.call(
         KernelId::EndEffector,
         &[&m.position, &m.euler, &m.joints[..nj], &m.velocity[..nl]],
-        &mut [&mut p, &mut r, &mut j, &mut jd],
+        &mut [&mut p, &mut r, &mut j[..6 * nl], &mut jd[..6 * nl]],
     ) {
         bail!("end_effector refused its inputs");
     }
@@ -649,7 +690,7 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     };
     bar.set_message(format!("{mission_name} · {controller_name}"));
 
-    let mut trace = Trace::default();
+    let mut trace = Trace::with_capacity(steps as usize + 2);
     let mut log_error: Option<anyhow::Error> = None;
     let n = model.n_arm();
     let m = model.n_rotors();
@@ -885,12 +926,18 @@ fn push(
     let d = &r.desired;
     let ee = ee_position(kernels, x)?;
     let ee_d = d.ee_position.value;
-    let e = Errors {
+    let e = ErrorSample {
         altitude_m: (x.position[2] - d.base_position.value[2]).abs(),
         roll_rad: wrap(x.euler[0] - d.base_euler.value[0]).abs(),
         pitch_rad: wrap(x.euler[1] - d.base_euler.value[1]).abs(),
         yaw_rad: wrap(x.euler[2] - d.base_euler.value[2]).abs(),
-        joints_rad: (0..n).map(|j| (x.joints[j] - d.joints[j]).abs()).collect(),
+        joints_rad: std::array::from_fn(|j| {
+            if j < n {
+                (x.joints[j] - d.joints[j]).abs()
+            } else {
+                0.0
+            }
+        }),
         ee_position_m: ((0..3).map(|i| (ee[i] - ee_d[i]).powi(2)).sum::<f64>()).sqrt(),
         base_xy_drift_m: ((x.position[0] - d.base_position.value[0]).powi(2)
             + (x.position[1] - d.base_position.value[1]).powi(2))
@@ -912,23 +959,24 @@ fn push(
     trace
         .xy_d
         .push([d.base_position.value[0], d.base_position.value[1]]);
-    trace.joints.push(x.joints[..n].to_vec());
-    trace.joints_d.push(d.joints[..n].to_vec());
+    trace.joints.push(first(&x.joints, n));
+    trace.joints_d.push(first(&d.joints, n));
     trace.ee.push(ee);
     trace.ee_d.push(ee_d);
-    trace
-        .joint_torques
-        .push(r.command.joint_torques[..n].to_vec());
+    trace.joint_torques.push(first(&r.command.joint_torques, n));
     trace
         .rotor_torques
-        .push(r.electrical.rotor_torques[..m].to_vec());
-    trace
-        .rotor_speeds
-        .push(x.velocity[6 + n..6 + n + m].to_vec());
+        .push(first(&r.electrical.rotor_torques, m));
+    trace.rotor_speeds.push(first(&x.velocity[6 + n..], m));
     trace.thrust_cmd.push(r.command.base_wrench[2]);
     trace.battery_v.push(r.electrical.battery_voltage);
     trace.errors.push(e);
     Ok(())
+}
+
+/// The first `n` of `x` in a fixed array (zeros after).
+fn first<const N: usize>(x: &[f64], n: usize) -> [f64; N] {
+    std::array::from_fn(|i| if i < n { x[i] } else { 0.0 })
 }
 
 /// The fail-safe state codes of `docs/flight.md` the simulator uses: flying, and landed once

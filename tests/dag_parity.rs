@@ -71,6 +71,12 @@ fn forward_dynamics_dag_matches_reference() {
     parity("forward_dynamics");
 }
 
+/// 𝓜 + UᵀU (a held body) by the same sparse LᵀDL against the reference's dense Cholesky.
+#[test]
+fn forward_dynamics_held_dag_matches_reference() {
+    parity("forward_dynamics_held");
+}
+
 #[test]
 fn bias_forces_dag_matches_reference() {
     parity("bias_forces");

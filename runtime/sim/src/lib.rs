@@ -55,7 +55,7 @@ pub use plant::{
     BaseDrag, Electrical, Energy, HeldObject, Plant, PlantConfig, PlantInput, PlantState,
     RotorDrive,
 };
-pub use robot::{dense_solve_mass, ReferenceRobot, Robot};
+pub use robot::{dense_solve_mass, dense_solve_mass_held, ReferenceRobot, Robot};
 pub use rotor_drive::{esc_drive, EscMode};
 pub use sensors::{
     EncoderReading, Encoders, Imu, ImuReading, Mocap, MocapReading, SensorConfig, SensorSpec,

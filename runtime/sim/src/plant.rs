@@ -42,8 +42,10 @@
 //!
 //! and `J̇_v·𝒱 = R_I_ee·(ω_ee × v_ee + 𝒥̇_lin·𝒱)`. The grasp is an inelastic impact of a ball at
 //! rest: `𝒱⁺ = 𝓜'⁻¹·𝓜·𝒱⁻` ([`Plant::grasp`]). On a generated robot J_v and J̇_v·𝒱 come from its
-//! `end_effector` kernel ([`Robot::end_effector_jacobians`]) and 𝓜'⁻¹ is applied by the Woodbury
-//! identity on [`Robot::solve_mass`]; otherwise (the interpreted [`crate::ReferenceRobot`], or
+//! `end_effector` kernel ([`Robot::end_effector_jacobians`]) and 𝓜'⁻¹ by its
+//! `forward_dynamics_held` kernel ([`Robot::solve_mass_held`]: m·J_vᵀ·J_v + i·J_ωᵀ·J_ω has no
+//! rotor columns, so it adds to 𝓜's base-and-arm block and the sparse LᵀDL keeps its pattern);
+//! otherwise (the interpreted [`crate::ReferenceRobot`], or
 //! `PlantConfig::dense_mass_solve`) they use the interpreted kinematics of [`crate::reference`]
 //! (they allocate; only while an object is held) and the dense Cholesky of 𝓜'.
 //!
@@ -317,26 +319,6 @@ struct ObjectTerms<const ND: usize> {
     generated: bool,
 }
 
-/// `(𝓜 + UᵀU)⁻¹·b` by the Woodbury identity on `solve` = 𝓜⁻¹:
-/// `x₀ − X·(1 + U·X)⁻¹·U·x₀`, `x₀ = 𝓜⁻¹·b`, `X = 𝓜⁻¹·Uᵀ` (K + 1 solves).
-fn woodbury<const K: usize, const ND: usize>(
-    solve: impl Fn(&Generalized<ND>) -> Result<Generalized<ND>, SimError>,
-    u: &SMatrix<f64, K, ND>,
-    b: &Generalized<ND>,
-) -> Result<Generalized<ND>, SimError> {
-    let x0 = solve(b)?;
-    let mut x = SMatrix::<f64, ND, K>::zeros();
-    for i in 0..K {
-        x.set_column(i, &solve(&u.row(i).transpose())?);
-    }
-    let a = SMatrix::<f64, K, K>::identity() + u * x;
-    let y = a
-        .cholesky()
-        .ok_or(SimError::SingularMassMatrix)?
-        .solve(&(u * x0));
-    Ok(x0 - x * y)
-}
-
 /// Mechanical energy (J).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Energy {
@@ -572,36 +554,19 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
                 if !rhs.iter().all(|x| x.is_finite()) {
                     return Err(SimError::NonFinite("mass matrix or generalized force"));
                 }
+                // U = [√m·J_v; √i·J_ω], 𝓜' = 𝓜 + UᵀU: on a generated robot its
+                // `forward_dynamics_held` kernel (one sparse LᵀDL), else the dense Cholesky.
+                let mut u = SMatrix::<f64, 6, ND>::zeros();
+                u.fixed_rows_mut::<3>(0)
+                    .copy_from(&(t.j_lin * obj.mass.sqrt()));
+                u.fixed_rows_mut::<3>(3)
+                    .copy_from(&(t.j_ang * obj.inertia().sqrt()));
                 if t.generated {
-                    // The low-rank update by the Woodbury identity on the robot's solve, with
-                    // U the rows √m·J_v (and √i·J_ω for a ball): 𝓜' = 𝓜 + UᵀU.
-                    let solve = |b: &Generalized<ND>| {
-                        self.robot
-                            .solve_mass(&s.joints, b)
-                            .ok_or(SimError::SingularMassMatrix)
-                    };
-                    let lin = t.j_lin * obj.mass.sqrt();
-                    if obj.inertia() > 0.0 {
-                        let mut u = SMatrix::<f64, 6, ND>::zeros();
-                        u.fixed_rows_mut::<3>(0).copy_from(&lin);
-                        u.fixed_rows_mut::<3>(3)
-                            .copy_from(&(t.j_ang * obj.inertia().sqrt()));
-                        woodbury(solve, &u, &rhs)?
-                    } else {
-                        woodbury(solve, &lin, &rhs)?
-                    }
+                    self.robot.solve_mass_held(&s.joints, &u, &rhs)
                 } else {
-                    // The dense Cholesky of 𝓜'.
-                    let mut mass = self.robot.mass_matrix(&s.joints);
-                    mass += obj.mass * t.j_lin.transpose() * t.j_lin;
-                    mass += obj.inertia() * t.j_ang.transpose() * t.j_ang;
-                    if !mass.iter().all(|x| x.is_finite()) {
-                        return Err(SimError::NonFinite("mass matrix or generalized force"));
-                    }
-                    mass.cholesky()
-                        .ok_or(SimError::SingularMassMatrix)?
-                        .solve(&rhs)
+                    crate::robot::dense_solve_mass_held(&self.robot, &s.joints, &u, &rhs)
                 }
+                .ok_or(SimError::SingularMassMatrix)?
             }
         };
         if !accel.iter().all(|x| x.is_finite()) {
@@ -644,18 +609,16 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
                 SMatrix::<f64, 6, ND>::from_fn(|r, c| jd[(6 * k + r, c)]),
             )
         });
-        let j_lin: SMatrix<f64, 3, ND> = j.fixed_rows::<3>(0).into_owned();
-        let j_ang: SMatrix<f64, 3, ND> = j.fixed_rows::<3>(3).into_owned();
-        let jd_lin: SMatrix<f64, 3, ND> = jd.fixed_rows::<3>(0).into_owned();
-        let jd_ang: SMatrix<f64, 3, ND> = jd.fixed_rows::<3>(3).into_owned();
         let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
-        let v_ee = j_lin * vel;
-        let w_ee = j_ang * vel;
+        let (twist, jd_vel) = (j * vel, jd * vel);
+        let v_ee: Vector3<f64> = twist.fixed_rows::<3>(0).into();
+        let w_ee: Vector3<f64> = twist.fixed_rows::<3>(3).into();
+        let jd_lin_vel: Vector3<f64> = jd_vel.fixed_rows::<3>(0).into();
         ObjectTerms {
-            j_lin: r_ee * j_lin,
-            lin_bias: r_ee * (w_ee.cross(&v_ee) + jd_lin * vel),
-            j_ang,
-            ang_bias: jd_ang * vel,
+            j_lin: r_ee * j.fixed_rows::<3>(0),
+            lin_bias: r_ee * (w_ee.cross(&v_ee) + jd_lin_vel),
+            j_ang: j.fixed_rows::<3>(3).into(),
+            ang_bias: jd_vel.fixed_rows::<3>(3).into(),
             generated,
         }
     }

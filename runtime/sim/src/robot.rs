@@ -64,6 +64,21 @@ pub trait Robot<const NJ: usize, const ND: usize> {
         dense_solve_mass(self, q, rhs)
     }
 
+    /// `𝒱̇ = (𝓜(q) + UᵀU)⁻¹·rhs`: (3.36) with a body held by the arm, U its rows
+    /// `[√m·R_I_B(n+1)·J_v; √i·J_ω]` (the plant's grasped object). By default the dense path
+    /// ([`dense_solve_mass_held`]). Generated robots override it with their
+    /// `forward_dynamics_held` kernel (UᵀU added to 𝓜's base-and-arm block before the sparse
+    /// LᵀDL, one factorization) when U is zero in the rotor columns, as a body on the arm's
+    /// Jacobian always is, and take the dense path otherwise.
+    fn solve_mass_held(
+        &self,
+        q: &[f64; NJ],
+        u: &SMatrix<f64, 6, ND>,
+        rhs: &Generalized<ND>,
+    ) -> Option<Generalized<ND>> {
+        dense_solve_mass_held(self, q, u, rhs)
+    }
+
     /// Forward dynamics of (3.36): `𝒱̇ = 𝓜⁻¹(force + aero − bias)` by [`Robot::solve_mass`],
     /// with the aerodynamics (3.28) when `aero`. `None` if 𝓜 is not positive definite.
     fn forward_dynamics(
@@ -90,6 +105,19 @@ pub fn dense_solve_mass<R: Robot<NJ, ND> + ?Sized, const NJ: usize, const ND: us
     rhs: &Generalized<ND>,
 ) -> Option<Generalized<ND>> {
     robot.mass_matrix(q).cholesky().map(|c| c.solve(rhs))
+}
+
+/// The dense solve of (3.36) with a held body: `(𝓜(q) + UᵀU)⁻¹·rhs` by nalgebra's Cholesky
+/// (what [`Robot::solve_mass_held`] does unless a robot overrides it).
+pub fn dense_solve_mass_held<R: Robot<NJ, ND> + ?Sized, const NJ: usize, const ND: usize>(
+    robot: &R,
+    q: &[f64; NJ],
+    u: &SMatrix<f64, 6, ND>,
+    rhs: &Generalized<ND>,
+) -> Option<Generalized<ND>> {
+    (robot.mass_matrix(q) + u.transpose() * u)
+        .cholesky()
+        .map(|c| c.solve(rhs))
 }
 
 /// The interpreted reference behind the [`Robot`] trait.
@@ -275,6 +303,22 @@ macro_rules! impl_robot {
             ) -> Option<$crate::nalgebra::SVector<f64, { $m::N_DOF }>> {
                 let mut accel = [0.0; $m::N_DOF];
                 $m::forward_dynamics(q, &rhs.data.0[0], &mut accel);
+                accel.iter().all(|x| x.is_finite()).then(|| accel.into())
+            }
+
+            fn solve_mass_held(
+                &self,
+                q: &[f64; $m::N_JOINTS],
+                u: &$crate::nalgebra::SMatrix<f64, 6, { $m::N_DOF }>,
+                rhs: &$crate::nalgebra::SVector<f64, { $m::N_DOF }>,
+            ) -> Option<$crate::nalgebra::SVector<f64, { $m::N_DOF }>> {
+                const NL: usize = 6 + $m::N_ARM;
+                if u.columns(NL, $m::N_DOF - NL).iter().any(|x| *x != 0.0) {
+                    return $crate::robot::dense_solve_mass_held(self, q, u, rhs);
+                }
+                let ul: [f64; 6 * NL] = ::core::array::from_fn(|k| u[(k / NL, k % NL)]);
+                let mut accel = [0.0; $m::N_DOF];
+                $m::forward_dynamics_held(q, &ul, &rhs.data.0[0], &mut accel);
                 accel.iter().all(|x| x.is_finite()).then(|| accel.into())
             }
         }

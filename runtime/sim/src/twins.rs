@@ -52,6 +52,7 @@ pub const KERNELS: &[&str] = &[
     "inverse_dynamics",
     "mass_matrix",
     "forward_dynamics",
+    "forward_dynamics_held",
     "bias_forces",
     "rotor_aero_forces",
     "transforms",
@@ -127,6 +128,7 @@ pub fn signature(model: &Model, kernel: &str) -> Option<(Vec<usize>, Vec<usize>)
         "inverse_dynamics" => (vec![3, nj, nd, nd], vec![nd]),
         "mass_matrix" => (vec![nj], vec![nd * nd]),
         "forward_dynamics" => (vec![nj, nd], vec![nd]),
+        "forward_dynamics_held" => (vec![nj, 6 * nl, nd], vec![nd]),
         "bias_forces" => (vec![3, nj, nd], vec![nd]),
         "rotor_aero_forces" => (vec![nj, nd], vec![nd]),
         "transforms" => (vec![nj], vec![12 * (nb - 1)]),
@@ -180,6 +182,13 @@ fn flat6(xs: &[Vector6<f64>]) -> Vec<f64> {
 }
 
 /// A dense matrix's entries, row-major.
+/// 𝓜(q) + UᵀU of the reference, U given over the base and arm columns (row-major, 6 rows).
+fn held_mass(model: &Model, q: &[f64], u: &[f64]) -> DMatrix<f64> {
+    let (nd, nl) = (6 + model.n_arm() + model.n_rotors(), 6 + model.n_arm());
+    let u = DMatrix::from_fn(6, nd, |r, c| if c < nl { u[r * nl + c] } else { 0.0 });
+    reference::generalized_mass_matrix(model, &dvec(q)) + u.transpose() * u
+}
+
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.transpose().as_slice().to_vec()
 }
@@ -272,6 +281,15 @@ fn compute(model: &Model, kernel: &str, x: &[&[f64]]) -> Vec<Vec<f64>> {
             let accel = m
                 .cholesky()
                 .map(|c| c.solve(&dvec(x[1])))
+                .unwrap_or_else(|| DVector::from_element(sz.nd, f64::NAN));
+            vec![accel.as_slice().to_vec()]
+        }
+        "forward_dynamics_held" => {
+            // The dense path: 𝓜 + UᵀU with U zero in the rotor columns, its Cholesky factor.
+            let m = held_mass(model, x[0], x[1]);
+            let accel = m
+                .cholesky()
+                .map(|c| c.solve(&dvec(x[2])))
                 .unwrap_or_else(|| DVector::from_element(sz.nd, f64::NAN));
             vec![accel.as_slice().to_vec()]
         }
@@ -632,6 +650,20 @@ pub fn random_inputs(model: &Model, kernel: &str, rng: &mut impl Rng) -> Vec<Vec
             let rhs = m * dvec(&s.a);
             vec![q, rhs.as_slice().to_vec()]
         }
+        "forward_dynamics_held" => {
+            // U = [√m·J_v; √i·J_ω] of a ball of 0.1–1 kg and radius 0–0.1 m at the origin of
+            // B(n+1), J the reference's generalized Jacobian of that frame (3.12).
+            let (mass, radius): (f64, f64) =
+                (rng.random_range(0.1..1.0), rng.random_range(0.0..0.1));
+            let w = [mass.sqrt(), (0.4 * mass * radius * radius).sqrt()];
+            let j = reference::generalized_jacobian(model, &dvec(&q));
+            let k = 6 * reference::object_index(model);
+            let u: Vec<f64> = (0..6 * nl)
+                .map(|e| w[e / nl / 3] * j[(k + e / nl, e % nl)])
+                .collect();
+            let rhs = held_mass(model, &q, &u) * dvec(&s.a);
+            vec![q, u, rhs.as_slice().to_vec()]
+        }
         "bias_forces" => vec![euler, q, s.v.clone()],
         "rotor_aero_forces" => vec![q, s.v.clone()],
         "twists" => vec![q, s.vr.clone(), s.dvr.clone()],
@@ -730,6 +762,15 @@ pub fn error_scales(model: &Model, kernel: &str, inputs: &[&[f64]]) -> Vec<Vec<f
             scales[0][6 * k..6 * k + 6].fill(term * theta_size);
             scales[1][N_THETA * k..N_THETA * (k + 1)].fill(term * s_size);
         }
+    }
+    if kernel == "forward_dynamics_held" {
+        // A solve's rounding is normwise, κ(𝓜')·ε·‖𝒱̇‖: a tip mass on a 6-joint arm makes
+        // 𝓜' worse conditioned than 𝓜, so the small entries are judged against ‖𝒱̇‖∞.
+        let accel = held_mass(model, inputs[0], inputs[1])
+            .cholesky()
+            .map(|c| c.solve(&dvec(inputs[2])).amax())
+            .unwrap_or(1.0);
+        scales[0].fill(accel);
     }
     if kernel == "constraint_matrices_rotors" {
         scales[1] = rotor_constraint_b_scale(model, inputs);

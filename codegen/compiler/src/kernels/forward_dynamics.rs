@@ -84,8 +84,30 @@ fn label(model: &Model, k: usize) -> String {
 
 /// `𝒱̇ = 𝓜⁻¹·rhs` as expressions of `q` (inside 𝓜) and `rhs` (module doc).
 pub fn solve_exprs(model: &Model, rhs: &[Expr]) -> Vec<Expr> {
+    solve_exprs_with(model, mass_exprs(model), rhs)
+}
+
+/// `𝒱̇ = (𝓜 + UᵀU)⁻¹·rhs` with `u` the rows of U over the first 6 + n DOFs (base and arm),
+/// row-major, `u.len()` a multiple of 6 + n. UᵀU adds to the dense base-and-arm block only,
+/// so the factorization keeps the pattern of 𝓜 (module doc).
+pub fn solve_exprs_added(model: &Model, u: &[Expr], rhs: &[Expr]) -> Vec<Expr> {
+    let (nd, nl) = (model.n_dof(), 6 + model.n_arm());
+    assert_eq!(u.len() % nl, 0, "U has 6 + n columns");
+    let mut h = mass_exprs(model);
+    section("Held object (𝓜 + UᵀU, base and arm block)".to_string());
+    for k in 0..nl {
+        for i in 0..=k {
+            for row in u.chunks(nl) {
+                h[k * nd + i] = addc(h[k * nd + i], row[k] * row[i]);
+            }
+        }
+    }
+    solve_exprs_with(model, h, rhs)
+}
+
+/// The LᵀDL solve of the symmetric `h` (row-major N_d², lower triangle read) for `rhs`.
+fn solve_exprs_with(model: &Model, h: Vec<Expr>, rhs: &[Expr]) -> Vec<Expr> {
     let nd = model.n_dof();
-    let h = mass_exprs(model);
     let mut parents = dof_parents(model);
     if !pattern_holds(&h, nd, &parents) {
         parents = (0..nd).map(|k| k.checked_sub(1)).collect();
@@ -145,6 +167,40 @@ pub fn kernel(model: &Model) -> Kernel {
         RHS,
         nd,
         "𝓜·𝒱̇ = [F_B0; τ_m; τ_p] − 𝒞·𝒱 − 𝒢 (+ aerodynamics), length N_d",
+    )
+    .output("accel", accel, "𝒱̇ = [V̇_B0; q̈_m; q̈_p] (3.17), length N_d")
+}
+
+/// Name of the input holding the rows of U in [`held_kernel`].
+pub const U: &str = "u";
+
+/// Rows of U in [`held_kernel`]: a body's linear and angular rows (√m·J_v, √i·J_ω).
+pub const U_ROWS: usize = 6;
+
+/// Forward dynamics with a body held by the last arm link (the simulator's grasped object):
+/// `𝒱̇ = (𝓜 + UᵀU)⁻¹·rhs`, U of [`U_ROWS`] × (6 + n), in one factorization where the
+/// Woodbury identity on [`kernel`] would take seven solves.
+pub fn held_kernel(model: &Model) -> Kernel {
+    let (nd, nl) = (model.n_dof(), 6 + model.n_arm());
+    let u: Vec<Expr> = (0..U_ROWS * nl).map(|k| var(U, k)).collect();
+    let rhs: Vec<Expr> = (0..nd).map(|k| var(RHS, k)).collect();
+    let accel = solve_exprs_added(model, &u, &rhs);
+    Kernel::new(
+        "forward_dynamics_held",
+        "Forward dynamics of (3.36) with a held body: 𝒱̇ = (𝓜 + UᵀU)⁻¹·rhs, UᵀU added to \
+         the base-and-arm block of the CRBA 𝓜 before the same sparse LᵀDL.",
+    )
+    .joint_positions_input(model)
+    .input(
+        U,
+        U_ROWS * nl,
+        "U, 6 × (6 + n) row-major: the held body's rows √m·J_v and √i·J_ω over the base and \
+         arm DOFs (its Jacobian has no rotor columns)",
+    )
+    .input(
+        RHS,
+        nd,
+        "the right-hand side as for forward_dynamics, length N_d",
     )
     .output("accel", accel, "𝒱̇ = [V̇_B0; q̈_m; q̈_p] (3.17), length N_d")
 }

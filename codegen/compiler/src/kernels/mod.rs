@@ -23,6 +23,7 @@ pub fn build_kernels(model: &Model) -> Vec<Kernel> {
         inverse_dynamics::kernel,
         crba::mass_matrix,
         forward_dynamics::kernel,
+        forward_dynamics::held_kernel,
         dynamics::bias_forces,
         dynamics::rotor_aero_forces,
         kinematics::transforms,
