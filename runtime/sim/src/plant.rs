@@ -131,28 +131,27 @@ impl<const NJ: usize, const ND: usize> PlantState<NJ, ND> {
 
     /// True when every entry is finite.
     pub fn is_finite(&self) -> bool {
-        self.position
-            .iter()
-            .chain(&self.euler)
-            .chain(&self.joints)
-            .chain(&self.velocity)
-            .all(|x| x.is_finite())
+        let finite = |x: &[f64]| x.iter().all(|x| x.is_finite());
+        finite(&self.position)
+            && finite(&self.euler)
+            && finite(&self.joints)
+            && finite(&self.velocity)
             && self.charge_drawn.is_finite()
     }
 
     /// `self + h·rate`, entry by entry (the RK4 stages).
     fn add_scaled(&self, h: f64, rate: &Self) -> Self {
-        let mut out = *self;
-        let pairs = out
-            .position
-            .iter_mut()
-            .zip(&rate.position)
-            .chain(out.euler.iter_mut().zip(&rate.euler))
-            .chain(out.joints.iter_mut().zip(&rate.joints))
-            .chain(out.velocity.iter_mut().zip(&rate.velocity));
-        for (x, r) in pairs {
-            *x += h * r;
+        // One plain loop per array (they vectorise; a chain of zips does not).
+        fn axpy<const N: usize>(x: &mut [f64; N], h: f64, r: &[f64; N]) {
+            for (x, r) in x.iter_mut().zip(r) {
+                *x += h * r;
+            }
         }
+        let mut out = *self;
+        axpy(&mut out.position, h, &rate.position);
+        axpy(&mut out.euler, h, &rate.euler);
+        axpy(&mut out.joints, h, &rate.joints);
+        axpy(&mut out.velocity, h, &rate.velocity);
         out.charge_drawn += h * rate.charge_drawn;
         out
     }
