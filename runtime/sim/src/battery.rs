@@ -103,7 +103,8 @@ impl Battery {
     /// Open-circuit voltage of the pack at a state of charge (linear in the table [`LIPO_OCV`]).
     pub fn open_circuit_voltage(&self, soc: f64) -> f64 {
         let x = soc.clamp(0.0, 1.0) * 20.0;
-        let k = (x.floor() as usize).min(19);
+        // x ≥ 0 (or NaN, which casts to 0), so the cast is the floor, without libm's call.
+        let k = (x as usize).min(19);
         let f = x - k as f64;
         let cell = LIPO_OCV[k] + f * (LIPO_OCV[k + 1] - LIPO_OCV[k]);
         cell * self.params.cells as f64
