@@ -123,8 +123,8 @@ fn generated_robots_match_the_reference_through_the_trait() {
 }
 
 /// The plant's accelerations with a held object (a point mass, and a 6 cm ball): the generated
-/// path (`forward_dynamics` with the Woodbury rank-3 or rank-6 update, the object's Jacobians
-/// from `end_effector`) against the dense one (`dense_mass_solve`: 𝓜' by the interpreted
+/// path (`forward_dynamics_held`, 𝓜 + UᵀU in one sparse LᵀDL, the object's Jacobians from
+/// `end_effector`) against the dense one (`dense_mass_solve`: 𝓜' by the interpreted
 /// kinematics, dense Cholesky), on random states.
 fn held_object<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(module: &str) {
     for radius in [0.0, 0.06] {
