@@ -95,9 +95,14 @@ impl Split {
                 lud[k][i] = rows.l_dot[i * nl + dep[k]];
             }
         }
+        // out = Lᵀ·x, row by row of L (contiguous), each entry summed over i in order.
         let lvt_times = |x: &[f64], l: &[f64], out: &mut [f64; MAX_COLS]| {
-            for k in 0..ni {
-                out[k] = (0..nr).map(|i| l[i * ni + k] * x[i]).sum();
+            let out = &mut out[..ni];
+            out.fill(0.0);
+            for (row, &xi) in l.chunks_exact(ni.max(1)).take(nr).zip(x) {
+                for (o, &r) in out.iter_mut().zip(row) {
+                    *o += r * xi;
+                }
             }
         };
 
