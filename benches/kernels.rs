@@ -1,6 +1,7 @@
 //! Criterion benchmarks: every generated kernel beside its interpreted twin, per robot, in one
 //! run (`cargo bench --bench kernels`; `-- inverse_dynamics` to filter). The same measurement
-//! is available to users as `aerovdc bench`. `controllers` times whole VDC steps
+//! is available to users as `aerovdc bench`. `batched` times the batched plant kernels
+//! (`NAME_x4`) against 4 scalar calls (`-- batched`); `controllers` times whole VDC steps
 //! (`-- vdc_step_II_rotors`).
 
 use aerovdc::robots::ROBOTS;
@@ -37,6 +38,79 @@ fn kernels(c: &mut Criterion) {
                 b.iter(|| {
                     i = (i + 1) % views.len();
                     twin(black_box(&views[i]), black_box(&mut outs))
+                })
+            });
+            group.finish();
+        }
+    }
+}
+
+/// The batched kernels (`NAME_x4`, 4 states per call, one per SIMD lane) beside 4 calls of
+/// the scalar kernel on the same 4 states, per robot (`-- batched`): `single-x4` and `batched`
+/// each do 4 states per iteration, so their ratio is the per-state throughput gain. Inputs are
+/// already in each layout (the transposition is the caller's).
+fn batched(c: &mut Criterion) {
+    for robot in ROBOTS {
+        let model = robot.model().expect("a compiled-in robot's URDF is valid");
+        for &kernel in robot.batched {
+            let scalar = (robot.kernel_fn)(kernel).expect("listed kernel");
+            let batch = (robot.batch_fn)(kernel).expect("listed batched kernel");
+            let (_, _, out_lens) = *robot.signatures.iter().find(|s| s.0 == kernel).unwrap();
+            let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+            // 16 groups of 4 states, each in both layouts.
+            let sets: Vec<Vec<Vec<Vec<f64>>>> = (0..16)
+                .map(|_| {
+                    (0..4)
+                        .map(|_| aerovdc_sim::twins::random_inputs(&model, kernel, &mut rng))
+                        .collect()
+                })
+                .collect();
+            let views: Vec<Vec<Vec<&[f64]>>> = sets
+                .iter()
+                .map(|g| {
+                    g.iter()
+                        .map(|s| s.iter().map(Vec::as_slice).collect())
+                        .collect()
+                })
+                .collect();
+            let lanes: Vec<Vec<Vec<[f64; 4]>>> = sets
+                .iter()
+                .map(|g| {
+                    (0..g[0].len())
+                        .map(|a| {
+                            (0..g[0][a].len())
+                                .map(|i| std::array::from_fn(|l| g[l][a][i]))
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect();
+            let lane_views: Vec<Vec<&[[f64; 4]]>> = lanes
+                .iter()
+                .map(|g| g.iter().map(Vec::as_slice).collect())
+                .collect();
+            let mut outputs: Vec<Vec<f64>> = out_lens.iter().map(|&n| vec![0.0; n]).collect();
+            let mut outs: Vec<&mut [f64]> = outputs.iter_mut().map(Vec::as_mut_slice).collect();
+            let mut lane_outputs: Vec<Vec<[f64; 4]>> =
+                out_lens.iter().map(|&n| vec![[0.0; 4]; n]).collect();
+            let mut lane_outs: Vec<&mut [[f64; 4]]> =
+                lane_outputs.iter_mut().map(Vec::as_mut_slice).collect();
+            let mut group = c.benchmark_group(format!("{}/{kernel}/batched", robot.module));
+            let mut i = 0usize;
+            group.bench_function(BenchmarkId::new("single-x4", kernel), |b| {
+                b.iter(|| {
+                    i = (i + 1) % views.len();
+                    let mut ok = true;
+                    for state in &views[i] {
+                        ok &= scalar(black_box(state), black_box(&mut outs));
+                    }
+                    ok
+                })
+            });
+            group.bench_function(BenchmarkId::new("batched", kernel), |b| {
+                b.iter(|| {
+                    i = (i + 1) % lane_views.len();
+                    batch(black_box(&lane_views[i]), black_box(&mut lane_outs))
                 })
             });
             group.finish();
@@ -90,6 +164,6 @@ criterion_group! {
         .warm_up_time(std::time::Duration::from_millis(300))
         .measurement_time(std::time::Duration::from_secs(1))
         .sample_size(30);
-    targets = kernels, controllers
+    targets = kernels, batched, controllers
 }
 criterion_main!(benches);

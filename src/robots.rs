@@ -17,6 +17,11 @@ include!(concat!(env!("OUT_DIR"), "/aerovdc/configs.rs"));
 /// when a slice count or length does not match.
 pub type KernelFn = fn(&[&[f64]], &mut [&mut [f64]]) -> bool;
 
+/// A batched kernel (`NAME_x4`, 4 states per call) behind the uniform slice interface: inputs
+/// and outputs in argument order, `[f64; 4]` (one lane per state) per element; false when a
+/// slice count or length does not match.
+pub type BatchFn = fn(&[&[[f64; 4]]], &mut [&mut [[f64; 4]]]) -> bool;
+
 /// One generated robot, for code that picks a robot by name at run time.
 #[derive(Clone, Copy, Debug)]
 pub struct RobotInfo {
@@ -35,6 +40,11 @@ pub struct RobotInfo {
     /// Kernel names with their input and output array lengths.
     pub signatures: &'static [(&'static str, &'static [usize], &'static [usize])],
     pub kernel_fn: fn(&str) -> Option<KernelFn>,
+    /// The kernels that also have a batched form `NAME_x4` (4 states per call, one per SIMD
+    /// lane; the plant's kernels), by the scalar kernel's name.
+    pub batched: &'static [&'static str],
+    /// The batched form of a kernel of [`RobotInfo::batched`], by the scalar kernel's name.
+    pub batch_fn: fn(&str) -> Option<BatchFn>,
     /// The URDF text the robot was compiled from.
     pub urdf: &'static str,
 }

@@ -103,6 +103,48 @@ fn generated_kernels_do_not_allocate() {
     println!("{calls} kernel calls, {total} allocations");
 }
 
+/// The batched forms (`NAME_x4`, 4 states per call) of every robot, likewise.
+#[test]
+fn batched_kernels_do_not_allocate() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(12);
+    for info in ROBOTS {
+        let model = generated_model(info.module).unwrap();
+        assert!(
+            !info.batched.is_empty(),
+            "{} has no batched kernel",
+            info.module
+        );
+        for &kernel in info.batched {
+            let f = (info.batch_fn)(kernel).unwrap();
+            let (_, _, out_lens) = *info.signatures.iter().find(|s| s.0 == kernel).unwrap();
+            let sets: Vec<Vec<Vec<f64>>> = (0..4)
+                .map(|_| random_inputs(&model, kernel, &mut rng))
+                .collect();
+            let lanes: Vec<Vec<[f64; 4]>> = (0..sets[0].len())
+                .map(|a| {
+                    (0..sets[0][a].len())
+                        .map(|i| std::array::from_fn(|l| sets[l][a][i]))
+                        .collect()
+                })
+                .collect();
+            let ins: Vec<&[[f64; 4]]> = lanes.iter().map(Vec::as_slice).collect();
+            let mut bufs: Vec<Vec<[f64; 4]>> =
+                out_lens.iter().map(|&l| vec![[0.0; 4]; l]).collect();
+            let mut outs: Vec<&mut [[f64; 4]]> = bufs.iter_mut().map(Vec::as_mut_slice).collect();
+            let n = allocations_during(|| {
+                for _ in 0..CALLS {
+                    assert!(f(black_box(&ins), black_box(&mut outs)));
+                }
+            });
+            println!(
+                "{}::{kernel}_x4: {n} allocations in {CALLS} calls",
+                info.module
+            );
+            assert_eq!(n, 0, "{}::{kernel}_x4 allocated", info.module);
+        }
+    }
+}
+
 /// A whole VDC controller step (issue 4: "one controller step is allocation-free") of every
 /// scenario and form, after construction, on a hovering state.
 #[test]

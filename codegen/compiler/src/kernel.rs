@@ -9,6 +9,12 @@
 //! takes `repeat` slots back to back in every array and loops over them. This is the rolled
 //! alternative to unrolling every body (`regressor_products` against
 //! `regressor_products_loop`).
+//!
+//! A *batched* kernel ([`Kernel::batched`]) is also emitted as `NAME_x4`, which evaluates it on
+//! 4 states per call: every array element becomes `[f64; 4]`, lane `l` of each holding state
+//! `l`, and every operation runs on the 4 lanes at once (one AVX2 instruction, or two SSE2
+//! ones), each lane to the bit what `NAME` returns for its state. For the plant kernels the
+//! simulator calls at every RK4 stage, and campaigns that step 4 plants in lockstep.
 
 use crate::sym::{Expr, Snapshot};
 
@@ -43,6 +49,8 @@ pub struct Kernel {
     pub graph: Option<Snapshot>,
     /// Slots the emitted function loops over (1: straight-line; module doc).
     pub repeat: usize,
+    /// Whether the emitter also writes the batched form `NAME_x4` (module doc).
+    pub batched: bool,
 }
 
 impl Kernel {
@@ -54,12 +62,20 @@ impl Kernel {
             outputs: Vec::new(),
             graph: None,
             repeat: 1,
+            batched: false,
         }
     }
 
     /// The loop form over `repeat` slots of what this kernel computes for one (module doc).
     pub fn repeated(mut self, repeat: usize) -> Self {
         self.repeat = repeat.max(1);
+        self
+    }
+
+    /// Also emits the batched form `NAME_x4`: 4 states per call, one per SIMD lane (module
+    /// doc). Straight-line kernels only (the emitter ignores it for the loop form).
+    pub fn batched(mut self) -> Self {
+        self.batched = true;
         self
     }
 

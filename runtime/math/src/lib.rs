@@ -218,6 +218,11 @@ pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
 }
 
 pub mod dispatch;
+pub mod lanes;
+
+pub use lanes::{Array4, Lanes, PortableX4};
+#[cfg(target_arch = "x86_64")]
+pub use lanes::{Avx4, Sse4};
 
 /// Beyond this |x| the argument reduction of [`sin_cos`] would lose bits (k·P1 must stay
 /// exact: |k| < 2²⁰), so libm's full reduction takes over (as it does for NaN and ±∞).
@@ -250,6 +255,23 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 #[inline(always)]
 pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     Native::sin_cos_all(x)
+}
+
+/// [`Isa::sin_cos_all`] on slices of one length (`x` in, `s` and `c` out), element by element
+/// the same bits; for the batched kernels' 4·N angles ([`Lanes::sin_cos_all`]).
+#[inline(always)]
+fn sin_cos_slices<M: Isa>(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    for ((s, c), &x) in s.iter_mut().zip(c.iter_mut()).zip(x) {
+        (*s, *c) = reduced_sin_cos::<M>(x);
+    }
+    let all_reducible = x.iter().fold(true, |ok, &x| ok & reducible(x));
+    if !all_reducible {
+        for ((s, c), &x) in s.iter_mut().zip(c.iter_mut()).zip(x) {
+            if !reducible(x) {
+                (*s, *c) = libm::sincos(x);
+            }
+        }
+    }
 }
 
 /// |x| ≤ [`REDUCE_MAX`] (false for NaN).

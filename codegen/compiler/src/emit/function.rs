@@ -24,11 +24,31 @@ use std::collections::{HashMap, HashSet};
 /// Name of the marker macro that stands for a section comment until formatting is done.
 pub const SECTION_MARKER: &str = "__aerovdc_section";
 
-/// One block of emitted statements: its label and the values it declares; or, if `plain`, a
-/// comment line of its own (`// label`, no values).
+/// What the statements compute on: one `f64` per value (the kernel `NAME`), or 4 lanes of the
+/// body's lane type `L: math::Lanes` per value (the batched form `NAME_x4`, whose arrays hold
+/// `[f64; 4]` per element; `super::batched`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    Scalar,
+    X4,
+}
+
+impl Form {
+    /// The type of a value, as written in the declarations.
+    pub fn value_type(self) -> &'static str {
+        match self {
+            Form::Scalar => "f64",
+            Form::X4 => "L",
+        }
+    }
+}
+
+/// One block of emitted statements: its label and the values it declares (of type `ty`); or,
+/// if `plain`, a comment line of its own (`// label`, no values).
 pub struct Section {
     pub label: String,
     pub names: Vec<String>,
+    pub ty: &'static str,
     pub plain: bool,
 }
 
@@ -40,12 +60,13 @@ pub struct Sections {
 
 impl Sections {
     /// The marker of a block, followed by the declaration of its values (if any).
-    fn open(&mut self, label: String, values: &[Expr]) -> TokenStream {
+    fn open(&mut self, label: String, values: &[Expr], form: Form) -> TokenStream {
         let k = Literal::usize_unsuffixed(self.blocks.len());
         let names: Vec<_> = values.iter().map(|&e| name(e)).collect();
         self.blocks.push(Section {
             label,
             names: names.iter().map(|n| n.to_string()).collect(),
+            ty: form.value_type(),
             plain: false,
         });
         let mac = format_ident!("{}", SECTION_MARKER);
@@ -53,18 +74,20 @@ impl Sections {
             return quote!(#mac!(#k););
         }
         let len = Literal::usize_unsuffixed(names.len());
+        let ty = format_ident!("{}", form.value_type());
         quote! {
             #mac!(#k);
-            let [#(#names),*]: [f64; #len];
+            let [#(#names),*]: [#ty; #len];
         }
     }
 
     /// A marker that becomes the comment line `// text`.
-    fn comment(&mut self, text: &str) -> TokenStream {
+    pub(super) fn comment(&mut self, text: &str) -> TokenStream {
         let k = Literal::usize_unsuffixed(self.blocks.len());
         self.blocks.push(Section {
             label: text.to_string(),
             names: Vec::new(),
+            ty: "f64",
             plain: true,
         });
         let mac = format_ident!("{}", SECTION_MARKER);
@@ -85,15 +108,27 @@ fn name(e: Expr) -> proc_macro2::Ident {
     format_ident!("v{}", e.id())
 }
 
-/// An operand: an input element, a literal or a scheduled node.
-fn atom(e: Expr) -> TokenStream {
-    match node(e) {
-        Node::Const(bits) => literal::float(f64::from_bits(bits)),
-        Node::Var(k) => {
-            let v = var_info(k);
-            let group = format_ident!("{}", v.group);
-            let index = Literal::usize_unsuffixed(v.index);
-            quote!(#group[#index])
+/// An input element as an array element: `q[3]` (an `f64`, or the `[f64; 4]` of its lanes).
+fn element(k: u32) -> TokenStream {
+    let v = var_info(k);
+    let group = format_ident!("{}", v.group);
+    let index = Literal::usize_unsuffixed(v.index);
+    quote!(#group[#index])
+}
+
+/// An operand: an input element, a literal or a scheduled node. In the batched form a value
+/// of `L`: `L::load(q[3])`, `L::splat(2.5)`.
+fn atom(e: Expr, form: Form) -> TokenStream {
+    match (node(e), form) {
+        (Node::Const(bits), Form::Scalar) => literal::float(f64::from_bits(bits)),
+        (Node::Const(bits), Form::X4) => {
+            let c = literal::float(f64::from_bits(bits));
+            quote!(L::splat(#c))
+        }
+        (Node::Var(k), Form::Scalar) => element(k),
+        (Node::Var(k), Form::X4) => {
+            let x = element(k);
+            quote!(L::load(#x))
         }
         _ => {
             let n = name(e);
@@ -102,12 +137,25 @@ fn atom(e: Expr) -> TokenStream {
     }
 }
 
-/// The negation of an operand: `-v3`, or the negated literal.
-fn negated(e: Expr) -> TokenStream {
+/// The right operand of `+ - * /`: [`atom`], except that a constant stays a literal in the
+/// batched form too (`v3 * 2.5`: the lane types take an `f64` on the right).
+fn right(e: Expr, form: Form) -> TokenStream {
     match as_const(e) {
-        Some(c) => literal::float(-c),
-        None => {
-            let a = atom(e);
+        Some(c) => literal::float(c),
+        None => atom(e, form),
+    }
+}
+
+/// The negation of an operand: `-v3`, or the negated literal.
+fn negated(e: Expr, form: Form) -> TokenStream {
+    match (as_const(e), form) {
+        (Some(c), Form::Scalar) => literal::float(-c),
+        (Some(c), Form::X4) => {
+            let c = literal::float(-c);
+            quote!(L::splat(#c))
+        }
+        (None, _) => {
+            let a = atom(e, form);
             quote!(-#a)
         }
     }
@@ -116,28 +164,45 @@ fn negated(e: Expr) -> TokenStream {
 /// `x ± y` as one multiply-add of the body's instruction set `M` (fused with aerovdc-math's
 /// `Fma`, `a * b + c` with its `Baseline`), where `m` (one of x, y) is a product `a·b` that
 /// only this addition reads: `mul_add(a, b, z)`, `mul_add(-a, b, x)` for `x − a·b`, and
-/// `mul_add(a, b, -y)` for `a·b − y`.
-fn multiply_add(x: Expr, y: Expr, sub: bool, m: Expr) -> TokenStream {
+/// `mul_add(a, b, -y)` for `a·b − y`. In the batched form `L::mul_add` of the lanes.
+fn multiply_add(x: Expr, y: Expr, sub: bool, m: Expr, form: Form) -> TokenStream {
     let Node::Mul(a, b) = node(m) else {
         unreachable!("fused_products pairs additions with products only")
     };
     let (first, addend) = match (m == y, sub) {
-        (true, false) => (atom(a), atom(x)),
-        (true, true) => (negated(a), atom(x)),
-        (false, false) => (atom(a), atom(y)),
-        (false, true) => (atom(a), negated(y)),
+        (true, false) => (atom(a, form), atom(x, form)),
+        (true, true) => (negated(a, form), atom(x, form)),
+        (false, false) => (atom(a, form), atom(y, form)),
+        (false, true) => (atom(a, form), negated(y, form)),
     };
-    let b = atom(b);
-    quote!(M::mul_add(#first, #b, #addend))
+    let b = atom(b, form);
+    match form {
+        Form::Scalar => quote!(M::mul_add(#first, #b, #addend)),
+        Form::X4 => quote!(L::mul_add(#first, #b, #addend)),
+    }
 }
 
-/// The right-hand side of a scheduled node; `fused` is [`fused_products`]'s map.
-fn value(e: Expr, fused: &HashMap<Expr, Expr>) -> TokenStream {
+/// The right-hand side of a scheduled node; `fused` is [`fused_products`]'s map. The batched
+/// form computes the same operations on lanes: a constant factor goes to the right of a
+/// product (`v3 * 2.5`, exactly `2.5 * v3`), sin, cos and sgn go lane by lane (`L::map`).
+fn value(e: Expr, fused: &HashMap<Expr, Expr>, form: Form) -> TokenStream {
+    let atom = |e| atom(e, form);
+    let right = |e| right(e, form);
+    // `f(a)` of a scalar function: `L::map(a, f)` lane by lane, or `L::g(a)` if the lanes
+    // have it as vector instructions.
+    let unary = |f: TokenStream, vector: Option<TokenStream>, a: Expr| {
+        let a = atom(a);
+        match (form, vector) {
+            (Form::Scalar, _) => quote!(#f(#a)),
+            (Form::X4, Some(g)) => quote!(L::#g(#a)),
+            (Form::X4, None) => quote!(L::map(#a, #f)),
+        }
+    };
     match node(e) {
         Node::Add(a, b) => {
             let (x, y, sub) = add_operands(a, b);
             if let Some(&m) = fused.get(&e) {
-                return multiply_add(x, y, sub, m);
+                return multiply_add(x, y, sub, m, form);
             }
             // A constant goes last: `v3 + 1.5`, and `v3 - 1.5` for a negative one.
             let (x, y) = if as_const(x).is_some() && !sub {
@@ -155,7 +220,7 @@ fn value(e: Expr, fused: &HashMap<Expr, Expr>) -> TokenStream {
                     }
                 }
                 _ => {
-                    let (x, y) = (atom(x), atom(y));
+                    let (x, y) = (atom(x), right(y));
                     if sub {
                         quote!(#x - #y)
                     } else {
@@ -165,22 +230,26 @@ fn value(e: Expr, fused: &HashMap<Expr, Expr>) -> TokenStream {
             }
         }
         Node::Mul(a, b) => {
-            let (a, b) = (atom(a), atom(b));
+            let (a, b) = match form {
+                Form::X4 if as_const(a).is_some() && as_const(b).is_none() => (b, a),
+                _ => (a, b),
+            };
+            let (a, b) = (atom(a), right(b));
             quote!(#a * #b)
         }
         Node::Div(a, b) => {
-            let (a, b) = (atom(a), atom(b));
+            let (a, b) = (atom(a), right(b));
             quote!(#a / #b)
         }
         Node::Neg(a) => {
             let a = atom(a);
             quote!(-#a)
         }
-        Node::Sin(a) => call(quote!(math::sin), a),
-        Node::Cos(a) => call(quote!(math::cos), a),
-        Node::Sqrt(a) => call(quote!(math::sqrt), a),
-        Node::Abs(a) => call(quote!(math::abs), a),
-        Node::Sign(a) => call(quote!(sign), a),
+        Node::Sin(a) => unary(quote!(math::sin), None, a),
+        Node::Cos(a) => unary(quote!(math::cos), None, a),
+        Node::Sqrt(a) => unary(quote!(math::sqrt), Some(quote!(sqrt)), a),
+        Node::Abs(a) => unary(quote!(math::abs), Some(quote!(abs)), a),
+        Node::Sign(a) => unary(quote!(sign), None, a),
         Node::Const(_) | Node::Var(_) => atom(e),
     }
 }
@@ -252,8 +321,14 @@ fn batched_trig(scheduled: &[Expr]) -> (Vec<Expr>, HashMap<Expr, (usize, bool)>)
 /// The block of [`batched_trig`]'s nodes, which it takes out of `scheduled`: one
 /// `M::sin_cos_all` call over the angles, padded with zeros to whole 4-lane vectors (AVX2; a
 /// lane costs less than a scalar remainder; two SSE2 vectors each on the baseline path), then
-/// each node's element. Empty when there is no batch.
-fn batched_trig_tokens(scheduled: &mut Vec<Expr>, sections: &mut Sections) -> TokenStream {
+/// each node's element. Empty when there is no batch. The batched form passes the `[f64; 4]`
+/// of each angle to `L::sin_cos_all` (whole vectors already, no padding) and loads each
+/// node's lanes.
+fn batched_trig_tokens(
+    scheduled: &mut Vec<Expr>,
+    sections: &mut Sections,
+    form: Form,
+) -> TokenStream {
     let (angles, trig) = batched_trig(scheduled);
     let mut body = TokenStream::new();
     if angles.is_empty() {
@@ -268,25 +343,43 @@ fn batched_trig_tokens(scheduled: &mut Vec<Expr>, sections: &mut Sections) -> To
     body.extend(sections.open(
         "Sin and cos of every input angle, in one vectorised call".to_string(),
         &batched,
+        form,
     ));
-    let padded = angles.len().next_multiple_of(4);
-    let n = Literal::usize_unsuffixed(padded);
-    let zeros = (angles.len()..padded).map(|_| literal::float(0.0));
-    let args = angles.iter().map(|&a| atom(a)).chain(zeros);
-    body.extend(quote!(let (sin, cos): ([f64; #n], [f64; #n]) = M::sin_cos_all([#(#args),*]);));
+    match form {
+        Form::Scalar => {
+            let padded = angles.len().next_multiple_of(4);
+            let n = Literal::usize_unsuffixed(padded);
+            let zeros = (angles.len()..padded).map(|_| literal::float(0.0));
+            let args = angles.iter().map(|&a| atom(a, form)).chain(zeros);
+            body.extend(
+                quote!(let (sin, cos): ([f64; #n], [f64; #n]) = M::sin_cos_all([#(#args),*]);),
+            );
+        }
+        Form::X4 => {
+            let n = Literal::usize_unsuffixed(angles.len());
+            let args = angles.iter().map(|&a| match node(a) {
+                Node::Var(k) => element(k),
+                _ => {
+                    let c = atom(a, Form::Scalar);
+                    quote!([#c; 4])
+                }
+            });
+            body.extend(quote! {
+                let (sin, cos): ([[f64; 4]; #n], [[f64; 4]; #n]) = L::sin_cos_all([#(#args),*]);
+            });
+        }
+    }
     for e in batched {
         let (k, is_sin) = trig[&e];
         let (v, k) = (name(e), Literal::usize_unsuffixed(k));
         let src = if is_sin { quote!(sin) } else { quote!(cos) };
-        body.extend(quote!(#v = #src[#k];));
+        match form {
+            Form::Scalar => body.extend(quote!(#v = #src[#k];)),
+            Form::X4 => body.extend(quote!(#v = L::load(#src[#k]);)),
+        }
     }
     scheduled.retain(|e| !trig.contains_key(e));
     body
-}
-
-fn call(f: TokenStream, a: Expr) -> TokenStream {
-    let a = atom(a);
-    quote!(#f(#a))
 }
 
 /// Wraps each line of `text` at spaces to at most `width` characters (a longer word stays
@@ -364,6 +457,83 @@ pub fn doc_text(kernel: &Kernel) -> String {
     s
 }
 
+/// The statements of a kernel's body in `form`: every scheduled node once, in blocks of one
+/// section label, then the stores of the outputs.
+pub fn statements(kernel: &Kernel, sections: &mut Sections, form: Form) -> TokenStream {
+    let mut body = TokenStream::new();
+    let fused = fused_products(&kernel.all_outputs());
+    let products: HashSet<Expr> = fused.values().copied().collect();
+    let mut scheduled = schedule(&kernel.all_outputs());
+    scheduled.retain(|e| !products.contains(e));
+    body.extend(batched_trig_tokens(&mut scheduled, sections, form));
+    let (scheduled, partner) = pair_sin_cos(scheduled);
+    let labels: Vec<String> = scheduled
+        .iter()
+        .map(|&e| match partner.get(&e) {
+            Some(&(first, false)) => section_label(first),
+            _ => section_label(e),
+        })
+        .collect();
+    let mut start = 0;
+    while start < scheduled.len() {
+        let end = (start..scheduled.len())
+            .find(|&i| labels[i] != labels[start])
+            .unwrap_or(scheduled.len());
+        let label = match labels[start].as_str() {
+            "" => "(unlabelled)".to_string(),
+            l => l.to_string(),
+        };
+        body.extend(sections.open(label, &scheduled[start..end], form));
+        for &e in &scheduled[start..end] {
+            match (partner.get(&e), node(e)) {
+                // sin and cos of one argument come from one `sin_cos` call.
+                (Some(&(cos, true)), Node::Sin(a)) => {
+                    body.extend(sin_cos_pair(e, cos, a, form));
+                }
+                (Some(&(sin, true)), Node::Cos(a)) => {
+                    body.extend(sin_cos_pair(sin, e, a, form));
+                }
+                (Some(&(_, false)), _) => {}
+                _ => {
+                    let (n, rhs) = (name(e), value(e, &fused, form));
+                    body.extend(quote!(#n = #rhs;));
+                }
+            }
+        }
+        start = end;
+    }
+    for o in &kernel.outputs {
+        body.extend(sections.open(format!("Output '{}'", o.name), &[], form));
+        let n = format_ident!("{}", o.name);
+        for (i, &e) in o.exprs.iter().enumerate() {
+            let i = Literal::usize_unsuffixed(i);
+            let v = match (form, node(e)) {
+                (Form::Scalar, _) => atom(e, form),
+                (Form::X4, Node::Const(_)) => {
+                    let c = atom(e, Form::Scalar);
+                    quote!([#c; 4])
+                }
+                (Form::X4, Node::Var(k)) => element(k),
+                (Form::X4, _) => {
+                    let v = name(e);
+                    quote!(L::store(#v))
+                }
+            };
+            body.extend(quote!(#n[#i] = #v;));
+        }
+    }
+    body
+}
+
+/// `(vS, vC) = M::sin_cos(a);` (or `L::sin_cos` of the lanes): both from one reduction.
+fn sin_cos_pair(sin: Expr, cos: Expr, a: Expr, form: Form) -> TokenStream {
+    let (s, c, a) = (name(sin), name(cos), atom(a, form));
+    match form {
+        Form::Scalar => quote!((#s, #c) = M::sin_cos(#a);),
+        Form::X4 => quote!((#s, #c) = L::sin_cos(#a);),
+    }
+}
+
 /// The functions of one kernel. `sections` collects the labels its markers stand for.
 ///
 /// The code is `NAME_body<M: math::Isa>` (`#[inline(always)]`, with `M::mul_add`,
@@ -418,58 +588,7 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
         kernel.name
     );
 
-    let mut body = TokenStream::new();
-    let fused = fused_products(&kernel.all_outputs());
-    let products: HashSet<Expr> = fused.values().copied().collect();
-    let mut scheduled = schedule(&kernel.all_outputs());
-    scheduled.retain(|e| !products.contains(e));
-    body.extend(batched_trig_tokens(&mut scheduled, sections));
-    let (scheduled, partner) = pair_sin_cos(scheduled);
-    let labels: Vec<String> = scheduled
-        .iter()
-        .map(|&e| match partner.get(&e) {
-            Some(&(first, false)) => section_label(first),
-            _ => section_label(e),
-        })
-        .collect();
-    let mut start = 0;
-    while start < scheduled.len() {
-        let end = (start..scheduled.len())
-            .find(|&i| labels[i] != labels[start])
-            .unwrap_or(scheduled.len());
-        let label = match labels[start].as_str() {
-            "" => "(unlabelled)".to_string(),
-            l => l.to_string(),
-        };
-        body.extend(sections.open(label, &scheduled[start..end]));
-        for &e in &scheduled[start..end] {
-            match (partner.get(&e), node(e)) {
-                // sin and cos of one argument come from one `sin_cos` call.
-                (Some(&(cos, true)), Node::Sin(a)) => {
-                    let (s, c, a) = (name(e), name(cos), atom(a));
-                    body.extend(quote!((#s, #c) = M::sin_cos(#a);));
-                }
-                (Some(&(sin, true)), Node::Cos(a)) => {
-                    let (s, c, a) = (name(sin), name(e), atom(a));
-                    body.extend(quote!((#s, #c) = M::sin_cos(#a);));
-                }
-                (Some(&(_, false)), _) => {}
-                _ => {
-                    let (n, rhs) = (name(e), value(e, &fused));
-                    body.extend(quote!(#n = #rhs;));
-                }
-            }
-        }
-        start = end;
-    }
-    for o in &kernel.outputs {
-        body.extend(sections.open(format!("Output '{}'", o.name), &[]));
-        let n = format_ident!("{}", o.name);
-        for (i, &e) in o.exprs.iter().enumerate() {
-            let (i, v) = (Literal::usize_unsuffixed(i), atom(e));
-            body.extend(quote!(#n[#i] = #v;));
-        }
-    }
+    let body = statements(kernel, sections, Form::Scalar);
 
     // An input no output depends on (e.g. `q` of `rotor_aero_forces`: the rotors sit on B0 and
     // spin about their thrust axes) stays in the signature, which is the kernel's interface;
@@ -566,7 +685,7 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
 }
 
 /// Whether `tokens` contain the identifier `ident` (at any depth).
-fn mentions(tokens: &TokenStream, ident: &proc_macro2::Ident) -> bool {
+pub fn mentions(tokens: &TokenStream, ident: &proc_macro2::Ident) -> bool {
     tokens.clone().into_iter().any(|t| match t {
         proc_macro2::TokenTree::Ident(i) => i == *ident,
         proc_macro2::TokenTree::Group(g) => mentions(&g.stream(), ident),

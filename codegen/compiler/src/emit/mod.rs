@@ -30,6 +30,7 @@
 //! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }` of a
 //! module that has a `math` child: it holds only items and plain `//` comments.
 
+mod batched;
 mod function;
 mod indices;
 mod literal;
@@ -41,6 +42,7 @@ use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::sym::graph::var_info;
 use crate::sym::{node, op_counts, Node, OpCounts};
+use batched::{batch_dispatcher, batched_name, batched_tokens, has_batched_form};
 use function::{kernel_tokens, uses_sign, Sections, SECTION_MARKER};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -95,6 +97,9 @@ const RESERVED: &[&str] = &[
     "JOINT_NAMES",
     "KERNELS",
     "run_kernel",
+    "BATCHED",
+    "BatchFn",
+    "batch_fn",
     "run_by_name",
     SECTION_MARKER,
 ];
@@ -179,11 +184,17 @@ fn check_in_graph(kernel: &Kernel) -> Result<(), EmitError> {
     Ok(())
 }
 
-/// The function of one kernel, as tokens. Section markers (`__aerovdc_section!(K);`) are left
-/// in; [`emit_kernel_source`] and [`emit_robot`] turn them into comments. The kernel should
-/// pass [`check_kernel`]; otherwise the tokens may not compile.
+/// The functions of one kernel (and of its batched form `NAME_x4`, if it has one), as tokens.
+/// Section markers (`__aerovdc_section!(K);`) are left in; [`emit_kernel_source`] and
+/// [`emit_robot`] turn them into comments. The kernel should pass [`check_kernel`]; otherwise
+/// the tokens may not compile.
 pub fn emit_kernel(kernel: &Kernel) -> TokenStream {
-    kernel.with_graph(|| kernel_tokens(kernel, &mut Sections::default()))
+    kernel.with_graph(|| {
+        let mut sections = Sections::default();
+        let mut tokens = kernel_tokens(kernel, &mut sections);
+        tokens.extend(batched_tokens(kernel, &mut sections));
+        tokens
+    })
 }
 
 /// What a robot file needs of one kernel, computed inside the kernel's graph.
@@ -196,8 +207,10 @@ struct Emitted {
 fn emit_in_graph(kernel: &Kernel, sections: &mut Sections) -> Result<Emitted, EmitError> {
     kernel.with_graph(|| {
         check_in_graph(kernel)?;
+        let mut tokens = kernel_tokens(kernel, sections);
+        tokens.extend(batched_tokens(kernel, sections));
         Ok(Emitted {
-            tokens: kernel_tokens(kernel, sections),
+            tokens,
             counts: op_counts(&kernel.all_outputs()) * kernel.repeat,
             uses_sign: uses_sign(kernel),
         })
@@ -331,23 +344,25 @@ fn format(tokens: TokenStream, sections: &Sections) -> Result<String, EmitError>
         if block.names.is_empty() {
             continue;
         }
-        // Skip prettyplease's declaration (one or several lines, ending in `: [f64; N];`).
-        let end = format!("]: [f64; {}];", block.names.len());
+        // Skip prettyplease's declaration (one or several lines, ending in `: [f64; N];`, or
+        // `: [L; N];` in a batched body).
+        let end = format!("]: [{}; {}];", block.ty, block.names.len());
         for l in lines.by_ref() {
             if l.ends_with(&end) {
                 break;
             }
         }
-        out.push_str(&declaration(indent, &block.names));
+        out.push_str(&declaration(indent, &block.names, block.ty));
     }
     syn::parse_file(&out).map_err(|e| EmitError::Syntax(e.to_string()))?;
     Ok(out)
 }
 
-/// `let [v1, v2, …]: [f64; N];`, on one line if it fits in 100 columns, else wrapped.
-fn declaration(indent: &str, names: &[String]) -> String {
+/// `let [v1, v2, …]: [f64; N];` (`ty` for `f64`), on one line if it fits in 100 columns, else
+/// wrapped.
+fn declaration(indent: &str, names: &[String], ty: &str) -> String {
     let one_line = format!(
-        "{indent}let [{}]: [f64; {}];\n",
+        "{indent}let [{}]: [{ty}; {}];\n",
         names.join(", "),
         names.len()
     );
@@ -358,7 +373,7 @@ fn declaration(indent: &str, names: &[String]) -> String {
     for line in function::wrap(&names.join(", "), 96 - indent.len()) {
         let _ = writeln!(s, "{indent}    {line}");
     }
-    let _ = writeln!(s, "{indent}]: [f64; {}];", names.len());
+    let _ = writeln!(s, "{indent}]: [{ty}; {}];", names.len());
     s
 }
 
@@ -376,6 +391,9 @@ pub fn emit_kernel_source(kernel: &Kernel) -> Result<String, EmitError> {
     if let Some(note) = e.counts.fused_note() {
         let _ = writeln!(s, "// ({note})");
     }
+    if has_batched_form(kernel) {
+        let _ = writeln!(s, "// {}", batched_line(kernel, e.counts));
+    }
     s.push('\n');
     s.push_str(&format(tokens, &sections)?);
     Ok(s)
@@ -384,6 +402,19 @@ pub fn emit_kernel_source(kernel: &Kernel) -> Result<String, EmitError> {
 /// The operation counts of a kernel's emitted code.
 pub fn kernel_counts(kernel: &Kernel) -> OpCounts {
     kernel.with_graph(|| op_counts(&kernel.all_outputs())) * kernel.repeat
+}
+
+/// The header's line on a kernel's batched form: its op count per call and per state.
+fn batched_line(kernel: &Kernel, counts: OpCounts) -> String {
+    let total = counts.total();
+    format!(
+        "Batched form `{}`: 4 states per call, these {total} ops on 4 lanes each ({} lane ops; \
+         per state {} vector ops with AVX2, {} with SSE2)",
+        batched_name(kernel),
+        4 * total,
+        total.div_ceil(4),
+        total.div_ceil(2)
+    )
 }
 
 /// The header comment block of a robot file.
@@ -424,6 +455,11 @@ fn header(model: &Model, kernels: &[(&Kernel, OpCounts)]) -> String {
         if let Some(note) = counts.fused_note() {
             let _ = writeln!(h, "//     ({note})");
         }
+        if has_batched_form(k) {
+            for line in function::wrap(&batched_line(k, counts), 92) {
+                let _ = writeln!(h, "//     {line}");
+            }
+        }
         for line in function::wrap(&k.doc, 92) {
             let _ = writeln!(h, "//     {line}");
         }
@@ -461,9 +497,10 @@ pub fn emit_robot_with(
         }
         emitted.push(emit_in_graph(k, &mut sections)?);
     }
-    // Each kernel also defines NAME_body, NAME_avx2 and (loop form) NAME_slot.
+    // Each kernel also defines NAME_body, NAME_avx2, (loop form) NAME_slot and (batched)
+    // NAME_x4, NAME_x4_avx2, NAME_x4_body.
     for k in kernels {
-        for suffix in ["_body", "_avx2", "_slot"] {
+        for suffix in ["_body", "_avx2", "_slot", "_x4", "_x4_avx2", "_x4_body"] {
             let helper = format!("{}{suffix}", k.name);
             if names.contains(helper.as_str()) {
                 return Err(EmitError::DuplicateKernel(helper));
@@ -504,6 +541,7 @@ pub fn emit_robot_with(
         tokens.extend(e.tokens.clone());
     }
     tokens.extend(dispatcher(kernels));
+    tokens.extend(batch_dispatcher(kernels));
     if emitted.iter().any(|e| e.uses_sign) {
         tokens.extend(sign_helper());
     }
@@ -559,6 +597,7 @@ pub fn emit_index(names: &[&str]) -> String {
              n_rotors: {name}::N_ROTORS,\n        n_dof: {name}::N_DOF,\n        \
              joint_names: &{name}::JOINT_NAMES,\n        kernels: {name}::KERNELS,\n        \
              signatures: {name}::SIGNATURES,\n        kernel_fn: {name}::kernel_fn,\n        \
+             batched: {name}::BATCHED,\n        batch_fn: {name}::batch_fn,\n        \
              urdf: include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/robots/{name}.urdf\")),\n    }},"
         );
     }

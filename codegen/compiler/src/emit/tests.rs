@@ -338,3 +338,84 @@ fn long_lines_are_wrapped() {
         ["averyveryverylongword", "x"]
     );
 }
+
+/// The batched form: the same statements on lanes `L`, arrays of `[f64; 4]`, its two entries,
+/// and nothing of it for a kernel that did not ask for one.
+#[test]
+fn batched_form_is_the_scalar_code_on_lanes() {
+    let plain = emit_kernel_source(&sample()).unwrap();
+    assert!(!plain.contains("_x4"), "{plain}");
+    let src = emit_kernel_source(&sample().batched()).unwrap();
+    syn::parse_file(&src).unwrap();
+    assert!(
+        src.contains("// Batched form `sample_x4`: 4 states per call"),
+        "{src}"
+    );
+    assert!(
+        src.contains(
+            "pub fn sample_x4(q: &[[f64; 4]; 2], dq: &[[f64; 4]; 1], out: &mut [[f64; 4]; 5])"
+        ),
+        "{src}"
+    );
+    assert!(
+        src.contains("unsafe fn sample_x4_body<L: math::Lanes>("),
+        "{src}"
+    );
+    assert!(
+        src.contains("sample_x4_body::<math::Avx4>(q, dq, out)"),
+        "{src}"
+    );
+    assert!(
+        src.contains("sample_x4_body::<math::PortableX4>(q, dq, out)"),
+        "{src}"
+    );
+    assert!(
+        src.contains("return unsafe { sample_x4_avx2(q, dq, out) };"),
+        "{src}"
+    );
+    // Values of L, inputs loaded, constants as literals on the right or splat elsewhere.
+    assert!(src.contains("]: [L; "), "{src}");
+    assert!(src.contains("L::sin_cos(L::load(q[0]))"), "{src}");
+    assert!(
+        src.contains("L::sqrt(") && src.contains("L::abs(L::load(dq[0]))"),
+        "{src}"
+    );
+    assert!(src.contains("L::map(L::load(dq[0]), sign)"), "{src}");
+    assert!(src.contains("L::load(q[1]) * 2.5"), "{src}");
+    assert!(src.contains(" - 3.0;"), "{src}");
+    assert!(
+        src.contains("out[3] = [-2.0; 4];") && src.contains("out[4] = q[1];"),
+        "{src}"
+    );
+    assert!(src.contains("out[0] = L::store(v"), "{src}");
+    // As many statements as the scalar body: one per value.
+    let count = |s: &str, from: &str| {
+        let body = &s[s.find(from).unwrap()..];
+        let body = &body[..body.find("\n}\n").unwrap()];
+        body.lines()
+            .filter(|l| l.trim_start().starts_with('v'))
+            .count()
+    };
+    assert_eq!(
+        count(&src, "fn sample_x4_body"),
+        count(&src, "fn sample_body"),
+        "{src}"
+    );
+}
+
+/// Input angles batched into one `sin_cos_all`: the lanes of each angle, no padding.
+#[test]
+fn batched_form_takes_the_input_angles_in_one_call() {
+    reset();
+    let (a, b, c) = (var("q", 0), var("q", 1), var("q", 2));
+    let k = Kernel::new("angles", "Three angles.")
+        .input("q", 3, "angles (rad)")
+        .output("out", vec![a.sin() * b.cos() + c.sin()], "a value")
+        .batched();
+    let src = emit_kernel_source(&k).unwrap();
+    assert!(
+        src.contains("let (sin, cos): ([[f64; 4]; 3], [[f64; 4]; 3]) = L::sin_cos_all("),
+        "{src}"
+    );
+    assert!(src.contains("= L::load(sin[0]);"), "{src}");
+}

@@ -57,6 +57,7 @@ pub fn bias_forces(model: &Model) -> Kernel {
     .joint_positions_input(model)
     .input(inputs::V, model.n_dof(), "generalized velocity [V_B0; q̇_m; q̇_p] (3.10)")
     .output("bias", bias, "𝒞·𝒱 + 𝒢, length N_d")
+    .batched()
 }
 
 /// The aerodynamic wrench (3.28) of rotor j on its rotor body at P_j: thrust `kT·q̇²` along the
@@ -100,4 +101,5 @@ pub fn rotor_aero_forces(model: &Model) -> Kernel {
         "generalized velocity [V_B0; q̇_m; q̇_p] (3.10)",
     )
     .output("aero", out, "generalized aerodynamic force, length N_d")
+    .batched()
 }

@@ -147,4 +147,5 @@ pub fn kernel(model: &Model) -> Kernel {
         "𝓜·𝒱̇ = [F_B0; τ_m; τ_p] − 𝒞·𝒱 − 𝒢 (+ aerodynamics), length N_d",
     )
     .output("accel", accel, "𝒱̇ = [V̇_B0; q̈_m; q̈_p] (3.17), length N_d")
+    .batched()
 }
