@@ -15,6 +15,10 @@
 //!   mission's substep (1/2040 s and 1/2000 s) from hover, no controller: what MuJoCo's
 //!   `mj_step` does in `benches/mujoco_step.py`.
 //! - `solve/<robot>/<path>`: one solve of (3.36) on random q, the two paths.
+//! - `plant_x4/<robot>/<path>`: 4 plants (4 hover states, different arm poses), one simulated
+//!   second each: `4-single` steps each with `rk4_step`, `lockstep` all 4 with
+//!   `Plant::rk4_step_x4` (each RK4 stage's kernels batched, one state per SIMD lane; the same
+//!   states to the bit). Throughput: 4000 simulated ms.
 
 use aerovdc::robots::robot;
 use aerovdc::sim::{run_varied, SimOptions};
@@ -153,6 +157,56 @@ fn solve<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
     group.finish();
 }
 
+/// 4 plants of one robot for one simulated second each: 4 × `rk4_step` against
+/// `Plant::rk4_step_x4` (module doc).
+fn plant_x4<R: Robot<NJ, ND> + Default, const NJ: usize, const ND: usize>(
+    c: &mut Criterion,
+    module: &str,
+    substeps: f64,
+) {
+    let model = aerovdc::robots::model(module).expect("robots/NAME.urdf loads");
+    let mut group = c.benchmark_group(format!("plant_x4/{module}"));
+    group.sample_size(20).throughput(Throughput::Elements(4000));
+    let plant = Plant::new(R::default(), model, PlantConfig::default()).expect("a valid plant");
+    let s0: [_; 4] = std::array::from_fn(|l| {
+        let mut s = plant.hover_state([0.0; 3]);
+        s.joints[0] = 0.2 * l as f64;
+        s
+    });
+    let input = PlantInput::torques(&[], &[]);
+    let h = 1.0 / substeps;
+    let steps = substeps.round() as usize;
+    group.bench_function(BenchmarkId::new("1s", "4-single"), |b| {
+        b.iter(|| {
+            let mut s = s0;
+            for s in &mut s {
+                for _ in 0..steps {
+                    *s = plant.rk4_step(s, &input, h).expect("a finite step");
+                }
+            }
+            black_box(s)
+        })
+    });
+    group.bench_function(BenchmarkId::new("1s", "lockstep"), |b| {
+        b.iter(|| {
+            let mut s = s0;
+            for _ in 0..steps {
+                let next =
+                    Plant::rk4_step_x4(std::array::from_fn(|l| (&plant, &s[l], &input)), [h; 4]);
+                s = next.map(|r| r.expect("a finite step"));
+            }
+            black_box(s)
+        })
+    });
+    group.finish();
+}
+
+fn plants_x4(c: &mut Criterion) {
+    use aerovdc::robots::{thesis_octo_arm3 as a3, thesis_sim_octo_arm2 as a2};
+    plant_x4::<a3::Robot, { a3::N_JOINTS }, { a3::N_DOF }>(c, "thesis_octo_arm3", CASES[0].2);
+    plant_x4::<a2::Robot, { a2::N_JOINTS }, { a2::N_DOF }>(c, "thesis_sim_octo_arm2", CASES[1].2);
+}
+
 fn solves(c: &mut Criterion) {
     use aerovdc::robots::{thesis_octo_arm3 as a3, thesis_sim_octo_arm2 as a2};
     solve::<a3::Robot, { a3::N_JOINTS }, { a3::N_DOF }>(c, "thesis_octo_arm3");
@@ -173,5 +227,5 @@ fn plants(c: &mut Criterion) {
     >(c, "thesis_sim_octo_arm2", CASES[1].2);
 }
 
-criterion_group!(benches, solves, missions, plants);
+criterion_group!(benches, solves, missions, plants, plants_x4);
 criterion_main!(benches);

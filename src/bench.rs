@@ -216,6 +216,54 @@ pub fn run_calls(
     Ok(sum)
 }
 
+/// [`run_calls`] of the kernel's batched form `NAME_x4`: `calls` calls, each on 4 of the
+/// pre-drawn input sets (one per lane); the checksum of lane 0's first output.
+/// `benches/callgrind.sh` with `BATCHED=1` counts its instructions per state.
+pub fn run_batched_calls(
+    robot: &RobotInfo,
+    model: &Model,
+    kernel: &str,
+    calls: u64,
+) -> Result<f64, String> {
+    let prepared = Prepared::new(robot, model, kernel, 16)?;
+    let batch = (robot.batch_fn)(kernel).ok_or_else(|| {
+        format!(
+            "kernel '{kernel}' has no batched form (those: {:?})",
+            robot.batched
+        )
+    })?;
+    // 4 groups of 4 input sets, each in the lane layout: lanes[g][arg][i][l].
+    let lanes: Vec<Vec<Vec<[f64; 4]>>> = prepared
+        .inputs
+        .chunks_exact(4)
+        .map(|g| {
+            (0..g[0].len())
+                .map(|a| {
+                    (0..g[0][a].len())
+                        .map(|i| std::array::from_fn(|l| g[l][a][i]))
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    let views: Vec<Vec<&[[f64; 4]]>> = lanes
+        .iter()
+        .map(|g| g.iter().map(Vec::as_slice).collect())
+        .collect();
+    let mut bufs: Vec<Vec<[f64; 4]>> = prepared
+        .outputs
+        .iter()
+        .map(|o| vec![[0.0; 4]; o.len()])
+        .collect();
+    let mut outs: Vec<&mut [[f64; 4]]> = bufs.iter_mut().map(Vec::as_mut_slice).collect();
+    let mut sum = 0.0;
+    for i in 0..calls as usize {
+        batch(black_box(&views[i % views.len()]), black_box(&mut outs));
+        sum += outs.first().and_then(|o| o.first()).map_or(0.0, |x| x[0]);
+    }
+    Ok(sum)
+}
+
 /// The name of a whole controller step in the bench output: `vdc_step_<scenario>[_rotors]`.
 pub fn controller_step_name(scenario: Scenario, rotors: bool) -> String {
     format!(

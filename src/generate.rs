@@ -1,7 +1,9 @@
 //! `aerovdc gen`: the Rust the compiler makes for a robot (the very text `build.rs` writes into
 //! `$OUT_DIR/aerovdc/`), and a table of the kernels' operation counts.
 
-use crate::codegen::emit::{emit_kernel_source, emit_robot_with, kernel_counts, EmitError};
+use crate::codegen::emit::{
+    batched_name, emit_kernel_source, emit_robot_with, has_batched_form, kernel_counts, EmitError,
+};
 use crate::codegen::kernel::Kernel;
 use crate::codegen::kernels::build_kernels;
 use crate::codegen::{load_model, UrdfError};
@@ -81,12 +83,16 @@ pub fn table(robot: &str, kernels: &[&Kernel]) -> String {
         "sgn",
         "fused"
     );
-    for k in kernels {
+    let rows = kernels.iter().flat_map(|k| {
+        let batched = has_batched_form(k).then(|| (batched_name(k), k));
+        [Some((k.name.clone(), k)), batched].into_iter().flatten()
+    });
+    for (name, k) in rows {
         let c = kernel_counts(k);
         let _ = writeln!(
             s,
             "{:<28} {:>8} {:>8} {:>8} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5} {:>6}",
-            k.name,
+            name,
             c.total(),
             c.add,
             c.mul,
@@ -104,5 +110,11 @@ pub fn table(robot: &str, kernels: &[&Kernel]) -> String {
         s,
         "(fused: add/mul pairs emitted as one multiply-add, counted in add/sub and mul too)"
     );
+    if kernels.iter().any(|k| has_batched_form(k)) {
+        let _ = writeln!(
+            s,
+            "(NAME_x4: the batched form, 4 states per call; each op one 4-lane vector op)"
+        );
+    }
     s
 }

@@ -65,6 +65,9 @@ enum Command {
         /// Instead of timing, call the generated kernel this many times (for callgrind).
         #[arg(long, requires = "kernel")]
         calls: Option<u64>,
+        /// --calls: call the kernel's batched form `NAME_x4` instead (4 states per call).
+        #[arg(long, requires = "calls")]
+        batched: bool,
         /// Measure the fixed-rate loop instead (§10.3.3): lateness percentiles of empty cycles.
         #[arg(long = "loop")]
         loop_mode: bool,
@@ -328,13 +331,19 @@ fn run(cli: Cli) -> Result<ExitCode> {
             robot,
             kernel,
             calls: Some(calls),
+            batched,
             ..
         } => {
             let info = find_robot(&robot)?;
             let kernel = kernel.as_deref().unwrap_or("inverse_dynamics");
-            let sum = aerovdc::bench::run_calls(info, &info.model()?, kernel, calls)
-                .map_err(anyhow::Error::msg)?;
-            println!("{calls} calls of {kernel}: checksum {sum:e}");
+            let run = if batched {
+                aerovdc::bench::run_batched_calls
+            } else {
+                aerovdc::bench::run_calls
+            };
+            let sum = run(info, &info.model()?, kernel, calls).map_err(anyhow::Error::msg)?;
+            let form = if batched { "_x4" } else { "" };
+            println!("{calls} calls of {kernel}{form}: checksum {sum:e}");
         }
         Command::Bench {
             robot,

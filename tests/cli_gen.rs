@@ -44,6 +44,39 @@ fn gen_one_kernel() {
     );
 }
 
+/// A kernel with a batched form: its source follows, and the table has its row (the same
+/// counts, as 4-lane ops) and the note saying so.
+#[test]
+fn gen_shows_the_batched_form_and_its_counts() {
+    let out = aerovdc(&[
+        "gen",
+        "robots/thesis_sim_octo_arm2.urdf",
+        "--kernel",
+        "forward_dynamics",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let src = text(&out.stdout);
+    assert!(src.contains("pub fn forward_dynamics_x4("), "{src}");
+    assert!(
+        src.contains("// Batched form `forward_dynamics_x4`"),
+        "{src}"
+    );
+    let table = text(&out.stderr);
+    let row = |name: &str| {
+        table
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .map(|l| l.split_whitespace().skip(1).collect::<Vec<_>>())
+            .unwrap_or_else(|| panic!("no row {name}: {table}"))
+    };
+    assert_eq!(
+        row("forward_dynamics"),
+        row("forward_dynamics_x4"),
+        "{table}"
+    );
+    assert!(table.contains("(NAME_x4: the batched form"), "{table}");
+}
+
 #[test]
 fn gen_errors_are_clear() {
     let out = aerovdc(&[

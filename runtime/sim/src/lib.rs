@@ -10,6 +10,8 @@
 //! - [`twins`]: the reference twin of every generated kernel behind the same flat interface;
 //! - [`plant`]: state, inputs and the equations of motion (3.36) with rotor aerodynamics (3.28),
 //!   base drag and a held object, integrated by RK4;
+//! - [`plant_x4`]: 4 plants stepped in lockstep, each RK4 stage's kernels batched (one state per
+//!   SIMD lane), every lane to the bit what the plant's own step gives;
 //! - [`ground`]: the ground plane, the landing gear's contact points and their penalty contact
 //!   with Coulomb friction (off by default);
 //! - [`simulator`]: fixed-step substepping behind a zero-order hold, the grasp event;
@@ -34,6 +36,7 @@ pub mod estimator;
 pub mod ground;
 pub mod noise;
 pub mod plant;
+pub mod plant_x4;
 pub mod reference;
 pub mod robot;
 pub mod rotor_drive;

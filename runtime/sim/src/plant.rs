@@ -65,7 +65,7 @@ use aerovdc_core::control::{MAX_ARM, MAX_ROTORS};
 use aerovdc_core::error::SimError;
 use aerovdc_core::motor::{Esc, MotorParams};
 use aerovdc_model::{rotation_zyx, Model, GRAVITY};
-use nalgebra::{DVector, SMatrix, Vector3};
+use nalgebra::{DVector, Matrix3, SMatrix, Vector3};
 
 /// The plant state: configuration ξ, generalized velocity 𝒱 (3.10) and the battery charge drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -139,7 +139,7 @@ impl<const NJ: usize, const ND: usize> PlantState<NJ, ND> {
     }
 
     /// `self + h·rate`, entry by entry (the RK4 stages).
-    fn add_scaled(&self, h: f64, rate: &Self) -> Self {
+    pub(crate) fn add_scaled(&self, h: f64, rate: &Self) -> Self {
         let mut out = *self;
         let pairs = out
             .position
@@ -269,6 +269,17 @@ impl PlantInput {
         p.rotors = RotorDrive::Pwm(r);
         p
     }
+}
+
+/// What the rates of one state need besides the robot's kernels ([`Plant::forces`]).
+pub(crate) struct Forces<const ND: usize> {
+    /// G(E)⁻¹ of (3.16).
+    g_inv: Matrix3<f64>,
+    /// R_I_B0.
+    rot: Matrix3<f64>,
+    elec: Electrical,
+    /// Q = [F_drag + F_ground; τ_m; τ_p] (and 𝒢 without gravity).
+    pub(crate) q_force: Generalized<ND>,
 }
 
 /// The electrical operating point of the rotors (telemetry, logs).
@@ -506,6 +517,31 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         s: &PlantState<NJ, ND>,
         input: &PlantInput,
     ) -> Result<(Generalized<ND>, PlantState<NJ, ND>), SimError> {
+        let f = self.forces(s, input)?;
+        self.rates_with(s, &f)
+    }
+
+    /// [`Plant::rates`] after [`Plant::forces`]: the robot's kernels, the solve, the rates.
+    pub(crate) fn rates_with(
+        &self,
+        s: &PlantState<NJ, ND>,
+        f: &Forces<ND>,
+    ) -> Result<(Generalized<ND>, PlantState<NJ, ND>), SimError> {
+        let mut rhs = f.q_force - self.robot.bias_forces(&s.euler, &s.joints, &s.velocity);
+        if self.config.rotor_aero {
+            rhs += self.robot.rotor_aero_forces(&s.joints, &s.velocity);
+        }
+        let accel = self.solve(s, rhs)?;
+        self.finish(s, f, accel)
+    }
+
+    /// What [`Plant::rates`] computes before the robot's kernels: the checks of `s` and
+    /// `input`, G⁻¹ and R_I_B0, the electrical operating point and the generalized force Q.
+    pub(crate) fn forces(
+        &self,
+        s: &PlantState<NJ, ND>,
+        input: &PlantInput,
+    ) -> Result<Forces<ND>, SimError> {
         if !s.is_finite() {
             return Err(SimError::NonFinite("plant state"));
         }
@@ -541,12 +577,28 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         if !self.config.gravity {
             q_force += self.robot.bias_forces(&s.euler, &s.joints, &[0.0; ND]);
         }
+        Ok(Forces {
+            g_inv,
+            rot,
+            elec,
+            q_force,
+        })
+    }
 
-        let mut rhs = q_force - self.robot.bias_forces(&s.euler, &s.joints, &s.velocity);
-        if self.config.rotor_aero {
-            rhs += self.robot.rotor_aero_forces(&s.joints, &s.velocity);
-        }
-        let accel = match self.held {
+    /// Whether [`Plant::solve`] is [`Robot::solve_mass`] alone (no held object, not the dense
+    /// path), so that 4 plants can share one batched solve ([`Plant::rk4_step_x4`]).
+    pub(crate) fn plain_solve(&self) -> bool {
+        self.held.is_none() && !self.config.dense_mass_solve
+    }
+
+    /// 𝒱̇ from the right-hand side `rhs` = Q + Q_aero − bias of (3.36), with the held object's
+    /// terms while one is held.
+    fn solve(
+        &self,
+        s: &PlantState<NJ, ND>,
+        mut rhs: Generalized<ND>,
+    ) -> Result<Generalized<ND>, SimError> {
+        Ok(match self.held {
             // (3.36) solved by the robot: for a generated one, its `forward_dynamics` kernel
             // (CRBA and the sparse LᵀDL of 𝓜, no dense matrix).
             None => {
@@ -603,11 +655,22 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
                         .solve(&rhs)
                 }
             }
-        };
+        })
+    }
+
+    /// `(𝒱̇, d/dt state)` from 𝒱̇ and what [`Plant::forces`] found.
+    pub(crate) fn finish(
+        &self,
+        s: &PlantState<NJ, ND>,
+        f: &Forces<ND>,
+        accel: Generalized<ND>,
+    ) -> Result<(Generalized<ND>, PlantState<NJ, ND>), SimError> {
         if !accel.iter().all(|x| x.is_finite()) {
             return Err(SimError::NonFinite("accelerations"));
         }
-
+        let Forces {
+            g_inv, rot, elec, ..
+        } = f;
         let v = Vector3::new(s.velocity[0], s.velocity[1], s.velocity[2]);
         let w = Vector3::new(s.velocity[3], s.velocity[4], s.velocity[5]);
         let p_dot = rot * v;

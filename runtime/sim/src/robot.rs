@@ -64,6 +64,43 @@ pub trait Robot<const NJ: usize, const ND: usize> {
         dense_solve_mass(self, q, rhs)
     }
 
+    /// Whether the `_x4` methods below run batched kernels (one call for 4 states, which any
+    /// value of the type computes alike, as for a generated robot, whose type is the robot),
+    /// so that 4 plants of this robot can share them ([`crate::Plant::rk4_step_x4`]). False by
+    /// default: the defaults are 4 scalar calls on `self`.
+    fn batched(&self) -> bool {
+        false
+    }
+
+    /// [`Robot::bias_forces`] of 4 states at once. By default 4 calls; generated robots
+    /// override it with their batched `bias_forces_x4` kernel (one state per SIMD lane), whose
+    /// every lane is the scalar result to the bit.
+    fn bias_forces_x4(
+        &self,
+        euler: &[[f64; 3]; 4],
+        q: &[[f64; NJ]; 4],
+        v: &[[f64; ND]; 4],
+    ) -> [Generalized<ND>; 4] {
+        core::array::from_fn(|l| self.bias_forces(&euler[l], &q[l], &v[l]))
+    }
+
+    /// [`Robot::rotor_aero_forces`] of 4 states at once (generated robots: `rotor_aero_forces_x4`,
+    /// as [`Robot::bias_forces_x4`]).
+    fn rotor_aero_forces_x4(&self, q: &[[f64; NJ]; 4], v: &[[f64; ND]; 4]) -> [Generalized<ND>; 4] {
+        core::array::from_fn(|l| self.rotor_aero_forces(&q[l], &v[l]))
+    }
+
+    /// [`Robot::solve_mass`] of 4 states and right-hand sides at once (generated robots:
+    /// `forward_dynamics_x4`, as [`Robot::bias_forces_x4`]; `None` for a lane whose result is
+    /// not finite).
+    fn solve_mass_x4(
+        &self,
+        q: &[[f64; NJ]; 4],
+        rhs: &[Generalized<ND>; 4],
+    ) -> [Option<Generalized<ND>>; 4] {
+        core::array::from_fn(|l| self.solve_mass(&q[l], &rhs[l]))
+    }
+
     /// Forward dynamics of (3.36): `𝒱̇ = 𝓜⁻¹(force + aero − bias)` by [`Robot::solve_mass`],
     /// with the aerodynamics (3.28) when `aero`. `None` if 𝓜 is not positive definite.
     fn forward_dynamics(
@@ -277,6 +314,58 @@ macro_rules! impl_robot {
                 $m::forward_dynamics(q, &rhs.data.0[0], &mut accel);
                 accel.iter().all(|x| x.is_finite()).then(|| accel.into())
             }
+
+            fn batched(&self) -> bool {
+                true
+            }
+
+            fn bias_forces_x4(
+                &self,
+                euler: &[[f64; 3]; 4],
+                q: &[[f64; $m::N_JOINTS]; 4],
+                v: &[[f64; $m::N_DOF]; 4],
+            ) -> [$crate::nalgebra::SVector<f64, { $m::N_DOF }>; 4] {
+                use $crate::robot::{from_lanes, to_lanes};
+                let mut out = [[0.0; 4]; $m::N_DOF];
+                $m::bias_forces_x4(&to_lanes(euler), &to_lanes(q), &to_lanes(v), &mut out);
+                from_lanes(&out).map(Into::into)
+            }
+
+            fn rotor_aero_forces_x4(
+                &self,
+                q: &[[f64; $m::N_JOINTS]; 4],
+                v: &[[f64; $m::N_DOF]; 4],
+            ) -> [$crate::nalgebra::SVector<f64, { $m::N_DOF }>; 4] {
+                use $crate::robot::{from_lanes, to_lanes};
+                let mut out = [[0.0; 4]; $m::N_DOF];
+                $m::rotor_aero_forces_x4(&to_lanes(q), &to_lanes(v), &mut out);
+                from_lanes(&out).map(Into::into)
+            }
+
+            fn solve_mass_x4(
+                &self,
+                q: &[[f64; $m::N_JOINTS]; 4],
+                rhs: &[$crate::nalgebra::SVector<f64, { $m::N_DOF }>; 4],
+            ) -> [Option<$crate::nalgebra::SVector<f64, { $m::N_DOF }>>; 4] {
+                use $crate::robot::{from_lanes, to_lanes};
+                let rhs = rhs.map(|r| r.data.0[0]);
+                let mut accel = [[0.0; 4]; $m::N_DOF];
+                $m::forward_dynamics_x4(&to_lanes(q), &to_lanes(&rhs), &mut accel);
+                from_lanes(&accel).map(|a| a.iter().all(|x| x.is_finite()).then(|| a.into()))
+            }
         }
     };
+}
+
+/// 4 arrays (one per state) as the batched kernels' layout: element `i` holds the 4 states'
+/// `x[l][i]` (`impl_robot!`'s batched methods).
+#[inline]
+pub fn to_lanes<const N: usize>(x: &[[f64; N]; 4]) -> [[f64; 4]; N] {
+    core::array::from_fn(|i| [x[0][i], x[1][i], x[2][i], x[3][i]])
+}
+
+/// The inverse of [`to_lanes`]: the 4 states' arrays back from the lanes.
+#[inline]
+pub fn from_lanes<const N: usize>(x: &[[f64; 4]; N]) -> [[f64; N]; 4] {
+    core::array::from_fn(|l| core::array::from_fn(|i| x[i][l]))
 }

@@ -35,6 +35,7 @@ mod function;
 mod indices;
 mod literal;
 
+pub use batched::{batched_name, has_batched_form};
 pub use function::section_label;
 pub use literal::float_text;
 
@@ -42,7 +43,7 @@ use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::sym::graph::var_info;
 use crate::sym::{node, op_counts, Node, OpCounts};
-use batched::{batch_dispatcher, batched_name, batched_tokens, has_batched_form};
+use batched::{batch_dispatcher, batched_tokens};
 use function::{kernel_tokens, uses_sign, Sections, SECTION_MARKER};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
