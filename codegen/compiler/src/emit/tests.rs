@@ -283,14 +283,14 @@ fn one_assignment_and_one_declaration_per_scheduled_node() {
 #[test]
 fn long_declarations_are_wrapped() {
     let names: Vec<String> = (1000..1100).map(|i| format!("v{i}")).collect();
-    let d = declaration("    ", &names);
+    let d = declaration("    ", &names, "f64");
     assert!(d.starts_with("    let [\n        v1000, v1001,"), "{d}");
     assert!(d.ends_with("\n    ]: [f64; 100];\n"), "{d}");
     assert!(d.lines().all(|l| l.len() <= 100), "{d}");
     let f = format!("fn f() {{\n{d}}}");
     syn::parse_file(&f).unwrap();
     assert_eq!(
-        declaration("", &names[..2]),
+        declaration("", &names[..2], "f64"),
         "let [v1000, v1001]: [f64; 2];\n"
     );
 }
@@ -381,7 +381,11 @@ fn batched_form_is_the_scalar_code_on_lanes() {
         "{src}"
     );
     assert!(src.contains("L::map(L::load(dq[0]), sign)"), "{src}");
-    assert!(src.contains("L::load(q[1]) * 2.5"), "{src}");
+    assert!(src.contains("= v3 * 1e-300;"), "{src}");
+    assert!(
+        src.contains("L::mul_add(L::splat(-2.5), L::load(q[1]), v5)"),
+        "{src}"
+    );
     assert!(src.contains(" - 3.0;"), "{src}");
     assert!(
         src.contains("out[3] = [-2.0; 4];") && src.contains("out[4] = q[1];"),
