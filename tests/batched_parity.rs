@@ -34,12 +34,13 @@ fn same(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
 }
 
+/// Outputs of a batched call (`[output][i][lane]`).
+type LaneOutputs = Vec<Vec<[f64; 4]>>;
+/// Outputs of 4 scalar calls (`[lane][output][i]`).
+type ScalarOutputs = [Vec<Vec<f64>>; 4];
+
 /// The batched kernel's outputs on `sets` and the scalar kernel's on each lane.
-fn run(
-    info: &RobotInfo,
-    kernel: &str,
-    sets: &[Vec<Vec<f64>>; 4],
-) -> (Vec<Vec<[f64; 4]>>, [Vec<Vec<f64>>; 4]) {
+fn run(info: &RobotInfo, kernel: &str, sets: &[Vec<Vec<f64>>; 4]) -> (LaneOutputs, ScalarOutputs) {
     let (_, _, out_lens) = *info
         .signatures
         .iter()

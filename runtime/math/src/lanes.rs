@@ -401,17 +401,17 @@ mod tests {
             assert_eq!(bits(*got), bits(*want), "case {k}");
         }
         let (s, co) = a.sin_cos();
-        for l in 0..4 {
-            let (ws, wc) = S::<L>::sin_cos(X[0][l]);
+        for (l, &x) in X[0].iter().enumerate() {
+            let (ws, wc) = S::<L>::sin_cos(x);
             assert_eq!(s.store()[l].to_bits(), ws.to_bits());
             assert_eq!(co.store()[l].to_bits(), wc.to_bits());
         }
         let (s, co) = L::sin_cos_all(X);
         for (i, x) in X.iter().enumerate() {
-            for l in 0..4 {
-                let (ws, wc) = S::<L>::sin_cos(x[l]);
-                assert_eq!(s[i][l].to_bits(), ws.to_bits(), "{}", x[l]);
-                assert_eq!(co[i][l].to_bits(), wc.to_bits(), "{}", x[l]);
+            for (l, &x) in x.iter().enumerate() {
+                let (ws, wc) = S::<L>::sin_cos(x);
+                assert_eq!(s[i][l].to_bits(), ws.to_bits(), "{x}");
+                assert_eq!(co[i][l].to_bits(), wc.to_bits(), "{x}");
             }
         }
     }
