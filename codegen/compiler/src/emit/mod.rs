@@ -22,10 +22,16 @@
 //! else the body with `math::Portable` (`a * b + c`, SSE2; fused on aarch64). So the default
 //! build runs on any x86-64 CPU and is as fast as an x86-64-v3 build on one with AVX2.
 //!
+//! A kernel marked [`Kernel::batched`] is also emitted as `NAME_x4` (`batched.rs`): the same
+//! statements on 4 lanes, one state each, every value of a lane type `L: math::Lanes`
+//! (`math::Avx4` in the AVX2 entry, `math::PortableX4` in the other), arrays of `[f64; 4]`; each
+//! lane returns what `NAME` returns for its state, to the bit. The header gives its counts, and
+//! `BATCHED` / `batch_fn` list and call the batched forms through slices.
+//!
 //! `math` is the including module's child (`use super::math;`), which the host crate provides
 //! (`aerovdc::robots::math`, that is aerovdc-math): std's or libm's sin, cos, sqrt, abs, its
-//! `Isa` (`Baseline`, `Fma`, `Portable`) with `mul_add`, `sin_cos` and `sin_cos_all`, and
-//! `dispatch::fma`.
+//! `Isa` (`Baseline`, `Fma`, `Portable`) with `mul_add`, `sin_cos` and `sin_cos_all`, the lane
+//! types (`Lanes`, `Avx4`, `PortableX4`), and `dispatch::fma`.
 //!
 //! A robot file ([`emit_robot`]) is meant to be `include!`d inside `pub mod NAME { … }` of a
 //! module that has a `math` child: it holds only items and plain `//` comments.
