@@ -522,6 +522,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     }
 
     /// [`Plant::rates`] after [`Plant::forces`]: the robot's kernels, the solve, the rates.
+    #[inline(always)]
     pub(crate) fn rates_with(
         &self,
         s: &PlantState<NJ, ND>,
@@ -537,6 +538,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
 
     /// What [`Plant::rates`] computes before the robot's kernels: the checks of `s` and
     /// `input`, G⁻¹ and R_I_B0, the electrical operating point and the generalized force Q.
+    #[inline(always)]
     pub(crate) fn forces(
         &self,
         s: &PlantState<NJ, ND>,
@@ -593,6 +595,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
 
     /// 𝒱̇ from the right-hand side `rhs` = Q + Q_aero − bias of (3.36), with the held object's
     /// terms while one is held.
+    #[inline(always)]
     fn solve(
         &self,
         s: &PlantState<NJ, ND>,
@@ -659,6 +662,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     }
 
     /// `(𝒱̇, d/dt state)` from 𝒱̇ and what [`Plant::forces`] found.
+    #[inline(always)]
     pub(crate) fn finish(
         &self,
         s: &PlantState<NJ, ND>,

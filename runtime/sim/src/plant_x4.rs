@@ -32,10 +32,6 @@ use aerovdc_core::error::SimError;
 pub type Lane<'a, R, const NJ: usize, const ND: usize> =
     (&'a Plant<R, NJ, ND>, &'a PlantState<NJ, ND>, &'a PlantInput);
 
-/// `(𝒱̇, d/dt state)` of one lane.
-type Rates<const NJ: usize, const ND: usize> =
-    Result<(Generalized<ND>, PlantState<NJ, ND>), SimError>;
-
 impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     /// [`Plant::rk4_step`] of 4 lanes at once (module doc): lane `l` steps `lanes[l]` by
     /// `h[l]`. Each result equals `lanes[l].0.rk4_step(lanes[l].1, lanes[l].2, h[l])` to the bit.
@@ -46,33 +42,27 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         let mut failed: [Option<SimError>; 4] = core::array::from_fn(|l| {
             (!(h[l].is_finite() && h[l] > 0.0)).then_some(SimError::BadStep(h[l]))
         });
-        let s: [PlantState<NJ, ND>; 4] = core::array::from_fn(|l| *lanes[l].1);
+        let s = |l: usize| lanes[l].1;
         // The stages: k1 at s, k2 at s + h/2·k1, k3 at s + h/2·k2, k4 at s + h·k3.
-        let mut k: [[PlantState<NJ, ND>; 4]; 4] = [s; 4];
+        let mut k = [[PlantState::rest([0.0; 3]); 4]; 4];
+        let mut at = [PlantState::rest([0.0; 3]); 4];
         for stage in 0..4 {
-            let at: [PlantState<NJ, ND>; 4] = core::array::from_fn(|l| match stage {
-                0 => s[l],
-                3 => s[l].add_scaled(h[l], &k[2][l]),
-                _ => s[l].add_scaled(0.5 * h[l], &k[stage - 1][l]),
-            });
-            let active: [bool; 4] = core::array::from_fn(|l| failed[l].is_none());
-            let rates = rates_x4(
-                core::array::from_fn(|l| (lanes[l].0, &at[l], lanes[l].2)),
-                active,
-            );
-            for (l, r) in rates.into_iter().enumerate() {
-                match r {
-                    Some(Ok((_, rate))) => k[stage][l] = rate,
-                    Some(Err(e)) => failed[l] = Some(e),
-                    None => {}
-                }
+            let (done, rest) = k.split_at_mut(stage);
+            for l in 0..4 {
+                at[l] = match stage {
+                    0 => *s(l),
+                    3 => s(l).add_scaled(h[l], &done[2][l]),
+                    _ => s(l).add_scaled(0.5 * h[l], &done[stage - 1][l]),
+                };
             }
+            let stage_lanes = core::array::from_fn(|l| (lanes[l].0, &at[l], lanes[l].2));
+            rates_x4(stage_lanes, &mut rest[0], &mut failed);
         }
         core::array::from_fn(|l| {
             if let Some(e) = failed[l].take() {
                 return Err(e);
             }
-            let out = s[l]
+            let out = s(l)
                 .add_scaled(h[l] / 6.0, &k[0][l])
                 .add_scaled(h[l] / 3.0, &k[1][l])
                 .add_scaled(h[l] / 3.0, &k[2][l])
@@ -85,24 +75,42 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
     }
 }
 
-/// The rates of the `active` lanes (`None` for the others): [`Plant::forces`] per lane, the
-/// robot's batched kernels for the lanes whose solve is the robot's alone, the scalar path for
-/// the rest, [`Plant::finish`] per lane.
+/// The rates (d/dt state) of the lanes that have not `failed` into `out`, or their error into
+/// `failed`: [`Plant::forces`] per lane, the robot's batched kernels for the lanes whose solve
+/// is the robot's alone (if there are at least two), the scalar path for the rest,
+/// [`Plant::finish`] per lane.
 fn rates_x4<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     lanes: [Lane<'_, R, NJ, ND>; 4],
-    active: [bool; 4],
-) -> [Option<Rates<NJ, ND>>; 4] {
-    let forces: [Option<Result<Forces<ND>, SimError>>; 4] =
-        core::array::from_fn(|l| active[l].then(|| lanes[l].0.forces(lanes[l].1, lanes[l].2)));
-    let batched: [bool; 4] = core::array::from_fn(|l| {
-        matches!(forces[l], Some(Ok(_))) && lanes[l].0.plain_solve() && lanes[l].0.robot().batched()
-    });
-    let Some(first) = batched.iter().position(|&b| b) else {
-        return core::array::from_fn(|l| scalar(lanes[l], &forces[l]));
-    };
-    if batched.iter().filter(|&&b| b).count() < 2 {
-        return core::array::from_fn(|l| scalar(lanes[l], &forces[l]));
+    out: &mut [PlantState<NJ, ND>; 4],
+    failed: &mut [Option<SimError>; 4],
+) {
+    let mut forces: [Option<Forces<ND>>; 4] = [None, None, None, None];
+    for (l, &(plant, s, input)) in lanes.iter().enumerate() {
+        if failed[l].is_none() {
+            match plant.forces(s, input) {
+                Ok(f) => forces[l] = Some(f),
+                Err(e) => failed[l] = Some(e),
+            }
+        }
     }
+    let mut batched: [bool; 4] = core::array::from_fn(|l| {
+        forces[l].is_some() && lanes[l].0.plain_solve() && lanes[l].0.robot().batched()
+    });
+    if batched.iter().filter(|&&b| b).count() < 2 {
+        batched = [false; 4];
+    }
+    // The scalar lanes.
+    for (l, &(plant, s, _)) in lanes.iter().enumerate() {
+        if let (false, Some(f)) = (batched[l], &forces[l]) {
+            match plant.rates_with(s, f) {
+                Ok((_, rate)) => out[l] = rate,
+                Err(e) => failed[l] = Some(e),
+            }
+        }
+    }
+    let Some(first) = batched.iter().position(|&b| b) else {
+        return;
+    };
     // The kernels' lanes: a batched lane's state, or the first batched lane's (result unused).
     let state = |l: usize| {
         if batched[l] {
@@ -120,51 +128,36 @@ fn rates_x4<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
     let aero = (0..4)
         .any(with_aero)
         .then(|| robot.rotor_aero_forces_x4(&q, &v));
-    let rhs: [Option<Generalized<ND>>; 4] = core::array::from_fn(|l| {
-        let Some(Ok(f)) = forces[l].as_ref().filter(|_| batched[l]) else {
-            return None;
+    // As Plant::rates_with: Q − bias, then + Q_aero; and as Plant::solve without an object, a
+    // non-finite rhs fails before the solve (its kernel lane solves zeros instead).
+    let mut rhs = [Generalized::<ND>::zeros(); 4];
+    let mut finite = [false; 4];
+    for l in 0..4 {
+        let (true, Some(f)) = (batched[l], &forces[l]) else {
+            continue;
         };
-        // As Plant::rates_with: Q − bias, then + Q_aero.
-        let mut rhs = f.q_force - bias[l];
+        let mut r = f.q_force - bias[l];
         if let (true, Some(a)) = (with_aero(l), &aero) {
-            rhs += a[l];
+            r += a[l];
         }
-        Some(rhs)
-    });
-    // As Plant::solve without an object: a non-finite rhs fails before the solve (its kernel
-    // lane solves zeros instead).
-    let finite = |l: usize| rhs[l].is_some_and(|r| r.iter().all(|x| x.is_finite()));
-    let solve_rhs: [Generalized<ND>; 4] = core::array::from_fn(|l| {
-        rhs[l]
-            .filter(|_| finite(l))
-            .unwrap_or_else(Generalized::zeros)
-    });
-    let accel = robot.solve_mass_x4(&q, &solve_rhs);
-    core::array::from_fn(|l| {
-        if !batched[l] {
-            return scalar(lanes[l], &forces[l]);
+        finite[l] = r.iter().all(|x| x.is_finite());
+        if finite[l] {
+            rhs[l] = r;
+        } else {
+            failed[l] = Some(SimError::NonFinite("mass matrix or generalized force"));
         }
-        let Some(Ok(f)) = &forces[l] else {
-            unreachable!("a batched lane's forces are Ok")
+    }
+    let accel = robot.solve_mass_x4(&q, &rhs);
+    for (l, &(plant, s, _)) in lanes.iter().enumerate() {
+        let (true, true, Some(f)) = (batched[l], finite[l], &forces[l]) else {
+            continue;
         };
-        if !finite(l) {
-            return Some(Err(SimError::NonFinite("mass matrix or generalized force")));
+        match accel[l]
+            .ok_or(SimError::SingularMassMatrix)
+            .and_then(|a| plant.finish(s, f, a))
+        {
+            Ok((_, rate)) => out[l] = rate,
+            Err(e) => failed[l] = Some(e),
         }
-        Some(
-            accel[l]
-                .ok_or(SimError::SingularMassMatrix)
-                .and_then(|a| lanes[l].0.finish(lanes[l].1, f, a)),
-        )
-    })
-}
-
-/// One lane on the scalar path, from its forces (`None`: the lane is not active).
-fn scalar<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
-    lane: Lane<'_, R, NJ, ND>,
-    forces: &Option<Result<Forces<ND>, SimError>>,
-) -> Option<Rates<NJ, ND>> {
-    forces.as_ref().map(|f| match f {
-        Ok(f) => lane.0.rates_with(lane.1, f),
-        Err(e) => Err(e.clone()),
-    })
+    }
 }
