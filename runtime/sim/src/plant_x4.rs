@@ -18,11 +18,11 @@
 //! The 4 plants must be of one robot: the batched kernels are called through the first
 //! batched lane's robot (for generated robots the type is the robot).
 //!
-//! Not faster yet (README, "Batched forms"): the three kernels are under half of an RK4 stage's
-//! work, the rest stays scalar per lane, and the per-lane arrays this step moves around cost
-//! more than the batched kernels save (callgrind at hover: 25.5k instructions per state and step
-//! against 21.9k for [`Plant::rk4_step`]). `cargo bench --bench sim_speed -- plant_x4` measures
-//! it; the simulator and the campaigns step each plant on its own.
+//! Not faster than 4 × [`Plant::rk4_step`] (README, "Batched forms"): the three kernels are
+//! under half of an RK4 stage's work, the rest stays scalar per lane, and the per-lane arrays
+//! and transpositions cost about what the batched kernels save (callgrind at hover: 20.0k
+//! instructions per state and step against 18.6k). `cargo bench --bench sim_speed -- plant_x4`
+//! measures it; the simulator and the campaigns step each plant on its own.
 
 use crate::plant::{Forces, Plant, PlantInput, PlantState};
 use crate::robot::{Generalized, Robot};
