@@ -385,4 +385,143 @@ mod tests {
         }
         assert_eq!(theta, [0.0; N_THETA]);
     }
+
+    /// Each bad rate or bound is refused on its own, at its index, with the value given:
+    /// Γ_ii = +∞ (which would otherwise read as ρ_i = 0, "off") or negative, ρ_i negative or
+    /// infinite, a bound that is NaN or infinite with the other one finite. Kills `||` → `&&`
+    /// in the checks of `from_gamma` and `from_rho`.
+    #[test]
+    fn each_bad_rate_or_bound_is_refused_on_its_own() {
+        let (lo, hi) = bounds();
+        for g in [f64::INFINITY, -4.0, f64::NAN] {
+            let mut gamma = [0.2; N_THETA];
+            gamma[3] = g;
+            match Adaptation::from_gamma(&gamma, &lo, &hi) {
+                Err(AdaptationError::BadRate { index: 3, value }) => {
+                    assert_eq!(value.to_bits(), g.to_bits(), "Γ = {g}")
+                }
+                other => panic!("Γ = {g}: {other:?}"),
+            }
+        }
+        for r in [-1.0, f64::INFINITY, f64::NAN] {
+            let mut rho = [1.0; N_THETA];
+            rho[2] = r;
+            assert!(
+                matches!(
+                    Adaptation::from_rho(&rho, &lo, &hi),
+                    Err(AdaptationError::BadRate { index: 2, .. })
+                ),
+                "ρ = {r}"
+            );
+        }
+        for (l, h) in [
+            (f64::NEG_INFINITY, 1.0),
+            (f64::NAN, 1.0),
+            (-1.0, f64::INFINITY),
+            (-1.0, f64::NAN),
+        ] {
+            let (mut lo, mut hi) = (lo, hi);
+            lo[7] = l;
+            hi[7] = h;
+            assert!(
+                matches!(
+                    Adaptation::from_rho(&[1.0; N_THETA], &lo, &hi),
+                    Err(AdaptationError::BadBounds { index: 7, .. })
+                ),
+                "[{l}, {h}]"
+            );
+        }
+    }
+
+    /// θ⁻_i = θ⁺_i is allowed: the entry is pinned at that value whatever s says.
+    #[test]
+    fn equal_bounds_pin_the_entry() {
+        let (mut lo, mut hi) = bounds();
+        lo[5] = 0.7;
+        hi[5] = 0.7;
+        let ad = Adaptation::from_rho(&[1.0; N_THETA], &lo, &hi).unwrap();
+        let mut theta = [0.0; N_THETA];
+        for s in [1e3, -1e3] {
+            ad.step(&mut theta, &[s; N_THETA], 0.1).unwrap();
+            assert_eq!(theta[5], 0.7);
+        }
+    }
+
+    /// κ of the projection (4.3), at each bound with s pointing out, in and zero, and inside.
+    #[test]
+    fn kappa_switches_off_outward_motion_at_a_bound_only() {
+        let (lo, hi) = bounds();
+        let ad = Adaptation::from_rho(&[1.0; N_THETA], &lo, &hi).unwrap();
+        let i = 4;
+        let (l, h) = (lo[i], hi[i]);
+        let mid = 0.5 * (l + h);
+        let cases = [
+            (l, -1.0, 0.0),
+            (l, 0.0, 0.0),
+            (l, 1.0, 1.0),
+            (l - 1.0, -1.0, 0.0),
+            (h, 1.0, 0.0),
+            (h, 0.0, 0.0),
+            (h, -1.0, 1.0),
+            (h + 1.0, 1.0, 0.0),
+            (mid, 1.0, 1.0),
+            (mid, -1.0, 1.0),
+            (mid, 0.0, 1.0),
+        ];
+        for (theta, s, kappa) in cases {
+            assert_eq!(ad.kappa(i, theta, s), kappa, "θ̂ = {theta}, s = {s}");
+        }
+    }
+
+    /// `rate` is ρ_i·s_i·κ_i entry by entry: a free entry moves at ρ·s, a frozen one (ρ = 0) and
+    /// one pushed out at its bound do not; a non-finite s is refused and `out` is left alone.
+    #[test]
+    fn rate_is_rho_times_s_times_kappa() {
+        let (lo, hi) = bounds();
+        let mut rho = [0.0; N_THETA];
+        for (i, r) in rho.iter_mut().enumerate() {
+            *r = if i == 1 { 0.0 } else { 0.5 + i as f64 };
+        }
+        let ad = Adaptation::from_rho(&rho, &lo, &hi).unwrap();
+        assert!(!ad.is_off());
+        let mut theta = [0.25; N_THETA];
+        theta[6] = hi[6];
+        theta[8] = lo[8];
+        let mut s = [0.0; N_THETA];
+        for (i, x) in s.iter_mut().enumerate() {
+            *x = 3.0 - 0.5 * i as f64;
+        }
+        s[6] = 2.0;
+        s[8] = -2.0;
+        let mut out = [f64::NAN; N_THETA];
+        ad.rate(&theta, &s, &mut out).unwrap();
+        for i in 0..N_THETA {
+            let expected = match i {
+                1 | 6 | 8 => 0.0,
+                _ => rho[i] * s[i],
+            };
+            assert_eq!(out[i], expected, "entry {i}");
+        }
+        let before = out;
+        s[9] = f64::NAN;
+        assert!(matches!(
+            ad.rate(&theta, &s, &mut out),
+            Err(AdaptationError::NonFiniteS { index: 9, .. })
+        ));
+        assert_eq!(out.map(f64::to_bits), before.map(f64::to_bits));
+    }
+
+    /// dt = 0 is a valid step that moves nothing (only the re-entry clamp acts).
+    #[test]
+    fn a_zero_dt_step_is_accepted_and_moves_nothing_inside() {
+        let (lo, hi) = bounds();
+        let ad = Adaptation::from_rho(&[1.0; N_THETA], &lo, &hi).unwrap();
+        let mut theta = [0.5; N_THETA];
+        theta[2] = 40.0;
+        let r = ad.step(&mut theta, &[1.0; N_THETA], 0.0).unwrap();
+        assert_eq!(r.reentered, 1 << 2);
+        let mut expected = [0.5; N_THETA];
+        expected[2] = hi[2];
+        assert_eq!(theta, expected);
+    }
 }
