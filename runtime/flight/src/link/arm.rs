@@ -213,3 +213,91 @@ pub fn encode_into(frame: &ArmFrame, out: &mut Vec<u8>) -> Result<(), ArmError> 
     out.extend_from_slice(&crc.to_le_bytes());
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(msg_type: u8, payload: &[u8]) -> ArmFrame {
+        ArmFrame {
+            msg_type,
+            payload: Payload::try_from(payload).unwrap(),
+        }
+    }
+
+    /// Every proper prefix of a valid frame asks for more than it holds (the contract of
+    /// [`Scan::NeedMore`]) and the whole frame scans as one. Kills the `<` → `<=` mutants of
+    /// the two header-length checks of `scan`.
+    #[test]
+    fn every_prefix_of_a_frame_needs_more_than_it_holds() {
+        let framing = ArmFraming::default();
+        for payload in [&[][..], &[9][..], &[1, 2, 3, 4, 5][..]] {
+            let wire = frame(3, payload).encode().unwrap();
+            for k in 1..wire.len() {
+                match framing.scan(&wire[..k]) {
+                    Scan::NeedMore(n) => assert!(n > k, "prefix {k} of {}: {n}", wire.len()),
+                    _ => panic!("prefix {k} of {} is not NeedMore", wire.len()),
+                }
+            }
+            match framing.scan(&wire) {
+                Scan::Frame(f, len) => {
+                    assert_eq!(len, wire.len());
+                    assert_eq!(&f.payload[..], payload);
+                }
+                _ => panic!("the whole frame does not scan"),
+            }
+        }
+    }
+
+    /// A payload of exactly the limit is a frame, one byte more is `Oversize`; likewise
+    /// [`Payload`] holds exactly [`MAX_PAYLOAD`] bytes. Kills `>` → `>=` in both checks.
+    #[test]
+    fn a_payload_of_exactly_the_limit_is_accepted() {
+        let full = Payload::try_from(&[0xEE; MAX_PAYLOAD][..]).unwrap();
+        assert_eq!(full.len(), MAX_PAYLOAD);
+        let mut p = Payload::try_from(&[1u8; MAX_PAYLOAD - 1][..]).unwrap();
+        assert_eq!(p.extend_from_slice(&[2]), Ok(()));
+        assert_eq!(
+            p.extend_from_slice(&[3]),
+            Err(ArmError::PayloadTooLarge {
+                len: MAX_PAYLOAD + 1
+            })
+        );
+        assert_eq!(p.len(), MAX_PAYLOAD, "a refused append appends nothing");
+
+        let framing = ArmFraming::new(3);
+        let wire = frame(2, &[7, 8, 9]).encode().unwrap();
+        assert!(matches!(framing.scan(&wire), Scan::Frame(_, n) if n == wire.len()));
+        let wire = frame(2, &[7, 8, 9, 10]).encode().unwrap();
+        assert!(matches!(
+            framing.scan(&wire),
+            Scan::Reject(
+                ArmError::Oversize {
+                    msg_type: 2,
+                    len: 4,
+                    max: 3
+                },
+                RejectKind::Oversize
+            )
+        ));
+    }
+
+    /// [`Framing::encode`] appends the frame's bytes (after what `out` holds) exactly as
+    /// [`ArmFrame::encode`] does: sync, type, length, payload, CRC-16 little-endian.
+    #[test]
+    fn framing_encode_appends_the_wire_bytes() {
+        let f = frame(4, &[0x10, 0x20]);
+        let mut out = vec![0xFF];
+        ArmFraming::default().encode(&f, &mut out).unwrap();
+        let crc = crc16_ccitt_false(&[4, 2, 0x10, 0x20]).to_le_bytes();
+        assert_eq!(out, [0xFF, 0xA5, 0x5A, 4, 2, 0x10, 0x20, crc[0], crc[1]]);
+        assert_eq!(&out[1..], &f.encode().unwrap()[..]);
+    }
+
+    #[test]
+    fn payload_debug_lists_its_bytes() {
+        let p = Payload::try_from(&[1, 2, 255][..]).unwrap();
+        assert_eq!(format!("{p:?}"), "[1, 2, 255]");
+        assert_eq!(format!("{:?}", Payload::new()), "[]");
+    }
+}

@@ -361,3 +361,116 @@ fn joint_count(n: usize) -> Result<u8, ArmMessageError> {
     check_joints(n)?;
     Ok(n as u8)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn counts_frame(seq: u16, timestamp_us: u32, counts: &[i32]) -> ArmFrame {
+        ArmMessage::EncoderCounts(EncoderCounts {
+            seq,
+            timestamp_us,
+            counts: counts.to_vec(),
+        })
+        .to_frame()
+        .unwrap()
+    }
+
+    /// Each message reports the type byte of the table in the module doc, the one its frame
+    /// carries.
+    #[test]
+    fn msg_type_is_the_type_byte_of_its_frame() {
+        let messages = [
+            ArmMessage::JointCommand(JointCommand {
+                seq: 1,
+                mode: JointMode::Torque,
+                values: vec![0.5],
+            }),
+            ArmMessage::EncoderCounts(EncoderCounts {
+                seq: 2,
+                timestamp_us: 3,
+                counts: vec![4],
+            }),
+            ArmMessage::Heartbeat(Heartbeat { seq: 5, flags: 1 }),
+            ArmMessage::Fault(ArmFault {
+                code: FaultCode::DriverFault,
+                detail: 2,
+            }),
+        ];
+        for (m, t) in messages.iter().zip([0x01, 0x02, 0x03, 0x04]) {
+            assert_eq!(m.msg_type(), t, "{m:?}");
+            assert_eq!(m.to_frame().unwrap().msg_type, t, "{m:?}");
+        }
+    }
+
+    /// The allocation-free decoder of the arm thread returns what [`ArmMessage::from_frame`]
+    /// decodes: `(seq, timestamp_us, n)` and the first n counts, from 0 to [`MAX_JOINTS`]
+    /// joints, and leaves the other slots alone.
+    #[test]
+    fn decode_encoder_counts_agrees_with_from_frame() {
+        let all: Vec<i32> = (0..MAX_JOINTS as i32)
+            .map(|i| (i - 7) * 1_000_003)
+            .collect();
+        for (seq, ts, n) in [
+            (0xBEEF, 0x0102_0304, 3),
+            (1, u32::MAX, 0),
+            (0, 7, MAX_JOINTS),
+        ] {
+            let f = counts_frame(seq, ts, &all[..n]);
+            let mut counts = [i32::MIN; MAX_JOINTS];
+            assert_eq!(decode_encoder_counts(&f, &mut counts), Ok((seq, ts, n)));
+            assert_eq!(&counts[..n], &all[..n]);
+            assert!(counts[n..].iter().all(|&c| c == i32::MIN));
+            let ArmMessage::EncoderCounts(e) = ArmMessage::from_frame(&f).unwrap() else {
+                panic!("not encoder counts")
+            };
+            assert_eq!(
+                (e.seq, e.timestamp_us, &e.counts[..]),
+                (seq, ts, &counts[..n])
+            );
+        }
+    }
+
+    /// The same refusals as [`ArmMessage::from_frame`]: another type, a payload one byte short
+    /// or long, a missing count byte, more than [`MAX_JOINTS`] joints.
+    #[test]
+    fn decode_encoder_counts_refuses_what_from_frame_refuses() {
+        let mut counts = [0; MAX_JOINTS];
+        let good = counts_frame(9, 10, &[1, 2]);
+        let with = |msg_type: u8, bytes: &[u8]| ArmFrame {
+            msg_type,
+            payload: Payload::try_from(bytes).unwrap(),
+        };
+        let cases = [
+            with(TYPE_HEARTBEAT, &good.payload),
+            with(TYPE_ENCODER_COUNTS, &good.payload[..good.payload.len() - 1]),
+            with(TYPE_ENCODER_COUNTS, &[&good.payload[..], &[0]].concat()),
+            with(TYPE_ENCODER_COUNTS, &good.payload[..6]),
+            with(
+                TYPE_ENCODER_COUNTS,
+                &[
+                    &[0; 6][..],
+                    &[MAX_JOINTS as u8 + 1],
+                    &[0; 4 * (MAX_JOINTS + 1)],
+                ]
+                .concat(),
+            ),
+        ];
+        let expected = [
+            ArmMessageError::UnknownType {
+                msg_type: TYPE_HEARTBEAT,
+            },
+            bad_length(TYPE_ENCODER_COUNTS, 15, 14),
+            bad_length(TYPE_ENCODER_COUNTS, 15, 16),
+            bad_length(TYPE_ENCODER_COUNTS, 7, 6),
+            ArmMessageError::TooManyJoints { n: MAX_JOINTS + 1 },
+        ];
+        for (f, e) in cases.iter().zip(expected) {
+            assert_eq!(decode_encoder_counts(f, &mut counts), Err(e.clone()));
+            if f.msg_type == TYPE_ENCODER_COUNTS {
+                assert_eq!(ArmMessage::from_frame(f), Err(e));
+            }
+        }
+        assert_eq!(counts, [0; MAX_JOINTS], "a refused frame writes no count");
+    }
+}

@@ -474,4 +474,29 @@ mod tests {
             assert_eq!(got[0].as_ref().unwrap(), &frame);
         }
     }
+
+    /// The largest payload the 16-bit size fields carry, 65535 bytes, is encoded (v1 jumbo and
+    /// v2) and parsed back; one byte more is refused and nothing is written. Kills `>` → `==`
+    /// and `>` → `>=` in `encode_into`'s size check.
+    #[test]
+    fn a_payload_of_65535_bytes_is_framed_and_one_more_is_refused() {
+        for version in [MspVersion::V1, MspVersion::V2] {
+            let mut frame = MspFrame {
+                payload: (0..65535).map(|i| (i % 251) as u8).collect(),
+                ..MspFrame::request(version, 100)
+            };
+            let mut out = vec![0xEE];
+            encode_into(&frame, &mut out).unwrap();
+            assert_eq!(out[0], 0xEE);
+            let mut p = MspParser::new(MspFraming::new(65535));
+            let got: Vec<_> = p.feed(&out[1..]).collect();
+            assert_eq!(got, [Ok(frame.clone())]);
+            frame.payload.push(0);
+            assert_eq!(
+                encode_into(&frame, &mut out),
+                Err(MspError::PayloadTooLarge { size: 65536 })
+            );
+            assert_eq!(out.len(), 1 + frame_len(version, 65535), "nothing appended");
+        }
+    }
 }

@@ -215,3 +215,52 @@ impl<P: Framing> Iterator for Feed<'_, '_, P> {
         self.parser.next_event(&mut self.input)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two-byte frames `AA x`; any other first byte is garbage.
+    struct Pairs;
+
+    impl Framing for Pairs {
+        type Frame = u8;
+        type Error = ();
+        fn scan(&self, b: &[u8]) -> Scan<u8, ()> {
+            match b {
+                [0xAA] => Scan::NeedMore(2),
+                [0xAA, x, ..] => Scan::Frame(*x, 2),
+                _ => Scan::Garbage,
+            }
+        }
+        fn encode(&self, x: &u8, out: &mut Vec<u8>) -> Result<(), ()> {
+            out.extend_from_slice(&[0xAA, *x]);
+            Ok(())
+        }
+    }
+
+    /// The buffer holds at most one frame's bytes however long the stream: consumed bytes are
+    /// dropped (the module doc's bound), whether the reads end on a frame boundary or inside a
+    /// frame. Kills `compact` → `()`.
+    #[test]
+    fn consumed_bytes_do_not_pile_up_in_the_buffer() {
+        let mut wire = Vec::new();
+        for i in 0..5000u32 {
+            Pairs.encode(&(i as u8), &mut wire).unwrap();
+            wire.push(0x00);
+        }
+        let mut p = StreamParser::new(Pairs);
+        let mut got = 0usize;
+        for chunk in wire.chunks(7) {
+            for f in p.feed(chunk) {
+                assert_eq!(f, Ok(got as u8));
+                got += 1;
+            }
+            assert!(p.buf.len() <= 2, "{} bytes held", p.buf.len());
+        }
+        assert_eq!(got, 5000);
+        let s = p.stats();
+        assert_eq!(s.bytes_in_frames, 10_000);
+        assert_eq!(s.bytes_discarded, 5000);
+    }
+}

@@ -76,3 +76,30 @@ impl<'a> Reader<'a> {
         Some(&rest[..len])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `position` and `remaining` follow every read, a refused read consumes nothing, and the
+    /// fields are little-endian.
+    #[test]
+    fn position_follows_each_read_and_a_short_read_consumes_nothing() {
+        let bytes = [1, 0x34, 0x12, 0x78, 0x56, 0x34, 0x12, b'h', b'i', 0, 9];
+        let mut r = Reader::new(&bytes);
+        assert_eq!((r.position(), r.remaining()), (0, 11));
+        assert_eq!(r.u8(), Some(1));
+        assert_eq!(r.position(), 1);
+        assert_eq!(r.u16(), Some(0x1234));
+        assert_eq!(r.position(), 3);
+        assert_eq!(r.u32(), Some(0x1234_5678));
+        assert_eq!(r.position(), 7);
+        assert_eq!(r.cstr(), Some(&b"hi"[..]));
+        assert_eq!((r.position(), r.remaining()), (10, 1));
+        assert_eq!(r.u16(), None);
+        assert_eq!(r.cstr(), None);
+        assert_eq!(r.position(), 10);
+        assert_eq!(r.take(1), Some(&[9][..]));
+        assert_eq!((r.position(), r.remaining()), (11, 0));
+    }
+}
