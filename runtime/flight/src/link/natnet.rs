@@ -620,3 +620,65 @@ pub fn encode(
     out[2..4].copy_from_slice(&count.to_le_bytes());
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn le(words: &[i32]) -> Vec<u8> {
+        words.iter().flat_map(|w| w.to_le_bytes()).collect()
+    }
+
+    #[test]
+    fn version_prints_as_major_dot_minor() {
+        assert_eq!(NatNetVersion::V4_1.to_string(), "4.1");
+        assert_eq!("4.1".parse::<NatNetVersion>(), Ok(NatNetVersion::V4_1));
+    }
+
+    /// A truncated field is reported at its offset in the whole datagram (4 header bytes, then
+    /// the bytes read so far).
+    #[test]
+    fn truncation_offsets_count_the_header_and_the_bytes_read() {
+        let bytes = [1, 0, 2];
+        let mut f = Fields::new(&bytes);
+        let e = NatNetError::Truncated {
+            field: "a",
+            offset: 4,
+        };
+        assert_eq!(Fields::new(&bytes).i32("a"), Err(e));
+        assert_eq!(f.i16("b"), Ok(1));
+        let e = NatNetError::Truncated {
+            field: "c",
+            offset: 6,
+        };
+        assert_eq!(f.i32("c"), Err(e));
+    }
+
+    /// A count of exactly `max` is accepted, one more is `BadCount`; a 4.1+ section size of
+    /// exactly what is left is accepted, one byte more is `SectionSize`.
+    #[test]
+    fn counts_and_section_sizes_at_their_limits() {
+        let bytes = [le(&[3]), vec![0; 3]].concat();
+        assert_eq!(Fields::new(&bytes).count("n", 3, 1), Ok(3));
+        let bytes = [le(&[4]), vec![0; 4]].concat();
+        assert_eq!(
+            Fields::new(&bytes).count("n", 3, 1),
+            Err(NatNetError::BadCount {
+                field: "n",
+                count: 4,
+                max: 3
+            })
+        );
+        let bytes = [le(&[5]), vec![0; 5]].concat();
+        assert_eq!(Fields::new(&bytes).section_size("s"), Ok(5));
+        let bytes = [le(&[6]), vec![0; 5]].concat();
+        assert_eq!(
+            Fields::new(&bytes).section_size("s"),
+            Err(NatNetError::SectionSize {
+                section: "s",
+                declared: 6,
+                actual: 5
+            })
+        );
+    }
+}
