@@ -24,8 +24,8 @@ fn value(model: &Model, seed: u64) -> impl Fn(&Var) -> f64 + '_ {
     move |v: &Var| {
         let mut x = seed
             .wrapping_mul(6364136223846793005)
-            .wrapping_add(v.index as u64 * 1442695040888963407)
-            .wrapping_add(v.group.len() as u64 * 0x9E3779B97F4A7C15);
+            .wrapping_add((v.index as u64).wrapping_mul(1442695040888963407))
+            .wrapping_add((v.group.len() as u64).wrapping_mul(0x9E3779B97F4A7C15));
         x ^= x >> 29;
         x = x.wrapping_mul(0xBF58476D1CE4E5B9);
         x ^= x >> 32;
