@@ -136,29 +136,12 @@ pub fn batched_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
 pub fn batch_dispatcher(kernels: &[Kernel]) -> TokenStream {
     let batched: Vec<&Kernel> = kernels.iter().filter(|k| has_batched_form(k)).collect();
     let wrappers = batched.iter().map(|k| {
-        let f = format_ident!("{}", batched_name(k));
-        let w = format_ident!("slices_{}", batched_name(k));
-        let ins: Vec<_> = k
-            .inputs
-            .iter()
-            .map(|i| format_ident!("in_{}", i.name))
-            .collect();
-        let outs: Vec<_> = k
-            .outputs
-            .iter()
-            .map(|o| format_ident!("out_{}", o.name))
-            .collect();
-        quote! {
-            #[allow(clippy::all, unused)]
-            fn #w(inputs: &[&[[f64; 4]]], outputs: &mut [&mut [[f64; 4]]]) -> bool {
-                let [#(#ins),*] = inputs else { return false };
-                let [#(#outs),*] = outputs else { return false };
-                #(let Ok(#ins) = (*#ins).try_into() else { return false };)*
-                #(let Ok(#outs) = (&mut **#outs).try_into() else { return false };)*
-                #f(#(#ins,)* #(#outs),*);
-                true
-            }
-        }
+        super::slice_wrapper(
+            k,
+            format_ident!("{}", batched_name(k)),
+            format_ident!("slices_{}", batched_name(k)),
+            quote!([f64; 4]),
+        )
     });
     let names = batched.iter().map(|k| &k.name);
     let arms = batched.iter().map(|k| {

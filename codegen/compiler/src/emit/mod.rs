@@ -242,33 +242,48 @@ fn sign_helper() -> TokenStream {
     }
 }
 
+/// `fn w(inputs: &[&[E]], outputs: &mut [&mut [E]]) -> bool`: kernel `k`'s function `f` behind
+/// slices of elements `E` (`f64`, or `[f64; 4]` for the batched forms), false when a count or a
+/// length does not match.
+pub(crate) fn slice_wrapper(
+    k: &Kernel,
+    f: proc_macro2::Ident,
+    w: proc_macro2::Ident,
+    elem: TokenStream,
+) -> TokenStream {
+    let ins: Vec<_> = k
+        .inputs
+        .iter()
+        .map(|i| format_ident!("in_{}", i.name))
+        .collect();
+    let outs: Vec<_> = k
+        .outputs
+        .iter()
+        .map(|o| format_ident!("out_{}", o.name))
+        .collect();
+    quote! {
+        #[allow(clippy::all, unused)]
+        fn #w(inputs: &[&[#elem]], outputs: &mut [&mut [#elem]]) -> bool {
+            let [#(#ins),*] = inputs else { return false };
+            let [#(#outs),*] = outputs else { return false };
+            #(let Ok(#ins) = (*#ins).try_into() else { return false };)*
+            #(let Ok(#outs) = (&mut **#outs).try_into() else { return false };)*
+            #f(#(#ins,)* #(#outs),*);
+            true
+        }
+    }
+}
+
 /// `run_kernel(name, inputs, outputs)`: calls a kernel by name on slices (for tests and
 /// benchmarks that go over every kernel; flight code calls the functions directly).
 fn dispatcher(kernels: &[Kernel]) -> TokenStream {
     let wrappers = kernels.iter().map(|k| {
-        let f = format_ident!("{}", k.name);
-        let w = format_ident!("slices_{}", k.name);
-        let ins: Vec<_> = k
-            .inputs
-            .iter()
-            .map(|i| format_ident!("in_{}", i.name))
-            .collect();
-        let outs: Vec<_> = k
-            .outputs
-            .iter()
-            .map(|o| format_ident!("out_{}", o.name))
-            .collect();
-        quote! {
-            #[allow(clippy::all, unused)]
-            fn #w(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> bool {
-                let [#(#ins),*] = inputs else { return false };
-                let [#(#outs),*] = outputs else { return false };
-                #(let Ok(#ins) = (*#ins).try_into() else { return false };)*
-                #(let Ok(#outs) = (&mut **#outs).try_into() else { return false };)*
-                #f(#(#ins,)* #(#outs),*);
-                true
-            }
-        }
+        slice_wrapper(
+            k,
+            format_ident!("{}", k.name),
+            format_ident!("slices_{}", k.name),
+            quote!(f64),
+        )
     });
     let arms = kernels.iter().map(|k| {
         let name = &k.name;
