@@ -273,10 +273,13 @@ fn tracks_like_the_simulation(
 
 #[test]
 fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
-    // 4×, not 2×: the flight takes off from the ground and the mission starts 1 s after the
-    // climb, the simulation from a trimmed hover. Seen: pitch 0.0092 and 0.0105 rad against the
-    // simulation's 0.0032 (2.9×, 3.3×), roll 1.3×; altitude, yaw and joints within 1.1×.
-    tracks_like_the_simulation("pid", None, Compare::Max(4.0));
+    // RMS over the mission window, as the VDC test: the flight takes off from the ground and
+    // the mission starts 1 s after the climb, the simulation from a trimmed hover, so the
+    // maxima compared the flight's takeoff transient with a hover. They were: pitch 0.0092 to
+    // 0.0150 rad against the simulation's 0.0032 (2.9× to 4.75×, the higher ones with another
+    // HIL flight running beside it on this 2-core machine); roll 1.3×; altitude, yaw and
+    // joints within 1.1×.
+    tracks_like_the_simulation("pid", None, Compare::Rms(2.0));
 }
 
 /// VDC Scenario I with the gains for estimated feedback (robots/thesis_octo_arm3_estimated.toml;
