@@ -94,17 +94,6 @@ fn check_log(dir: &Path, last_state: &str) {
     assert_eq!(rows.last().unwrap()[3], last_state, "state of the last row");
 }
 
-/// How a flight's errors are compared with the simulation's, and the factor.
-#[derive(Clone, Copy)]
-enum Compare {
-    /// Every maximum error (summary.json).
-    Max(f64),
-    /// Every RMS error over the whole log (log.csv). A 12 ms stall of this VM (seen as wake-up
-    /// lateness) shakes a flight for a fraction of a second, which a maximum error of a few mm
-    /// shows but an RMS over 20 s does not; the simulation has no stalls.
-    Rms(f64),
-}
-
 /// A wake-up later than this (ms) is a stall of the host, not of `fly`.
 const STALL_MS: f64 = 50.0;
 
@@ -168,16 +157,16 @@ fn rms_errors(log: &Path, keys: &[&str], window: Option<(f64, f64)>) -> Vec<f64>
 /// `aerovdc hil`, beside the same controller in the simulator fed what `fly` gets from the
 /// emulator, and driving the rotors as `fly` does: the sensors of Ch. 10 at their rates, no
 /// noise, the velocity estimator, and the speed loop on the model-based rotor-speed estimate
-/// (`sim --sensors sampled --esc observer`). The flight's errors (on `fly`'s own estimates) are
-/// within the factor of `compare` times the simulation's (on the true state), with floors for
-/// what the links quantise: two encoder counts (2·2π/5000) on the joints and two 0.1° steps of
-/// MSP_ATTITUDE on the attitude (divided by √12, a uniform quantisation's RMS, for RMS errors).
-/// Returns the maximum errors of both for the caller's own bounds.
-fn tracks_like_the_simulation(
-    scenario: &str,
-    config: Option<&str>,
-    compare: Compare,
-) -> (Value, Value) {
+/// (`sim --sensors sampled --esc observer`). The flight's RMS errors over the mission window (on
+/// `fly`'s own estimates) are within `factor` times the simulation's over its whole log (on the
+/// true state), with floors for what the links quantise: two encoder counts (2·2π/5000) on the
+/// joints and two 0.1° steps of MSP_ATTITUDE on the attitude, divided by √12 (a uniform
+/// quantisation's RMS). RMS, not maxima: a 12 ms stall of this VM (seen as wake-up lateness)
+/// shakes a flight for a fraction of a second, which a maximum error of a few mm shows but an
+/// RMS over 20 s does not (the simulation has no stalls), and the flight takes off from the
+/// ground where the simulation starts from a trimmed hover. Returns the maximum errors of both
+/// for the caller's own bounds.
+fn tracks_like_the_simulation(scenario: &str, config: Option<&str>, factor: f64) -> (Value, Value) {
     // The simulation too runs alone: beside a real-time flight it would slow that flight down.
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let choice = aerovdc::sim::ControllerChoice::parse(scenario).unwrap();
@@ -228,38 +217,23 @@ fn tracks_like_the_simulation(
     let keys = ["z", "roll", "pitch", "yaw", "q1", "q2", "q3"];
     let attitude_floor = 2.0 * 0.1f64.to_radians();
     let joint_floor = 2.0 * std::f64::consts::TAU / 5000.0;
-    let floors = [0.0, attitude_floor, attitude_floor, attitude_floor]
+    let floors: Vec<f64> = [0.0, attitude_floor, attitude_floor, attitude_floor]
         .into_iter()
-        .chain([joint_floor; 3]);
-    let (kind, factor, flown, simulated, floors): (_, _, Vec<f64>, Vec<f64>, Vec<f64>) =
-        match compare {
-            Compare::Max(f) => {
-                let max = |e: &Value| -> Vec<f64> {
-                    ["altitude_m", "roll_rad", "pitch_rad", "yaw_rad"]
-                        .iter()
-                        .map(|k| e[k].as_f64().unwrap())
-                        .chain((0..3).map(|j| e["joints_rad"][j].as_f64().unwrap()))
-                        .collect()
-                };
-                ("maximum", f, max(&fly_err), max(&sim_err), floors.collect())
-            }
-            Compare::Rms(f) => {
-                // The mission only: the flight also takes off and lands, the simulation not.
-                let window = (
-                    s["phases"]["mission_start_s"].as_f64().unwrap(),
-                    s["phases"]["mission_end_s"].as_f64().unwrap(),
-                );
-                let flown = rms_errors(&dir.join("fly/log.csv"), &keys, Some(window));
-                let simulated = rms_errors(&sim_dir.join("log.csv"), &keys, None);
-                println!("{scenario}: RMS serial stack {flown:?}\n{scenario}: RMS simulation   {simulated:?}");
-                let floors = floors.map(|f| f / 12f64.sqrt()).collect();
-                ("RMS", f, flown, simulated, floors)
-            }
-        };
+        .chain([joint_floor; 3])
+        .map(|f| f / 12f64.sqrt())
+        .collect();
+    // The mission only: the flight also takes off and lands, the simulation not.
+    let window = (
+        s["phases"]["mission_start_s"].as_f64().unwrap(),
+        s["phases"]["mission_end_s"].as_f64().unwrap(),
+    );
+    let flown = rms_errors(&dir.join("fly/log.csv"), &keys, Some(window));
+    let simulated = rms_errors(&sim_dir.join("log.csv"), &keys, None);
+    println!("{scenario}: RMS serial stack {flown:?}\n{scenario}: RMS simulation   {simulated:?}");
     for (k, key) in keys.iter().enumerate() {
         assert!(
             flown[k] <= (factor * simulated[k]).max(floors[k]),
-            "{scenario}: {kind} {key} error: serial stack {} vs simulation {}",
+            "{scenario}: RMS {key} error: serial stack {} vs simulation {}",
             flown[k],
             simulated[k]
         );
@@ -279,13 +253,13 @@ fn pid_flight_over_the_serial_stack_tracks_like_the_simulation() {
     // 0.0150 rad against the simulation's 0.0032 (2.9× to 4.75×, the higher ones with another
     // HIL flight running beside it on this 2-core machine); roll 1.3×; altitude, yaw and
     // joints within 1.1×.
-    tracks_like_the_simulation("pid", None, Compare::Rms(2.0));
+    tracks_like_the_simulation("pid", None, 2.0);
 }
 
 /// VDC Scenario I with the gains for estimated feedback (robots/thesis_octo_arm3_estimated.toml;
 /// with Table 11.3's arm gains the estimated joint velocities destabilise the arm in the
 /// simulation as well, see docs/controllers.md) flies the whole maneuver over the links with RMS
-/// errors within 2× of the simulation's ([`Compare::Rms`]: its maximum errors of 3–7 mm double
+/// errors within 2× of the simulation's (RMS: its maximum errors of 3–7 mm double
 /// on a run with a stall of this VM) and maximum errors within twice the thesis' own
 /// experimental errors (§11.2.2: altitude < 3.5 cm, attitude < 0.03 rad, joints < 0.04 rad). With Table 11.3's vertical K_B0 of 300 instead of 150 both the
 /// simulation and the flight fall into a 4 Hz altitude limit cycle through the sampled sensors
@@ -297,7 +271,7 @@ fn vdc_flight_over_the_serial_stack_tracks_like_the_simulation() {
         env!("CARGO_MANIFEST_DIR"),
         "/robots/thesis_octo_arm3_estimated.toml"
     );
-    let (fly, _) = tracks_like_the_simulation("I", Some(config), Compare::Rms(2.0));
+    let (fly, _) = tracks_like_the_simulation("I", Some(config), 2.0);
     let e = |k: &str| fly[k].as_f64().unwrap();
     assert!(e("altitude_m") < 2.0 * 0.035, "{fly}");
     for k in ["roll_rad", "pitch_rad", "yaw_rad"] {
