@@ -75,15 +75,7 @@ fn batched(c: &mut Criterion) {
                 .collect();
             let lanes: Vec<Vec<Vec<[f64; 4]>>> = sets
                 .iter()
-                .map(|g| {
-                    (0..g[0].len())
-                        .map(|a| {
-                            (0..g[0][a].len())
-                                .map(|i| std::array::from_fn(|l| g[l][a][i]))
-                                .collect()
-                        })
-                        .collect()
-                })
+                .map(|g| aerovdc_sim::twins::interleave(g.as_slice().try_into().expect("4 states")))
                 .collect();
             let lane_views: Vec<Vec<&[[f64; 4]]>> = lanes
                 .iter()

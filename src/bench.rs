@@ -236,15 +236,7 @@ pub fn run_batched_calls(
     let lanes: Vec<Vec<Vec<[f64; 4]>>> = prepared
         .inputs
         .chunks_exact(4)
-        .map(|g| {
-            (0..g[0].len())
-                .map(|a| {
-                    (0..g[0][a].len())
-                        .map(|i| std::array::from_fn(|l| g[l][a][i]))
-                        .collect()
-                })
-                .collect()
-        })
+        .map(|g| aerovdc_sim::twins::interleave(g.try_into().expect("chunks of 4")))
         .collect();
     let views: Vec<Vec<&[[f64; 4]]>> = lanes
         .iter()

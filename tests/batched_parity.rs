@@ -13,21 +13,10 @@
 
 use aerovdc::robots::math::dispatch;
 use aerovdc::robots::{RobotInfo, ROBOTS};
-use aerovdc_sim::twins::random_inputs;
+use aerovdc_sim::twins::{interleave, random_inputs};
 use rand::SeedableRng;
 
 const SETS: usize = 300;
-
-/// Lane-major input sets (`sets[l][arg][i]`) as the batched layout (`[arg][i][l]`).
-fn interleave(sets: &[Vec<Vec<f64>>; 4]) -> Vec<Vec<[f64; 4]>> {
-    (0..sets[0].len())
-        .map(|a| {
-            (0..sets[0][a].len())
-                .map(|i| std::array::from_fn(|l| sets[l][a][i]))
-                .collect()
-        })
-        .collect()
-}
 
 /// Bitwise equality, any NaN equal to any NaN.
 fn same(a: f64, b: f64) -> bool {

@@ -44,6 +44,18 @@ use rand::Rng;
 /// in argument order; false when a slice count or length does not match).
 pub type SliceKernel<'m> = dyn Fn(&[&[f64]], &mut [&mut [f64]]) -> bool + 'm;
 
+/// Four lane-major input sets (`sets[l][arg][i]`, as [`random_inputs`] makes them) in the
+/// layout of the generated batched kernels `NAME_x4` (`[arg][i][l]`, one state per lane).
+pub fn interleave(sets: &[Vec<Vec<f64>>; 4]) -> Vec<Vec<[f64; 4]>> {
+    (0..sets[0].len())
+        .map(|a| {
+            (0..sets[0][a].len())
+                .map(|i| core::array::from_fn(|l| sets[l][a][i]))
+                .collect()
+        })
+        .collect()
+}
+
 /// A kernel's reference twin.
 pub type Twin<'m> = Box<SliceKernel<'m>>;
 
