@@ -13,7 +13,9 @@
 //! `NAME_x4_body` is an `unsafe fn`: its lane type's constructors are (a `math::Avx4` needs
 //! AVX2 and FMA), and only the two entries call it, the AVX2 one behind `dispatch::fma()`.
 
-use super::function::{doc_lines, doc_text, mentions, statements, Form, Sections};
+use super::function::{
+    argument_names, doc_lines, doc_text, leaves_an_input_unread, statements, Form, Sections,
+};
 use crate::kernel::Kernel;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -63,17 +65,9 @@ pub fn batched_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
             quote!(#n: &mut #t)
         }))
         .collect();
-    let names: Vec<_> = kernel
-        .inputs
-        .iter()
-        .map(|i| format_ident!("{}", i.name))
-        .chain(kernel.outputs.iter().map(|o| format_ident!("{}", o.name)))
-        .collect();
+    let names = argument_names(kernel);
     let body = statements(kernel, sections, Form::X4);
-    let unread = kernel
-        .inputs
-        .iter()
-        .any(|i| !mentions(&body, &format_ident!("{}", i.name)));
+    let unread = leaves_an_input_unread(kernel, &body);
     let allow = if unread {
         quote!(#[allow(clippy::all, non_snake_case, unsafe_op_in_unsafe_fn, unused_variables)])
     } else {

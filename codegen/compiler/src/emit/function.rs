@@ -593,22 +593,14 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
     // An input no output depends on (e.g. `q` of `rotor_aero_forces`: the rotors sit on B0 and
     // spin about their thrust axes) stays in the signature, which is the kernel's interface;
     // only such kernels allow `unused_variables`, so the rest of the `unused` lints stay on.
-    let unread = kernel
-        .inputs
-        .iter()
-        .any(|i| !mentions(&body, &format_ident!("{}", i.name)));
+    let unread = leaves_an_input_unread(kernel, &body);
     let allow = if unread {
         quote!(#[allow(clippy::all, non_snake_case, unused_variables)])
     } else {
         quote!(#[allow(clippy::all, non_snake_case)])
     };
     let body_fn = format_ident!("{}_body", kernel.name);
-    let names: Vec<_> = kernel
-        .inputs
-        .iter()
-        .map(|i| format_ident!("{}", i.name))
-        .chain(kernel.outputs.iter().map(|o| format_ident!("{}", o.name)))
-        .collect();
+    let names = argument_names(kernel);
     let generic_body = if kernel.repeat == 1 {
         quote! {
             #[doc = #body_doc]
@@ -682,6 +674,25 @@ pub fn kernel_tokens(kernel: &Kernel, sections: &mut Sections) -> TokenStream {
 
         #generic_body
     }
+}
+
+/// The kernel's arguments in order: its inputs, then its outputs.
+pub fn argument_names(kernel: &Kernel) -> Vec<proc_macro2::Ident> {
+    kernel
+        .inputs
+        .iter()
+        .map(|i| format_ident!("{}", i.name))
+        .chain(kernel.outputs.iter().map(|o| format_ident!("{}", o.name)))
+        .collect()
+}
+
+/// Whether `body` never reads one of the kernel's inputs (then its function allows
+/// `unused_variables`).
+pub fn leaves_an_input_unread(kernel: &Kernel, body: &TokenStream) -> bool {
+    kernel
+        .inputs
+        .iter()
+        .any(|i| !mentions(body, &format_ident!("{}", i.name)))
 }
 
 /// Whether `tokens` contain the identifier `ident` (at any depth).
