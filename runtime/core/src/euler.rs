@@ -44,6 +44,32 @@ pub fn euler_rate_matrix_inverse(e: &Vector3<f64>) -> Option<Matrix3<f64>> {
     ))
 }
 
+/// `(R_I_B0, G(E)⁻¹)` from one sine and cosine per angle: the rotation of Appendix A.1 (the
+/// same products as nalgebra's `Rotation3::from_euler_angles`, so the same bits) and
+/// [`euler_rate_matrix_inverse`]. `None` at gimbal lock, as there.
+pub fn base_rotation_and_rate_inverse(e: &[f64; 3]) -> Option<(Matrix3<f64>, Matrix3<f64>)> {
+    let (sr, cr) = e[0].sin_cos();
+    let (sp, cp) = e[1].sin_cos();
+    let (sy, cy) = e[2].sin_cos();
+    if cp.abs() < 1e-12 || !cp.is_finite() {
+        return None;
+    }
+    let rot = Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    );
+    let tp = sp / cp;
+    let g_inv = Matrix3::new(1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp);
+    Some((rot, g_inv))
+}
+
 /// Ġ(E, Ė): the time derivative of G(E) of (3.16), entry by entry.
 pub fn euler_rate_matrix_dot(e: &Vector3<f64>, e_dot: &Vector3<f64>) -> Matrix3<f64> {
     let (sr, cr) = e.x.sin_cos();
@@ -69,6 +95,25 @@ mod tests {
 
     fn rot(e: &Vector3<f64>) -> Matrix3<f64> {
         rotation_zyx(e.x, e.y, e.z)
+    }
+
+    #[test]
+    fn shared_sines_give_rotation_zyx_and_g_inverse_to_the_bit() {
+        for k in 0..200 {
+            let t = k as f64;
+            let e = [
+                (0.37 * t).sin() * 3.0,
+                (0.91 * t + 1.0).sin() * 1.5,
+                (1.73 * t + 2.0).sin() * 3.1,
+            ];
+            let (r, gi) = base_rotation_and_rate_inverse(&e).expect("off gimbal lock");
+            assert_eq!(r, rotation_zyx(e[0], e[1], e[2]));
+            assert_eq!(Some(gi), euler_rate_matrix_inverse(&Vector3::from(e)));
+        }
+        assert!(
+            base_rotation_and_rate_inverse(&[0.1, core::f64::consts::FRAC_PI_2, 0.0]).is_none()
+        );
+        assert!(base_rotation_and_rate_inverse(&[0.1, f64::NAN, 0.0]).is_none());
     }
 
     #[test]

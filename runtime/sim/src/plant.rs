@@ -58,13 +58,13 @@
 use crate::battery::{Battery, BatteryParams};
 use crate::ground::{Contact, Ground};
 use crate::reference::{
-    bodies, euler_rate_matrix_inverse, generalized_jacobian, generalized_jacobian_dot,
-    object_index, poses_in_inertial,
+    bodies, generalized_jacobian, generalized_jacobian_dot, object_index, poses_in_inertial,
 };
 use crate::robot::{Generalized, Robot};
 use crate::State;
 use aerovdc_core::control::{MAX_ARM, MAX_ROTORS};
 use aerovdc_core::error::SimError;
+use aerovdc_core::euler::base_rotation_and_rate_inverse;
 use aerovdc_core::motor::{Esc, MotorParams};
 use aerovdc_model::{rotation_zyx, Model, GRAVITY};
 use nalgebra::{DVector, Matrix3, SMatrix, Vector3};
@@ -534,9 +534,8 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         {
             return Err(SimError::NonFinite("joint torque input"));
         }
-        let e = Vector3::from(s.euler);
-        let g_inv = euler_rate_matrix_inverse(&e).ok_or(SimError::GimbalLock(s.euler[1]))?;
-        let rot = rotation_zyx(s.euler[0], s.euler[1], s.euler[2]);
+        let (rot, g_inv) =
+            base_rotation_and_rate_inverse(&s.euler).ok_or(SimError::GimbalLock(s.euler[1]))?;
         let elec = self.electrical(s, input)?;
 
         // Generalized force Q = [F_drag; τ_m; τ_p].
