@@ -327,6 +327,8 @@ struct ObjectTerms<const ND: usize> {
     /// Whether they came from the robot's kernels (then [`Robot::solve_mass`] is a generated
     /// robot's, and the held object's update goes through it).
     generated: bool,
+    /// 6 + n: the columns past it (the rotors') are zero.
+    nl: usize,
 }
 
 /// Mechanical energy (J).
@@ -602,18 +604,23 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
                 if self.config.gravity {
                     acc.z += GRAVITY;
                 }
-                rhs -= obj.mass * t.j_lin.transpose() * acc;
-                rhs -= obj.inertia() * t.j_ang.transpose() * t.ang_bias;
+                // rhs −= m·J_vᵀ·acc + i·J_ωᵀ·ω̇-bias, and U = [√m·J_v; √i·J_ω] so that
+                // 𝓜' = 𝓜 + UᵀU: on a generated robot its `forward_dynamics_held` kernel (one
+                // sparse LᵀDL), else the dense Cholesky. Columns past `nl` are zero.
+                let (m, i) = (obj.mass, obj.inertia());
+                let (sm, si) = (m.sqrt(), i.sqrt());
+                let mut u = SMatrix::<f64, 6, ND>::zeros();
+                for c in 0..t.nl {
+                    let (jl, ja) = (t.j_lin.column(c), t.j_ang.column(c));
+                    rhs[c] -= m * jl.dot(&acc) + i * ja.dot(&t.ang_bias);
+                    for r in 0..3 {
+                        u[(r, c)] = sm * jl[r];
+                        u[(3 + r, c)] = si * ja[r];
+                    }
+                }
                 if !rhs.iter().all(|x| x.is_finite()) {
                     return Err(SimError::NonFinite("mass matrix or generalized force"));
                 }
-                // U = [√m·J_v; √i·J_ω], 𝓜' = 𝓜 + UᵀU: on a generated robot its
-                // `forward_dynamics_held` kernel (one sparse LᵀDL), else the dense Cholesky.
-                let mut u = SMatrix::<f64, 6, ND>::zeros();
-                u.fixed_rows_mut::<3>(0)
-                    .copy_from(&(t.j_lin * obj.mass.sqrt()));
-                u.fixed_rows_mut::<3>(3)
-                    .copy_from(&(t.j_ang * obj.inertia().sqrt()));
                 if t.generated {
                     self.robot.solve_mass_held(&s.joints, &u, &rhs)
                 } else {
@@ -674,17 +681,37 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
                 SMatrix::<f64, 6, ND>::from_fn(|r, c| jd[(6 * k + r, c)]),
             )
         });
-        let vel = SMatrix::<f64, ND, 1>::from_column_slice(&s.velocity);
-        let (twist, jd_vel) = (j * vel, jd * vel);
-        let v_ee: Vector3<f64> = twist.fixed_rows::<3>(0).into();
-        let w_ee: Vector3<f64> = twist.fixed_rows::<3>(3).into();
-        let jd_lin_vel: Vector3<f64> = jd_vel.fixed_rows::<3>(0).into();
+        // Only the base's and the arm's columns can be nonzero (a rotor's spin does not move
+        // B(n+1)): the products run over those 6 + n (column-major storage, contiguous).
+        let nl = 6 + self.n_arm;
+        let (js, jds) = (j.as_slice(), jd.as_slice());
+        let (mut twist, mut jd_vel) = ([0.0; 6], [0.0; 6]);
+        for c in 0..nl {
+            let vc = s.velocity[c];
+            for r in 0..6 {
+                twist[r] += js[6 * c + r] * vc;
+                jd_vel[r] += jds[6 * c + r] * vc;
+            }
+        }
+        let (v_ee, w_ee) = (
+            Vector3::new(twist[0], twist[1], twist[2]),
+            Vector3::new(twist[3], twist[4], twist[5]),
+        );
+        let jd_lin_vel = Vector3::new(jd_vel[0], jd_vel[1], jd_vel[2]);
+        let mut j_lin = SMatrix::<f64, 3, ND>::zeros();
+        let mut j_ang = SMatrix::<f64, 3, ND>::zeros();
+        for c in 0..nl {
+            let col = Vector3::new(js[6 * c], js[6 * c + 1], js[6 * c + 2]);
+            j_lin.set_column(c, &(r_ee * col));
+            j_ang.set_column(c, &Vector3::new(js[6 * c + 3], js[6 * c + 4], js[6 * c + 5]));
+        }
         ObjectTerms {
-            j_lin: r_ee * j.fixed_rows::<3>(0),
+            j_lin,
             lin_bias: r_ee * (w_ee.cross(&v_ee) + jd_lin_vel),
-            j_ang: j.fixed_rows::<3>(3).into(),
-            ang_bias: jd_vel.fixed_rows::<3>(3).into(),
+            j_ang,
+            ang_bias: Vector3::new(jd_vel[3], jd_vel[4], jd_vel[5]),
             generated,
+            nl,
         }
     }
 

@@ -318,13 +318,13 @@ macro_rules! impl_robot {
                 let (mut j, mut jd) = ([0.0; 6 * NL], [0.0; 6 * NL]);
                 $m::end_effector(&[0.0; 3], euler, q, &vl, &mut p, &mut r, &mut j, &mut jd);
                 let rows = |x: &[f64; 6 * NL]| {
-                    $crate::nalgebra::SMatrix::<f64, 6, { $m::N_DOF }>::from_fn(|row, c| {
-                        if c < NL {
-                            x[row * NL + c]
-                        } else {
-                            0.0
+                    let mut out = $crate::nalgebra::SMatrix::<f64, 6, { $m::N_DOF }>::zeros();
+                    for c in 0..NL {
+                        for row in 0..6 {
+                            out[(row, c)] = x[row * NL + c];
                         }
-                    })
+                    }
+                    out
                 };
                 Some((
                     $crate::nalgebra::Matrix3::from_row_slice(&r),
@@ -392,7 +392,12 @@ macro_rules! impl_robot {
                 if u.columns(NL, $m::N_DOF - NL).iter().any(|x| *x != 0.0) {
                     return $crate::robot::dense_solve_mass_held(self, q, u, rhs);
                 }
-                let ul: [f64; 6 * NL] = ::core::array::from_fn(|k| u[(k / NL, k % NL)]);
+                let mut ul = [0.0; 6 * NL];
+                for r in 0..6 {
+                    for c in 0..NL {
+                        ul[r * NL + c] = u[(r, c)];
+                    }
+                }
                 let mut accel = [0.0; $m::N_DOF];
                 $m::forward_dynamics_held(q, &ul, &rhs.data.0[0], &mut accel);
                 accel.iter().all(|x| x.is_finite()).then(|| accel.into())
