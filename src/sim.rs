@@ -759,6 +759,8 @@ fn run_robot<R: Robot<NJ, ND>, const NJ: usize, const ND: usize>(
         }
         bar.inc(1);
     };
+    // Without files nothing reads the energy diagnostics (log columns only).
+    controller.set_diagnostics(artifacts);
     let result = closed.run(
         &mut sim,
         controller.as_mut(),

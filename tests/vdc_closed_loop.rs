@@ -760,3 +760,34 @@ fn the_lyapunov_function_does_not_increase() {
         }
     }
 }
+
+/// `Controller::set_diagnostics(false)` (what a campaign's runs use) leaves every command the
+/// same to the bit and only the energy diagnostics (9.7), (9.4) unset.
+#[test]
+fn diagnostics_off_changes_no_command() {
+    let info = robot("thesis_sim_octo_arm2").unwrap();
+    let model = info.model().unwrap();
+    for rotors in [false, true] {
+        let mut on = perfect_controller(info, &model, Scenario::I, Some(rotors)).unwrap();
+        let mut plant = initial_plant(info, &mut on);
+        let mut off = perfect_controller(info, &model, Scenario::I, Some(rotors)).unwrap();
+        off.set_diagnostics(false);
+        let m0 = plant.measured();
+        on.reset(&m0);
+        off.reset(&m0);
+        let p_ee0 = end_effector(info, &plant);
+        for k in 0..200 {
+            let t = k as f64 * DT;
+            let d = desired_for(Scenario::I, t, p_ee0);
+            let m = plant.measured();
+            let a = on.step(t, DT, &m, &d).unwrap();
+            let b = off.step(t, DT, &m, &d).unwrap();
+            assert_eq!(a, b, "rotors={rotors} t={t}");
+            let (da, db) = (on.diagnostics(), off.diagnostics());
+            assert!(da.lyapunov.is_finite() && da.virtual_power.is_finite());
+            assert!(db.lyapunov.is_nan() && db.virtual_power.is_nan());
+            assert_eq!(da.newton_iterations, db.newton_iterations);
+            plant.step(&a, DT);
+        }
+    }
+}

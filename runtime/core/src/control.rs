@@ -225,4 +225,9 @@ pub trait Controller {
     fn internals(&self, out: &mut Internals) {
         *out = Internals::default();
     }
+    /// Whether the next steps compute the diagnostics of [`Internals`] that the control law
+    /// does not need (VDC: the Lyapunov function (9.7) and Lemma 2's sum (9.4), which then read
+    /// NaN). On by default; a run that keeps no log (a campaign, a benchmark) turns them off.
+    /// The command does not depend on it.
+    fn set_diagnostics(&mut self, _on: bool) {}
 }

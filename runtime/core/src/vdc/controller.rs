@@ -183,6 +183,8 @@ pub struct Vdc<K: VdcKernels> {
     initialised: bool,
     work: Work,
     diagnostics: Diagnostics,
+    /// [`Controller::set_diagnostics`]: whether step computes (9.7) and (9.4).
+    energy_diagnostics: bool,
 }
 
 /// R_I^B0 = Rz·Ry·Rx of Euler angles, row-major.
@@ -305,6 +307,7 @@ impl<K: VdcKernels> Vdc<K> {
             initialised: false,
             work,
             diagnostics: Diagnostics::default(),
+            energy_diagnostics: true,
         })
     }
 
@@ -531,6 +534,10 @@ impl<K: VdcKernels> Controller for Vdc<K> {
 
     fn controls_end_effector(&self) -> bool {
         matches!(self.scenario, Scenario::II | Scenario::IV)
+    }
+
+    fn set_diagnostics(&mut self, on: bool) {
+        self.energy_diagnostics = on;
     }
 
     fn internals(&self, out: &mut Internals) {
@@ -944,8 +951,11 @@ impl<K: VdcKernels> Controller for Vdc<K> {
         if !cmd.is_finite() {
             return Err(ControlError::NonFinite("command"));
         }
-        let power = self.virtual_power(&cmd);
-        let lyapunov = self.lyapunov();
+        let (power, lyapunov) = if self.energy_diagnostics {
+            (self.virtual_power(&cmd), self.lyapunov())
+        } else {
+            (VirtualPower::NAN, f64::NAN)
+        };
         let mut projected = 0;
         for (bi, ad) in self.adaptation.iter().enumerate() {
             if ad.is_off() {
@@ -1037,6 +1047,16 @@ struct VirtualPower {
     scale: f64,
     aero_mismatch_thrust: f64,
     aero_mismatch_drag: f64,
+}
+
+impl VirtualPower {
+    /// Not computed ([`Controller::set_diagnostics`] off).
+    const NAN: Self = VirtualPower {
+        sum: f64::NAN,
+        scale: f64::NAN,
+        aero_mismatch_thrust: f64::NAN,
+        aero_mismatch_drag: f64::NAN,
+    };
 }
 
 impl<K: VdcKernels> Vdc<K> {
