@@ -1018,7 +1018,7 @@ fn log_row(r: &LoopRecord, cycle: u64, state: u8, n: usize, m: usize) -> Row {
         rotor_torques: r.command.rotor_torques,
         rotor_speeds_r: r.command.rotor_speeds,
         vbat: r.electrical.battery_voltage,
-        internals: r.internals,
+        internals: *r.internals,
         ages_ms: r.ages_ms,
         ..Row::default()
     };

@@ -53,7 +53,7 @@ impl Feedback {
 
 /// One control cycle, for logs and plots.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LoopRecord {
+pub struct LoopRecord<'a> {
     pub t: f64,
     /// The true state as a measurement.
     pub truth: Measured,
@@ -67,8 +67,9 @@ pub struct LoopRecord {
     /// Ages (ms) of the newest IMU, mocap and encoder samples the controller saw (0 with
     /// perfect feedback, NaN before a stream's first sample): `fly`'s `*_age_ms`.
     pub ages_ms: [f64; 3],
-    /// The controller's internals after its step ([`Controller::internals`]).
-    pub internals: Internals,
+    /// The controller's internals after its step ([`Controller::internals`]; borrowed: they
+    /// are kilobytes, filled in place every cycle).
+    pub internals: &'a Internals,
 }
 
 /// Rate and length of a closed-loop run.
@@ -100,7 +101,7 @@ impl ClosedLoop {
         mission: &Mission,
         feedback: &mut Feedback,
         mut actuate: impl FnMut(&Command, &Measured, f64) -> Result<PlantInput, SimError>,
-        mut log: impl FnMut(&LoopRecord),
+        mut log: impl FnMut(&LoopRecord<'_>),
     ) -> Result<(), SimError>
     where
         R: Robot<NJ, ND>,
@@ -138,6 +139,7 @@ impl ClosedLoop {
             .plant()
             .battery()
             .open_circuit_voltage(sim.plant().battery().soc(sim.state().charge_drawn));
+        let mut internals = Internals::default();
         for k in 0..steps {
             if k > 0 {
                 measured = measure(sim, feedback, n_arm, n_rot)?;
@@ -151,12 +153,11 @@ impl ClosedLoop {
             let input = actuate(&command, &measured, v_batt)?;
             let electrical = sim.plant().electrical(sim.state(), &input)?;
             v_batt = electrical.battery_voltage;
-            let mut internals = Internals::default();
             controller.internals(&mut internals);
             log(&LoopRecord {
                 t,
                 ages_ms: sample_ages(feedback, t),
-                internals,
+                internals: &internals,
                 truth: perfect_measurement(sim.state()),
                 measured,
                 desired,
