@@ -123,23 +123,32 @@ impl Battery {
         let m = duties.len().min(omegas.len()).min(MAX_ROTORS);
         let v_oc = self.open_circuit_voltage(self.soc(charge_drawn));
         let k = self.params.internal_resistance / motor.r_m;
+        // Per motor, what each pass sums (the same products as written out in the loop).
+        let (mut num_i, mut den_i, mut bemf) =
+            ([0.0; MAX_ROTORS], [0.0; MAX_ROTORS], [0.0; MAX_ROTORS]);
         let mut active = [false; MAX_ROTORS];
-        for (a, d) in active.iter_mut().zip(duties).take(m) {
-            *a = motor.regenerative || *d > 0.0;
+        for i in 0..m {
+            let kd = k * duties[i];
+            num_i[i] = kd * motor.k_bemf * omegas[i];
+            den_i[i] = kd * duties[i];
+            bemf[i] = motor.k_bemf * omegas[i];
+            active[i] = motor.regenerative || duties[i] > 0.0;
         }
         let mut v = v_oc;
         // Each pass only removes motors, so m + 1 passes always suffice.
         for _ in 0..=m {
             let (mut num, mut den) = (v_oc, 1.0);
-            for i in (0..m).filter(|&i| active[i]) {
-                num += k * duties[i] * motor.k_bemf * omegas[i];
-                den += k * duties[i] * duties[i];
+            for i in 0..m {
+                if active[i] {
+                    num += num_i[i];
+                    den += den_i[i];
+                }
             }
             v = num / den;
             let mut changed = false;
             if !motor.regenerative {
                 for i in 0..m {
-                    if active[i] && duties[i] * v - motor.k_bemf * omegas[i] < 0.0 {
+                    if active[i] && duties[i] * v - bemf[i] < 0.0 {
                         active[i] = false;
                         changed = true;
                     }
@@ -154,10 +163,12 @@ impl Battery {
             current: 0.0,
             motor_currents: [0.0; MAX_ROTORS],
         };
-        for i in (0..m).filter(|&i| active[i]) {
-            let im = motor.current(duties[i] * v, omegas[i]);
-            bus.motor_currents[i] = im;
-            bus.current += duties[i] * im;
+        for i in 0..m {
+            if active[i] {
+                let im = motor.current(duties[i] * v, omegas[i]);
+                bus.motor_currents[i] = im;
+                bus.current += duties[i] * im;
+            }
         }
         bus
     }

@@ -703,7 +703,10 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         for c in 0..nl {
             let col = Vector3::new(js[6 * c], js[6 * c + 1], js[6 * c + 2]);
             j_lin.set_column(c, &(r_ee * col));
-            j_ang.set_column(c, &Vector3::new(js[6 * c + 3], js[6 * c + 4], js[6 * c + 5]));
+            j_ang.set_column(
+                c,
+                &Vector3::new(js[6 * c + 3], js[6 * c + 4], js[6 * c + 5]),
+            );
         }
         ObjectTerms {
             j_lin,
