@@ -681,4 +681,87 @@ mod tests {
             })
         );
     }
+
+    /// A 4.1+ section whose byte count is smaller than its elements need is refused, naming
+    /// both sizes (count × minimum element bytes).
+    #[test]
+    fn a_section_smaller_than_its_elements_names_both_sizes() {
+        let bytes = [le(&[3, 4]), vec![0; 20]].concat();
+        assert_eq!(
+            Fields::new(&bytes).section(true, "s", 10, 5),
+            Err(NatNetError::SectionSize {
+                section: "s",
+                declared: 4,
+                actual: 15
+            })
+        );
+        let bytes = [le(&[3, 15]), vec![0; 20]].concat();
+        let (n, contents) = Fields::new(&bytes).section(true, "s", 10, 5).unwrap();
+        assert_eq!((n, contents.map(<[u8]>::len)), (3, Some(15)));
+    }
+
+    /// In 4.1+ the rigid-body byte count must be exactly 38 × count: two bodies in a section
+    /// of 78 bytes (two spare bytes) are refused, not decoded.
+    #[test]
+    fn a_rigid_body_section_larger_than_its_bodies_is_refused() {
+        let body = |id| RigidBody {
+            id,
+            position: [1.0, 2.0, 3.0],
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+            mean_marker_error: 0.0,
+            params: 1,
+        };
+        let frame = NatNetFrame {
+            frame_number: 9,
+            rigid_bodies: vec![body(1), body(2)],
+        };
+        let mut datagram = encode(&frame, 0.5, NatNetVersion::V4_1).unwrap();
+        assert_eq!(decode(&datagram, NatNetVersion::V4_1), Ok(frame));
+        // Header 4, frame number 4, two empty sections of 8: the rigid-body count at 24, its
+        // byte count at 28, the bodies from 32.
+        assert_eq!(datagram[24..32], le(&[2, 76])[..]);
+        datagram.splice(32 + 76..32 + 76, [0, 0]);
+        datagram[28..32].copy_from_slice(&78i32.to_le_bytes());
+        let size = (datagram.len() - 4) as u16;
+        datagram[2..4].copy_from_slice(&size.to_le_bytes());
+        assert_eq!(
+            decode_frame(&datagram, NatNetVersion::V4_1),
+            Err(NatNetError::SectionSize {
+                section: "rigid body",
+                declared: 78,
+                actual: 76
+            })
+        );
+    }
+
+    /// `encode` takes exactly `MAX_RIGID_BODIES` bodies (38 912 bytes fit the 16-bit byte
+    /// count) and refuses one more with `BadCount`.
+    #[test]
+    fn encode_takes_the_maximum_of_rigid_bodies_and_refuses_one_more() {
+        let body = RigidBody {
+            id: 7,
+            position: [0.0; 3],
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+            mean_marker_error: 0.0,
+            params: 1,
+        };
+        let mut frame = NatNetFrame {
+            frame_number: 1,
+            rigid_bodies: vec![body; MAX_RIGID_BODIES],
+        };
+        for version in [NatNetVersion::V3_0, NatNetVersion::V4_1] {
+            let datagram = encode(&frame, 0.0, version).unwrap();
+            let view = decode_frame(&datagram, version).unwrap();
+            assert_eq!(view.counts.rigid_bodies, MAX_RIGID_BODIES);
+        }
+        frame.rigid_bodies.push(body);
+        assert_eq!(
+            encode(&frame, 0.0, NatNetVersion::V4_1),
+            Err(NatNetError::BadCount {
+                field: "rigid body",
+                count: MAX_RIGID_BODIES as i64 + 1,
+                max: MAX_RIGID_BODIES
+            })
+        );
+    }
 }

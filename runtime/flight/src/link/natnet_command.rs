@@ -280,3 +280,133 @@ pub fn encode_rigid_body_descriptions(bodies: &[(i32, &str)], version: NatNetVer
     }
     with_header(NAT_MODELDEF, p)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn le(words: &[i32]) -> Vec<u8> {
+        words.iter().flat_map(|w| w.to_le_bytes()).collect()
+    }
+
+    fn cstr(s: &str) -> Vec<u8> {
+        [s.as_bytes(), &[0]].concat()
+    }
+
+    /// A NAT_MODELDEF of an unsized (3.x, 4.0) stream: `(type, description)` in order.
+    fn modeldef(descriptions: &[(i32, Vec<u8>)]) -> Vec<u8> {
+        let mut p = le(&[descriptions.len() as i32]);
+        for (kind, d) in descriptions {
+            p.extend(le(&[*kind]));
+            p.extend(d);
+        }
+        with_header(NAT_MODELDEF, p)
+    }
+
+    /// A 3.x rigid-body description without markers.
+    fn rigid_body(id: i32, name: &str) -> Vec<u8> {
+        [cstr(name), le(&[id, -1]), vec![0; 12], le(&[0])].concat()
+    }
+
+    /// A force plate: id, serial, 161 f32 of geometry (none zero), the two types, channels.
+    fn force_plate(channels: &[&str]) -> Vec<u8> {
+        let mut d = [le(&[1]), cstr("FP-01")].concat();
+        for i in 0..2 + 3 + 144 + 12 {
+            d.extend((1.0 + 0.25 * i as f32).to_le_bytes());
+        }
+        d.extend(le(&[1, 0, channels.len() as i32]));
+        for c in channels {
+            d.extend(cstr(c));
+        }
+        d
+    }
+
+    /// A device: id, name, serial, the two types, channels.
+    fn device(channels: &[&str]) -> Vec<u8> {
+        let mut d = [le(&[2]), cstr("NI-DAQ"), cstr("SN-7"), le(&[1, 0])].concat();
+        d.extend(le(&[channels.len() as i32]));
+        for c in channels {
+            d.extend(cstr(c));
+        }
+        d
+    }
+
+    /// The 3.x/4.0 walk steps over a force plate (its 644 bytes of geometry and its channel
+    /// names) and a device (its channel names) to the rigid body after them.
+    #[test]
+    fn force_plates_and_devices_are_walked_to_the_next_description() {
+        let bytes = modeldef(&[
+            (3, force_plate(&["Fx", "Fy", "Fz"])),
+            (4, device(&["ai0", "ai1"])),
+            (1, rigid_body(3, "drone")),
+        ]);
+        for v in [
+            NatNetVersion::V3_0,
+            NatNetVersion::V3_1,
+            NatNetVersion::V4_0,
+        ] {
+            let mut seen = Vec::new();
+            rigid_body_descriptions(&bytes, v, |id, name| {
+                seen.push((id, name.to_vec()));
+                false
+            })
+            .unwrap();
+            assert_eq!(seen, [(3, b"drone".to_vec())], "{v}");
+            assert_eq!(find_rigid_body(&bytes, v, "drone"), Ok(Some(3)), "{v}");
+        }
+        // `names` reads the count and every NUL-terminated name, no more.
+        let bytes = [le(&[2]), cstr("ai0"), cstr("ai1"), le(&[9])].concat();
+        let mut f = Fields::new(&bytes);
+        assert_eq!(names(&mut f, "channel"), Ok(()));
+        assert_eq!(f.r.position(), 12);
+        assert_eq!(f.i32("next"), Ok(9));
+    }
+
+    /// A server name is cut to 255 bytes so that its 256-byte field keeps a NUL.
+    #[test]
+    fn a_long_server_name_is_cut_and_keeps_its_nul() {
+        let short = encode_server_info("Motive", NatNetVersion::V4_1, 1511, None);
+        for n in [255, 256, 300] {
+            let name = "M".repeat(n);
+            let b = encode_server_info(&name, NatNetVersion::V4_1, 1511, None);
+            assert_eq!(b.len(), short.len(), "{n}");
+            assert_eq!(b[4 + 255], 0, "{n}");
+            let info = decode_server_info(&b).unwrap();
+            assert_eq!(info.name, &name.as_bytes()[..255], "{n}");
+            assert_eq!(info.natnet, NatNetVersion::V4_1);
+        }
+    }
+
+    /// The emulator's NAT_MODELDEF, byte for byte: no parent (−1), a zero offset, in 4.2+ the
+    /// identity rotation, no markers; in 4.1+ each description's byte count.
+    #[test]
+    fn encoded_rigid_body_descriptions_follow_the_sdk_layout() {
+        let description = [cstr("drone"), le(&[3, -1]), vec![0; 12]].concat();
+        let identity: Vec<u8> = [0f32, 0.0, 0.0, 1.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let cases = [
+            (NatNetVersion::V3_0, [&description[..], &le(&[0])].concat()),
+            (NatNetVersion::V4_1, [&description[..], &le(&[0])].concat()),
+            (
+                NatNetVersion::V4_2,
+                [&description[..], &identity, &le(&[0])].concat(),
+            ),
+        ];
+        for (v, d) in cases {
+            let mut p = le(&[1, 1]);
+            if v.has_section_sizes() {
+                p.extend(le(&[d.len() as i32]));
+            }
+            p.extend(&d);
+            let expected = with_header(NAT_MODELDEF, p);
+            assert_eq!(expected[..4], [5, 0, expected.len() as u8 - 4, 0]);
+            assert_eq!(
+                encode_rigid_body_descriptions(&[(3, "drone")], v),
+                expected,
+                "{v}"
+            );
+        }
+    }
+}
