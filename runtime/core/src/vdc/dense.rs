@@ -161,4 +161,75 @@ mod tests {
         assert!((x[0] - 0.8).abs() < 1e-15 && (x[1] - 1.4).abs() < 1e-15);
         assert_eq!(solve2([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0], 1e-12), None);
     }
+
+    /// `S·x` for an n×n row-major `s`.
+    fn apply(s: &[f64], x: &[f64], n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| (0..n).map(|j| s[i * n + j] * x[j]).sum())
+            .collect()
+    }
+
+    /// A rank-2 3×3 S = aᵀa + bᵀb, its largest diagonal entry last: the third pivot fails, and
+    /// the solve uses the factor of S + λ²·I, λ² = damping·max|diag|, with S restored from
+    /// the entries the failed attempt overwrote.
+    #[test]
+    fn a_failed_pivot_damps_the_original_matrix() {
+        let (a, b) = ([1.0, 0.5, 2.0], [-0.5, 1.5, 3.0]);
+        let s0: [f64; 9] = core::array::from_fn(|k| {
+            let (i, j) = (k / 3, k % 3);
+            a[i] * a[j] + b[i] * b[j]
+        });
+        assert_eq!([s0[0], s0[4], s0[8]], [1.25, 2.5, 13.0]);
+        let mut s = s0;
+        let l2 = cholesky_damped(&mut s, 3, 1e-9, 0.1).unwrap();
+        assert_eq!(l2, 0.1 * 13.0);
+        let rhs = [1.0, -2.0, 0.5];
+        let mut x = rhs;
+        cholesky_solve(&s, 3, &mut x);
+        let mut damped = s0;
+        for i in 0..3 {
+            damped[i * 3 + i] += l2;
+        }
+        let r = apply(&damped, &x, 3);
+        for i in 0..3 {
+            assert!((r[i] - rhs[i]).abs() < 1e-12, "{r:?} vs {rhs:?}");
+        }
+    }
+
+    /// The pivot threshold is `tol·max|diag|`: with max|diag| = 4 and tol = 10⁻³, a last pivot
+    /// of 2·10⁻³ is damped (λ² = 0.1·4) and one of 8·10⁻³ is not.
+    #[test]
+    fn the_pivot_threshold_scales_with_the_largest_diagonal_entry() {
+        for (pivot, l2) in [(2e-3, 0.4), (8e-3, 0.0)] {
+            let mut s = [4.0, 2.0, 2.0, 1.0 + pivot];
+            assert_eq!(cholesky_damped(&mut s, 2, 1e-3, 0.1), Some(l2), "{pivot}");
+            let mut x = [1.0, 1.0];
+            cholesky_solve(&s, 2, &mut x);
+            let r = apply(&[4.0 + l2, 2.0, 2.0, 1.0 + pivot + l2], &x, 2);
+            assert!(
+                r.iter().all(|ri| (ri - 1.0).abs() < 1e-12),
+                "{pivot}: {r:?}"
+            );
+        }
+    }
+
+    /// `solve2`'s singularity test is relative, |det| ≤ tol·‖a‖²: a matrix and the same matrix
+    /// scaled by 10⁻³ or 10³ are refused or solved alike.
+    #[test]
+    fn solve2_refuses_by_a_relative_determinant() {
+        for scale in [1e-3, 1.0, 1e3] {
+            // det/‖a‖² = δ/(4 + δ)²: 6·10⁻⁹ and 6·10⁻⁵ against tol = 10⁻⁶.
+            for (delta, solvable) in [(1e-7, false), (1e-3, true)] {
+                let a = [[scale, 2.0 * scale], [2.0 * scale, (4.0 + delta) * scale]];
+                let x = solve2(a, [scale, scale], 1e-6);
+                assert_eq!(x.is_some(), solvable, "{scale}, {delta}");
+                if let Some(x) = x {
+                    for row in a {
+                        let r = (row[0] * x[0] + row[1] * x[1]) / scale;
+                        assert!((r - 1.0).abs() < 1e-9, "{scale}: {r}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -390,4 +390,452 @@ mod tests {
         assert!((wrap(0.1) - 0.1).abs() < 1e-15);
         assert!((wrap(-core::f64::consts::PI) - core::f64::consts::PI).abs() < 1e-15);
     }
+
+    // A smooth motion whose inputs agree with the measured rates the rows differentiate with:
+    // R(t) = R0·exp(S(ω)·t) (Ṙ = R·S(ω)), ᴵP(t) = P0 + u·t with v = Rᵀ·u, G⁻¹(t) = A + t·B so
+    // that Ė = G⁻¹·ω integrates in closed form and Ġ = −G·B·G, 𝒥(t) = 𝒥0 + t·𝒥̇, desired
+    // trajectories quadratic in t. Then L̇ and ẏ must be the time derivatives of L and y.
+    // The helpers below do not use the module's own mat3 functions.
+
+    use crate::control::Ref3;
+    use core::array::from_fn;
+
+    const N: usize = 2;
+    const COLS: usize = 6 + N;
+
+    fn mm(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
+        from_fn(|k| (0..3).map(|j| a[3 * (k / 3) + j] * b[3 * j + k % 3]).sum())
+    }
+
+    fn mv(a: &[f64; 9], x: &[f64; 3]) -> [f64; 3] {
+        from_fn(|i| (0..3).map(|j| a[3 * i + j] * x[j]).sum())
+    }
+
+    fn transpose(a: &[f64; 9]) -> [f64; 9] {
+        from_fn(|k| a[3 * (k % 3) + k / 3])
+    }
+
+    fn inv3(a: &[f64; 9]) -> [f64; 9] {
+        let c = |i: usize, j: usize| {
+            let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+            let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+            a[3 * r0 + c0] * a[3 * r1 + c1] - a[3 * r0 + c1] * a[3 * r1 + c0]
+        };
+        let det: f64 = (0..3).map(|j| a[j] * c(0, j)).sum();
+        from_fn(|k| c(k % 3, k / 3) / det)
+    }
+
+    /// exp(S(w)) by Rodrigues' formula.
+    fn expm(w: [f64; 3]) -> [f64; 9] {
+        let th = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+        let s = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0];
+        let s2 = mm(&s, &s);
+        let (a, b) = if th < 1e-8 {
+            (1.0, 0.5)
+        } else {
+            (th.sin() / th, (1.0 - th.cos()) / (th * th))
+        };
+        from_fn(|k| f64::from(u8::from(k % 4 == 0)) + a * s[k] + b * s2[k])
+    }
+
+    /// Euler angles, G, G⁻¹ and Ġ at t for G⁻¹ = A + t·B and a constant ω.
+    fn euler_set(
+        e0: [f64; 3],
+        a: &[f64; 9],
+        b: &[f64; 9],
+        w: &[f64; 3],
+        t: f64,
+    ) -> ([f64; 3], [f64; 9], [f64; 9], [f64; 9]) {
+        let g_inv: [f64; 9] = from_fn(|i| a[i] + t * b[i]);
+        let g = inv3(&g_inv);
+        let g_dot = mm(&mm(&g, b), &g).map(|x| -x);
+        let (aw, bw) = (mv(a, w), mv(b, w));
+        let e = from_fn(|i| e0[i] + t * aw[i] + 0.5 * t * t * bw[i]);
+        (e, g, g_inv, g_dot)
+    }
+
+    fn ref3(a: [f64; 3], b: [f64; 3], c: [f64; 3], t: f64) -> Ref3 {
+        Ref3 {
+            value: from_fn(|i| a[i] + b[i] * t + c[i] * t * t),
+            rate: from_fn(|i| b[i] + 2.0 * c[i] * t),
+            accel: from_fn(|i| 2.0 * c[i]),
+        }
+    }
+
+    struct Sample {
+        position: [f64; 3],
+        euler: [f64; 3],
+        v: [f64; COLS],
+        q: [f64; N],
+        r: [f64; 9],
+        g: [f64; 9],
+        g_inv: [f64; 9],
+        g_dot: [f64; 9],
+        ee_position: [f64; 3],
+        ee_rotation: [f64; 9],
+        ee_euler: [f64; 3],
+        jacobian: [f64; 6 * COLS],
+        jacobian_dot: [f64; 6 * COLS],
+        ee_g: [f64; 9],
+        ee_g_inv: [f64; 9],
+        ee_g_dot: [f64; 9],
+        ee_twist: [f64; 6],
+        desired: Desired,
+    }
+
+    fn sample(t: f64) -> Sample {
+        let w = [0.3, -0.2, 0.4];
+        let u = [0.5, -0.3, 0.2];
+        let r = mm(&expm([0.2, 0.1, -0.3]), &expm(w.map(|x| x * t)));
+        let position = from_fn(|i| [1.0, 2.0, -1.5][i] + u[i] * t);
+        let a = [1.0, 0.1, -0.2, 0.0, 0.9, 0.3, 0.1, -0.2, 1.1];
+        let b = [0.05, -0.1, 0.0, 0.2, 0.0, 0.1, -0.1, 0.05, 0.15];
+        let (euler, g, g_inv, g_dot) = euler_set([0.1, -0.2, 0.3], &a, &b, &w, t);
+        let qd = [0.7, -0.4];
+        let q = [0.3 + qd[0] * t, -0.5 + qd[1] * t];
+        let vb = mv(&transpose(&r), &u);
+        let v = [vb[0], vb[1], vb[2], w[0], w[1], w[2], qd[0], qd[1]];
+
+        let w_ee = [-0.25, 0.35, 0.15];
+        let u_ee = [0.1, 0.4, -0.6];
+        let ee_rotation = mm(&expm([-0.4, 0.2, 0.6]), &expm(w_ee.map(|x| x * t)));
+        let ee_position = from_fn(|i| [1.3, 2.2, -1.9][i] + u_ee[i] * t);
+        let lin = mv(&transpose(&ee_rotation), &u_ee);
+        let ee_twist = [lin[0], lin[1], lin[2], w_ee[0], w_ee[1], w_ee[2]];
+        let jacobian_dot: [f64; 6 * COLS] = from_fn(|i| ((i * 7 % 11) as f64 - 5.0) * 0.1);
+        let jacobian = from_fn(|i| ((i * 5 % 13) as f64 - 6.0) * 0.15 + t * jacobian_dot[i]);
+        let ae = [0.95, -0.1, 0.2, 0.1, 1.05, 0.0, -0.3, 0.1, 0.9];
+        let be = [-0.1, 0.05, 0.1, 0.0, 0.2, -0.15, 0.1, 0.0, -0.05];
+        let (ee_euler, ee_g, ee_g_inv, ee_g_dot) = euler_set([-0.3, 0.25, 0.6], &ae, &be, &w_ee, t);
+
+        let mut desired = Desired {
+            base_position: ref3([1.1, 1.8, -1.2], [0.2, 0.3, -0.4], [0.5, -0.6, 0.7], t),
+            base_euler: ref3([0.15, -0.1, 0.5], [0.3, 0.2, -0.6], [-0.4, 0.5, 0.8], t),
+            ee_position: ref3([1.5, 2.0, -1.6], [-0.2, 0.5, 0.1], [0.3, 0.4, -0.9], t),
+            ee_euler: ref3([-0.2, 0.3, 0.4], [0.6, -0.3, 0.2], [0.1, 0.7, -0.5], t),
+            ..Desired::default()
+        };
+        for (j, (a, b, c)) in [(0.5, -0.2, 0.9), (-0.4, 0.6, -0.3)]
+            .into_iter()
+            .enumerate()
+        {
+            desired.joints[j] = a + b * t + c * t * t;
+            desired.joint_rates[j] = b + 2.0 * c * t;
+            desired.joint_accels[j] = 2.0 * c;
+        }
+        Sample {
+            position,
+            euler,
+            v,
+            q,
+            r,
+            g,
+            g_inv,
+            g_dot,
+            ee_position,
+            ee_rotation,
+            ee_euler,
+            jacobian,
+            jacobian_dot,
+            ee_g,
+            ee_g_inv,
+            ee_g_dot,
+            ee_twist,
+            desired,
+        }
+    }
+
+    /// Distinct gains, none of them 1.
+    fn gains(pitch_to_ee_z: f64) -> TaskGains {
+        let mut lambda_qm = [0.0; MAX_ARM];
+        lambda_qm[..N].copy_from_slice(&[1.7, 2.3]);
+        TaskGains {
+            lambda_qm,
+            lambda_e: [2.1, 2.6, 3.1],
+            lambda_z: 1.9,
+            lambda_p_b0: [1.3, 1.6, 2.4],
+            lambda_psi: 2.8,
+            lambda_p_ee: [3.3, 1.4, 2.2],
+            lambda_e_ee: [1.2, 2.7, 3.6],
+            pitch_to_ee_z,
+        }
+    }
+
+    struct Case {
+        scenario: Scenario,
+        sel: EeSelection,
+        locked: [bool; MAX_ARM],
+        pitch_to_ee_z: f64,
+    }
+
+    fn rows_at(c: &Case, s: &Sample) -> TaskRows {
+        let x = TaskInputs {
+            n_arm: N,
+            position: &s.position,
+            euler: &s.euler,
+            v: &s.v,
+            q: &s.q,
+            r: &s.r,
+            g: &s.g,
+            g_inv: &s.g_inv,
+            g_dot: &s.g_dot,
+            ee: Some(EeInputs {
+                position: &s.ee_position,
+                rotation: &s.ee_rotation,
+                euler: s.ee_euler,
+                jacobian: &s.jacobian,
+                jacobian_dot: &s.jacobian_dot,
+                g: &s.ee_g,
+                g_inv: &s.ee_g_inv,
+                g_dot: &s.ee_g_dot,
+                twist: s.ee_twist,
+            }),
+        };
+        task_rows(
+            c.scenario,
+            &c.sel,
+            &c.locked,
+            &gains(c.pitch_to_ee_z),
+            &x,
+            &s.desired,
+        )
+    }
+
+    fn locked(j: &[usize]) -> [bool; MAX_ARM] {
+        from_fn(|i| j.contains(&i))
+    }
+
+    fn cases() -> [Case; 6] {
+        let sel = |mask, heading| EeSelection { mask, heading };
+        let all = [true; 6];
+        [
+            Case {
+                scenario: Scenario::I,
+                sel: sel(all, false),
+                locked: locked(&[0]),
+                pitch_to_ee_z: 0.8,
+            },
+            Case {
+                scenario: Scenario::II,
+                sel: sel([true, false, true, false, true, true], true),
+                locked: locked(&[1]),
+                pitch_to_ee_z: 0.8,
+            },
+            Case {
+                scenario: Scenario::II,
+                sel: sel(all, false),
+                locked: locked(&[]),
+                pitch_to_ee_z: -1.3,
+            },
+            Case {
+                scenario: Scenario::III,
+                sel: sel(all, true),
+                locked: locked(&[1]),
+                pitch_to_ee_z: 0.8,
+            },
+            Case {
+                scenario: Scenario::IV,
+                sel: sel([false, true, true, true, false, false], true),
+                locked: locked(&[0]),
+                pitch_to_ee_z: 0.8,
+            },
+            Case {
+                scenario: Scenario::IV,
+                sel: sel(all, false),
+                locked: locked(&[0, 1]),
+                pitch_to_ee_z: 0.0,
+            },
+        ]
+    }
+
+    /// L̇ and ẏ are the time derivatives of L and y along the motion (central differences),
+    /// in every scenario, with and without the heading frame and the pitch term.
+    #[test]
+    fn l_dot_and_y_dot_are_the_time_derivatives_of_l_and_y() {
+        let h = 1e-5;
+        for (n, c) in cases().iter().enumerate() {
+            let (m, z, p) = (
+                rows_at(c, &sample(-h)),
+                rows_at(c, &sample(0.0)),
+                rows_at(c, &sample(h)),
+            );
+            assert_eq!((m.rows, p.rows, z.cols), (z.rows, z.rows, COLS), "case {n}");
+            for r in 0..z.rows {
+                for j in 0..COLS {
+                    let k = r * COLS + j;
+                    let fd = (p.l[k] - m.l[k]) / (2.0 * h);
+                    assert!(
+                        (fd - z.l_dot[k]).abs() < 1e-7,
+                        "case {n}, L̇[{r}][{j}]: {} vs {fd}",
+                        z.l_dot[k]
+                    );
+                }
+                let fd = (p.y[r] - m.y[r]) / (2.0 * h);
+                assert!(
+                    (fd - z.y_dot[r]).abs() < 1e-7,
+                    "case {n}, ẏ[{r}]: {} vs {fd}",
+                    z.y_dot[r]
+                );
+            }
+        }
+    }
+
+    /// Row `r` of `t.l` is `expected` in columns `at..` and zero elsewhere.
+    fn assert_row(t: &TaskRows, r: usize, at: usize, expected: &[f64]) {
+        for j in 0..COLS {
+            let want = if (at..at + expected.len()).contains(&j) {
+                expected[j - at]
+            } else {
+                0.0
+            };
+            let got = t.l[r * COLS + j];
+            assert!(
+                (got - want).abs() < 1e-14,
+                "L[{r}][{j}] = {got}, not {want}"
+            );
+        }
+    }
+
+    fn assert_close(got: f64, want: f64, what: &str) {
+        assert!((got - want).abs() < 1e-12, "{what}: {got}, not {want}");
+    }
+
+    /// The rows of each scenario, in the module table's order: which directions, which joints,
+    /// with (6.8)–(6.10), (7.7), (7.8) for y.
+    #[test]
+    fn each_scenario_builds_its_rows_in_order() {
+        let s = sample(0.0);
+        let d = &s.desired;
+        let k = gains(0.0);
+        let [c1, mut c2, _, c3, c4, _] = cases();
+        c2.pitch_to_ee_z = 0.0;
+        let joint_y = |j: usize| d.joint_rates[j] + k.lambda_qm[j] * (d.joints[j] - s.q[j]);
+        let e_ref: [f64; 3] = from_fn(|i| {
+            d.base_euler.rate[i] + k.lambda_e[i] * (d.base_euler.value[i] - s.euler[i])
+        });
+        let w_ref = mv(&s.g, &e_ref);
+
+        // I: altitude, ω, every joint (locked or not).
+        let t = rows_at(&c1, &s);
+        assert_eq!(t.rows, 4 + N);
+        assert_row(&t, 0, 0, &s.r[6..9]);
+        let z_ref =
+            d.base_position.rate[2] + k.lambda_z * (d.base_position.value[2] - s.position[2]);
+        assert_close(t.y[0], z_ref, "Ż^(r)");
+        for (i, w) in w_ref.iter().enumerate() {
+            assert_row(&t, 1 + i, 3 + i, &[1.0]);
+            assert_close(t.y[1 + i], *w, "ω^(r)");
+        }
+        for j in 0..N {
+            assert_row(&t, 4 + j, 6 + j, &[1.0]);
+            assert_close(t.y[4 + j], joint_y(j), "q̇^(r)");
+        }
+
+        // III: R·v, the yaw row e₃ᵀG⁻¹·ω, every joint.
+        let t = rows_at(&c3, &s);
+        assert_eq!(t.rows, 4 + N);
+        for i in 0..3 {
+            assert_row(&t, i, 0, &s.r[3 * i..3 * i + 3]);
+            let p = &d.base_position;
+            let want = p.rate[i] + k.lambda_p_b0[i] * (p.value[i] - s.position[i]);
+            assert_close(t.y[i], want, "ᴵṖ^(r)");
+        }
+        assert_row(&t, 3, 3, &s.g_inv[6..9]);
+        let psi_ref = d.base_euler.rate[2] + k.lambda_psi * (d.base_euler.value[2] - s.euler[2]);
+        assert_close(t.y[3], psi_ref, "Ψ̇^(r)");
+        for j in 0..N {
+            assert_row(&t, 4 + j, 6 + j, &[1.0]);
+        }
+
+        // II, x, z, pitch and yaw selected in the heading frame, joint 1 locked: the
+        // end-effector rows, R·v, yaw, the locked joint.
+        let t = rows_at(&c2, &s);
+        assert_eq!(t.rows, 4 + 3 + 1 + 1);
+        let (sn, cs) = d.base_euler.value[2].sin_cos();
+        let ht = [cs, sn, 0.0, -sn, cs, 0.0, 0.0, 0.0, 1.0];
+        let m = mm(&ht, &s.ee_rotation);
+        let jv = |i: usize| -> [f64; COLS] {
+            from_fn(|c| {
+                (0..3)
+                    .map(|kk| m[3 * i + kk] * s.jacobian[kk * COLS + c])
+                    .sum()
+            })
+        };
+        assert_row(&t, 0, 0, &jv(0));
+        assert_row(&t, 1, 0, &jv(2));
+        assert_row(&t, 2, 0, &s.jacobian[4 * COLS..5 * COLS]);
+        assert_row(&t, 3, 0, &s.jacobian[5 * COLS..6 * COLS]);
+        let p = &d.ee_position;
+        let err: [f64; 3] = from_fn(|i| p.value[i] - s.ee_position[i]);
+        let (h_rate, h_err) = (mv(&ht, &p.rate), mv(&ht, &err));
+        assert_close(
+            t.y[0],
+            h_rate[0] + k.lambda_p_ee[0] * h_err[0],
+            "Hᵀ·ᴵṖ_ee^(r) x",
+        );
+        assert_close(
+            t.y[1],
+            h_rate[2] + k.lambda_p_ee[2] * h_err[2],
+            "Hᵀ·ᴵṖ_ee^(r) z",
+        );
+        for i in 0..3 {
+            assert_row(&t, 4 + i, 0, &s.r[3 * i..3 * i + 3]);
+        }
+        assert_row(&t, 7, 3, &s.g_inv[6..9]);
+        assert_row(&t, 8, 7, &[1.0]);
+        assert_close(t.y[8], joint_y(1), "locked q̇^(r)");
+
+        // IV, y, z and roll selected in the heading frame, joint 0 locked: the end-effector
+        // rows, altitude, ω, the locked joint.
+        let t = rows_at(&c4, &s);
+        assert_eq!(t.rows, 3 + 1 + 3 + 1);
+        assert_row(&t, 0, 0, &jv(1));
+        assert_row(&t, 1, 0, &jv(2));
+        assert_row(&t, 2, 0, &s.jacobian[3 * COLS..4 * COLS]);
+        assert_row(&t, 3, 0, &s.r[6..9]);
+        assert_close(t.y[3], z_ref, "Ż^(r)");
+        for (i, w) in w_ref.iter().enumerate() {
+            assert_row(&t, 4 + i, 3 + i, &[1.0]);
+            assert_close(t.y[4 + i], *w, "ω^(r)");
+        }
+        assert_row(&t, 7, 6, &[1.0]);
+        assert_close(t.y[7], joint_y(0), "locked q̇^(r)");
+    }
+
+    /// II's `pitch_to_ee_z`: c·θ on the end-effector z row's y and c·θ̇ on its ẏ, nothing
+    /// else; nothing when z is not selected.
+    #[test]
+    fn pitch_to_ee_z_adds_c_theta_to_the_z_row_only() {
+        let s = sample(0.0);
+        let [_, mut c, ..] = cases();
+        let theta_dot = mv(&s.g_inv, &[s.v[3], s.v[4], s.v[5]])[1];
+        let with = rows_at(&c, &s);
+        c.pitch_to_ee_z = 0.0;
+        let without = rows_at(&c, &s);
+        assert_eq!(with.l, without.l);
+        for r in 0..with.rows {
+            // x is selected, y not: z is the second row.
+            let (dy, dyd) = if r == 1 {
+                (0.8 * s.euler[1], 0.8 * theta_dot)
+            } else {
+                (0.0, 0.0)
+            };
+            assert_close(with.y[r] - without.y[r], dy, "y");
+            assert_close(with.y_dot[r] - without.y_dot[r], dyd, "ẏ");
+        }
+        c.sel.mask[2] = false;
+        let without = rows_at(&c, &s);
+        c.pitch_to_ee_z = 0.8;
+        let with = rows_at(&c, &s);
+        assert_eq!((with.y, with.y_dot), (without.y, without.y_dot));
+    }
+
+    /// (−π, π] is half open: π stays π and −π becomes π.
+    #[test]
+    fn wrap_keeps_pi_and_turns_minus_pi_into_pi() {
+        let pi = core::f64::consts::PI;
+        assert_eq!(wrap(pi), pi);
+        assert_eq!(wrap(-pi), pi);
+        assert!((wrap(pi + 1e-9) + pi - 1e-9).abs() < 1e-12);
+    }
 }
