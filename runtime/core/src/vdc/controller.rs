@@ -1139,3 +1139,219 @@ fn kinetic_form(th: &[f64], x: &[f64; 6]) -> f64 {
     }
     total
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    }
+
+    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    }
+
+    fn rotor(p: [f64; 3], t: [f64; 3]) -> RotorConst {
+        RotorConst {
+            t,
+            p,
+            axis: [0.0, 0.0, 1.0],
+            kt: 8.5e-6,
+            kq: 1.4e-7,
+        }
+    }
+
+    /// R = Rz(ψ)·Ry(θ)·Rx(φ), row-major.
+    #[test]
+    fn rotation_row_major_is_rz_ry_rx() {
+        let (ph, th, ps) = (0.3_f64, -0.4_f64, 1.1_f64);
+        let rz = [
+            ps.cos(),
+            -ps.sin(),
+            0.0,
+            ps.sin(),
+            ps.cos(),
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        ];
+        let ry = [
+            th.cos(),
+            0.0,
+            th.sin(),
+            0.0,
+            1.0,
+            0.0,
+            -th.sin(),
+            0.0,
+            th.cos(),
+        ];
+        let rx = [
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            ph.cos(),
+            -ph.sin(),
+            0.0,
+            ph.sin(),
+            ph.cos(),
+        ];
+        let mm = |a: &[f64; 9], b: &[f64; 9]| -> [f64; 9] {
+            core::array::from_fn(|k| (0..3).map(|j| a[3 * (k / 3) + j] * b[3 * j + k % 3]).sum())
+        };
+        let want = mm(&mm(&rz, &ry), &rx);
+        let got = rotation_row_major(&[ph, th, ps]);
+        for k in 0..9 {
+            assert!((got[k] - want[k]).abs() < 1e-15, "{k}: {got:?} vs {want:?}");
+        }
+    }
+
+    /// (3.28) at B0: thrust kT·q̇² along t at p, so the moment p × f, plus the drag torque
+    /// −kQ·q̇·|q̇| about t; the sign of q̇ turns the drag torque only.
+    #[test]
+    fn aero_wrench_is_thrust_at_the_rotor_and_drag_about_its_axis() {
+        let r = rotor([0.2, -0.15, 0.05], [0.0, 0.6, 0.8]);
+        for speed in [700.0, -700.0] {
+            let w = aero_wrench(&r, speed);
+            let thrust = r.kt * 700.0 * 700.0;
+            let f = r.t.map(|x| thrust * x);
+            let drag = -r.kq * speed * 700.0;
+            let m = cross(r.p, f);
+            let want = [
+                f[0],
+                f[1],
+                f[2],
+                m[0] + drag * r.t[0],
+                m[1] + drag * r.t[1],
+                m[2] + drag * r.t[2],
+            ];
+            for i in 0..6 {
+                assert!(
+                    (w[i] - want[i]).abs() < 1e-12,
+                    "{speed}, {i}: {w:?} vs {want:?}"
+                );
+            }
+        }
+    }
+
+    /// `aero_column` is ∂ aero_wrench / ∂q̇ (central differences), for either sign of q̇.
+    #[test]
+    fn aero_column_is_the_derivative_of_aero_wrench() {
+        let r = rotor([-0.1, 0.25, 0.03], [0.28, 0.0, 0.96]);
+        let h = 1e-3;
+        for speed in [450.0, -450.0] {
+            let col = aero_column(&r, speed);
+            let (a, b) = (aero_wrench(&r, speed + h), aero_wrench(&r, speed - h));
+            for i in 0..6 {
+                let fd = (a[i] - b[i]) / (2.0 * h);
+                assert!(
+                    (col[i] - fd).abs() < 1e-9,
+                    "{speed}, {i}: {} vs {fd}",
+                    col[i]
+                );
+            }
+        }
+    }
+
+    /// Total thrust times (1 + the largest rotor coordinate), floored at 10⁻⁹.
+    #[test]
+    fn rotor_wrench_scale_is_thrust_times_its_arm() {
+        let rotors = [
+            rotor([0.3, -0.1, 0.0], [0.0, 0.0, 1.0]),
+            rotor([-0.2, 0.4, 0.05], [0.0, 0.0, 1.0]),
+        ];
+        let want = rotors[0].kt * 500.0 * 500.0 * 1.3 + rotors[1].kt * 600.0 * 600.0 * 1.4;
+        let got = rotor_wrench_scale(&rotors, &[500.0, 600.0]);
+        assert!((got - want).abs() < 1e-12 * want, "{got} vs {want}");
+        assert_eq!(rotor_wrench_scale(&rotors, &[0.0, 0.0]), 1e-9);
+    }
+
+    /// Vᵀ·M(θ)·V is twice the kinetic energy, m·|v + ω × r|² + ωᵀ·Ic·ω, for θ of a body of mass
+    /// m, centre of mass r and inertia Ic about it (θ as in `codegen::kernels::regressor`).
+    #[test]
+    fn kinetic_form_is_twice_the_kinetic_energy() {
+        let (m, r) = (1.7, [0.12, -0.05, 0.2]);
+        let ic = [
+            [0.031, 0.002, -0.004],
+            [0.002, 0.027, 0.003],
+            [-0.004, 0.003, 0.045],
+        ];
+        let th = [
+            m,
+            m * r[0],
+            m * r[1],
+            m * r[2],
+            m * r[0] * r[0],
+            m * r[1] * r[1],
+            m * r[2] * r[2],
+            m * r[0] * r[1] - ic[0][1],
+            m * r[0] * r[2] - ic[0][2],
+            m * r[1] * r[2] - ic[1][2],
+            ic[0][0],
+            ic[1][1],
+            ic[2][2],
+        ];
+        assert_eq!(th.len(), N_THETA);
+        for x in [
+            [0.4, -1.2, 0.7, 0.9, 0.3, -1.5],
+            [0.0, 0.0, 0.0, 2.0, -0.5, 0.1],
+            [1.0, 0.5, -0.3, 0.0, 0.0, 0.0],
+        ] {
+            let (v, w) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+            let wr = cross(w, r);
+            let vc = [v[0] + wr[0], v[1] + wr[1], v[2] + wr[2]];
+            let icw: [f64; 3] = core::array::from_fn(|i| dot(ic[i], w));
+            let want = m * dot(vc, vc) + dot(w, icw);
+            let got = kinetic_form(&th, &x);
+            assert!((got - want).abs() < 1e-13, "{x:?}: {got} vs {want}");
+        }
+    }
+
+    /// A finite reference passes; a NaN or infinity in any position or Euler reference, or in
+    /// the first n joint entries, is `BadDesired`; joint entries beyond n are not read.
+    #[test]
+    fn check_desired_refuses_a_non_finite_reference_it_reads() {
+        let n = 2;
+        assert_eq!(check_desired(&Desired::default(), n), Ok(()));
+        let reference = Err(ControlError::BadDesired("base or end-effector reference"));
+        let joint = Err(ControlError::BadDesired("joint reference"));
+        for bad in [f64::NAN, f64::INFINITY] {
+            for k in 0..4 * 9 {
+                let mut d = Desired::default();
+                let r = match k / 9 {
+                    0 => &mut d.base_position,
+                    1 => &mut d.base_euler,
+                    2 => &mut d.ee_position,
+                    _ => &mut d.ee_euler,
+                };
+                let v = match k % 9 / 3 {
+                    0 => &mut r.value,
+                    1 => &mut r.rate,
+                    _ => &mut r.accel,
+                };
+                v[k % 3] = bad;
+                assert_eq!(check_desired(&d, n), reference, "{k}");
+            }
+            for j in 0..MAX_ARM {
+                for which in 0..3 {
+                    let mut d = Desired::default();
+                    let v = match which {
+                        0 => &mut d.joints,
+                        1 => &mut d.joint_rates,
+                        _ => &mut d.joint_accels,
+                    };
+                    v[j] = bad;
+                    let want = if j < n { joint } else { Ok(()) };
+                    assert_eq!(check_desired(&d, n), want, "{j}, {which}");
+                }
+            }
+        }
+    }
+}
