@@ -762,7 +762,9 @@ fn the_lyapunov_function_does_not_increase() {
 }
 
 /// `Controller::set_diagnostics(false)` (what a campaign's runs use) leaves every command the
-/// same to the bit and only the energy diagnostics (9.7), (9.4) unset.
+/// same to the bit and only the energy diagnostics (9.7), (9.4) unset; what the controller
+/// reports of a step (name, `internals`, 𝒱^(r), the rotor-speed Newton's iterations) is what it
+/// computed.
 #[test]
 fn diagnostics_off_changes_no_command() {
     let info = robot("thesis_sim_octo_arm2").unwrap();
@@ -772,6 +774,9 @@ fn diagnostics_off_changes_no_command() {
         let mut plant = initial_plant(info, &mut on);
         let mut off = perfect_controller(info, &model, Scenario::I, Some(rotors)).unwrap();
         off.set_diagnostics(false);
+        let name = if rotors { "vdc-I-rotors" } else { "vdc-I" };
+        assert_eq!((on.name(), off.name()), (name, name));
+        let mut newton_max = 0;
         let m0 = plant.measured();
         on.reset(&m0);
         off.reset(&m0);
@@ -787,7 +792,42 @@ fn diagnostics_off_changes_no_command() {
             assert!(da.lyapunov.is_finite() && da.virtual_power.is_finite());
             assert!(db.lyapunov.is_nan() && db.virtual_power.is_nan());
             assert_eq!(da.newton_iterations, db.newton_iterations);
+            let mut reported = aerovdc_core::control::Internals::default();
+            on.internals(&mut reported);
+            assert_eq!(reported.lyapunov.to_bits(), da.lyapunov.to_bits());
+            assert_eq!(reported.lemma2.to_bits(), da.virtual_power.to_bits());
+            assert_eq!(
+                reported.aero_mismatch_thrust.to_bits(),
+                da.aero_mismatch_thrust_power.to_bits()
+            );
+            // 𝒱^(r) tracks the measured 𝒱 on the perfect plant (the rotor speeds to 2 %), and
+            // its rate is finite, over every coordinate.
+            let nd = 6 + info.n_arm + if rotors { info.n_rotors } else { 0 };
+            let (vr, dvr) = on.required_velocity();
+            assert!(vr.len() >= nd && dvr.len() >= nd);
+            for i in 0..nd {
+                let tol = 0.5 + 0.02 * m.velocity[i].abs();
+                assert!(
+                    (vr[i] - m.velocity[i]).abs() < tol,
+                    "𝒱^(r)[{i}] at t={t}: {} against {}",
+                    vr[i],
+                    m.velocity[i]
+                );
+                assert!(dvr[i].is_finite());
+            }
+            if rotors {
+                newton_max = newton_max.max(da.newton_iterations);
+            }
             plant.step(&a, DT);
+        }
+        println!("rotors={rotors}: at most {newton_max} Newton iterations per step");
+        // The rotor-speed Newton of the Ch. 8 form converges in at most 3 (measured 3); a
+        // wrong Jacobian or update still converges, but slower.
+        if rotors {
+            assert!(
+                (1..=3).contains(&newton_max),
+                "{newton_max} Newton iterations"
+            );
         }
     }
 }
