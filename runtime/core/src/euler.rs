@@ -27,6 +27,11 @@ pub fn euler_rate_matrix(e: &Vector3<f64>) -> Matrix3<f64> {
 pub fn euler_rate_matrix_inverse(e: &Vector3<f64>) -> Option<Matrix3<f64>> {
     let (sr, cr) = e.x.sin_cos();
     let (sp, cp) = e.y.sin_cos();
+    rate_inverse_from(sr, cr, sp, cp)
+}
+
+/// G(E)⁻¹ from the sines and cosines of roll and pitch; `None` at gimbal lock.
+fn rate_inverse_from(sr: f64, cr: f64, sp: f64, cp: f64) -> Option<Matrix3<f64>> {
     if cp.abs() < 1e-12 || !cp.is_finite() {
         return None;
     }
@@ -51,9 +56,7 @@ pub fn base_rotation_and_rate_inverse(e: &[f64; 3]) -> Option<(Matrix3<f64>, Mat
     let (sr, cr) = e[0].sin_cos();
     let (sp, cp) = e[1].sin_cos();
     let (sy, cy) = e[2].sin_cos();
-    if cp.abs() < 1e-12 || !cp.is_finite() {
-        return None;
-    }
+    let g_inv = rate_inverse_from(sr, cr, sp, cp)?;
     let rot = Matrix3::new(
         cy * cp,
         cy * sp * sr - sy * cr,
@@ -65,8 +68,6 @@ pub fn base_rotation_and_rate_inverse(e: &[f64; 3]) -> Option<(Matrix3<f64>, Mat
         cp * sr,
         cp * cr,
     );
-    let tp = sp / cp;
-    let g_inv = Matrix3::new(1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp);
     Some((rot, g_inv))
 }
 

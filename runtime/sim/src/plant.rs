@@ -139,6 +139,20 @@ impl<const NJ: usize, const ND: usize> PlantState<NJ, ND> {
             && self.charge_drawn.is_finite()
     }
 
+    /// The RK4 step from `self` by `h` with the stage rates `k`: `self + h/6·(k1 + 2k2 + 2k3 +
+    /// k4)`, in that order; an error if the result is not finite.
+    pub(crate) fn rk4_sum(&self, h: f64, k: [&Self; 4]) -> Result<Self, SimError> {
+        let out = self
+            .add_scaled(h / 6.0, k[0])
+            .add_scaled(h / 3.0, k[1])
+            .add_scaled(h / 3.0, k[2])
+            .add_scaled(h / 6.0, k[3]);
+        if !out.is_finite() {
+            return Err(SimError::NonFinite("plant state after an RK4 step"));
+        }
+        Ok(out)
+    }
+
     /// `self + h·rate`, entry by entry (the RK4 stages).
     pub(crate) fn add_scaled(&self, h: f64, rate: &Self) -> Self {
         // One plain loop per array (they vectorise; a chain of zips does not).
@@ -752,15 +766,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
         let k2 = self.derivative(&s.add_scaled(0.5 * h, &k1), input)?;
         let k3 = self.derivative(&s.add_scaled(0.5 * h, &k2), input)?;
         let k4 = self.derivative(&s.add_scaled(h, &k3), input)?;
-        let out = s
-            .add_scaled(h / 6.0, &k1)
-            .add_scaled(h / 3.0, &k2)
-            .add_scaled(h / 3.0, &k3)
-            .add_scaled(h / 6.0, &k4);
-        if !out.is_finite() {
-            return Err(SimError::NonFinite("plant state after an RK4 step"));
-        }
-        Ok(out)
+        s.rk4_sum(h, [&k1, &k2, &k3, &k4])
     }
 
     /// Attaches `object` at rest to the origin of B(n+1): the inelastic impact

@@ -62,15 +62,7 @@ impl<R: Robot<NJ, ND>, const NJ: usize, const ND: usize> Plant<R, NJ, ND> {
             if let Some(e) = failed[l].take() {
                 return Err(e);
             }
-            let out = s(l)
-                .add_scaled(h[l] / 6.0, &k[0][l])
-                .add_scaled(h[l] / 3.0, &k[1][l])
-                .add_scaled(h[l] / 3.0, &k[2][l])
-                .add_scaled(h[l] / 6.0, &k[3][l]);
-            if !out.is_finite() {
-                return Err(SimError::NonFinite("plant state after an RK4 step"));
-            }
-            Ok(out)
+            s(l).rk4_sum(h[l], [&k[0][l], &k[1][l], &k[2][l], &k[3][l]])
         })
     }
 }
